@@ -1,0 +1,41 @@
+# The chain as make pipelines (DESIGN.md). make's own dependency tracking is the cache: editing
+# one input reruns only the stages after it. Every target that runs code needs `deps` first.
+
+CARGO   ?= cargo
+BIN     := target/release
+BUILD   := build
+QUIET   ?=
+STAGES  := voronoi-gen dvib-mesh classify-bonds plot-model
+
+.PHONY: all deps test goldens bench impact impact-fast tunnel clean FORCE
+.DELETE_ON_ERROR:
+
+all: impact
+
+## System packages (CGAL, gmsh, meshio, fonts), installed if missing; idempotent.
+deps:
+	@scripts/install-deps.sh
+
+## The test suite: unit, property, golden and cross-stage tests (release: the numeric tests
+## are 15-25x slower in debug builds).
+test: deps
+	$(CARGO) test --workspace --release
+
+## Regenerate the golden files in data/golden from the current code; review with `git diff data/`.
+goldens: deps
+	UPDATE_GOLDENS=1 $(CARGO) test --release -p chain-tests --test golden
+
+## Benchmarks: classify-bonds time and peak memory against problem size.
+bench: deps $(addprefix $(BIN)/,$(STAGES))
+	/usr/bin/python3 scripts/bench_classify.py
+
+# cargo decides whether a binary is stale; make re-reads its time stamp afterwards, so stages
+# rerun only when the binary really changed.
+$(BIN)/%: FORCE | deps
+	@$(CARGO) build --release --quiet --bin $*
+
+include pipelines/pipeline.mk
+include $(wildcard pipelines/*/rules.mk)
+
+clean:
+	rm -rf $(BUILD)

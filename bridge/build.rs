@@ -1,0 +1,24 @@
+//! Builds the one C++ translation unit of the CGAL bridge.
+//!
+//! CGAL 5.5 is header-only (Debian's `libcgal-dev`); it needs C++17, `-frounding-math`
+//! (interval arithmetic of the filtered predicates relies on the rounding mode being honoured),
+//! and the `gmp` and `mpfr` libraries (the exact number types of the exact-constructions kernel).
+
+fn main() {
+    cxx_build::bridge("src/ffi.rs")
+        .file("cpp/cgal_bridge.cc")
+        .include("include")
+        .std("c++17")
+        .flag("-frounding-math")
+        .flag("-O2")
+        // CGAL's and boost's own headers are noisy at -Wall; their warnings are not ours.
+        .flag_if_supported("-Wno-unused-parameter")
+        .flag_if_supported("-Wno-deprecated-declarations")
+        .compile("cgal_bridge");
+
+    println!("cargo:rustc-link-lib=mpfr");
+    println!("cargo:rustc-link-lib=gmp");
+    println!("cargo:rerun-if-changed=src/ffi.rs");
+    println!("cargo:rerun-if-changed=cpp/cgal_bridge.cc");
+    println!("cargo:rerun-if-changed=include/cgal_bridge.h");
+}

@@ -1,0 +1,290 @@
+//! Checks of the bond potentials against PHYSICS.md section 3 and 7 ("Limits").
+//!
+//! Finite-difference tolerance: central differences with a step `h` in the bond length have a
+//! truncation error `h^2 |f'''| / 6` and a round-off error about `eps |E| / h`. With
+//! `h = 1e-6 l0` (a strain step of 1e-6) and strains of order 1e-3..1, the truncation term is
+//! about 1e-13 relative and the round-off term about 1e-16 * |E| / (1e-6 l0) <= 1e-10 of the
+//! force scale `k l0 max(|D|, dc)`; we allow 1e-7 of that scale (relative plus a floor), which
+//! leaves three orders of margin and still catches a wrong factor, sign or branch.
+
+use dvib::{BondLaw, BondPotential, BondState, Elastobrittle, Exponential};
+
+const K: f64 = 3.7e9; // N/m, an unround calibrated stiffness
+const L0: f64 = 0.013; // m
+
+fn strain(l: f64) -> f64 {
+    l / L0 - 1.0
+}
+
+/// dEnergy/dl and dForce/dl by central differences at strain `d`, compared with force and
+/// tangent; `scale` is the strain scale of the law (dc, or 1e-3 for the linear law).
+fn check_derivatives(law: &dyn BondPotential, d: f64, state: BondState, scale: f64) {
+    let l = L0 * (1.0 + d);
+    let h = 1e-6 * L0;
+    let e = |l: f64| law.energy(K, L0, strain(l), state);
+    let f = |l: f64| law.force(K, L0, strain(l), state);
+    let fd_force = (e(l + h) - e(l - h)) / (2.0 * h);
+    let fd_tangent = (f(l + h) - f(l - h)) / (2.0 * h);
+    let force = law.force(K, L0, d, state);
+    let tangent = law.tangent(K, L0, d, state);
+    let fscale = K * L0 * d.abs().max(scale);
+    let tol_f = 1e-7 * (force.abs() + fscale);
+    assert!(
+        (fd_force - force).abs() <= tol_f,
+        "force != dE/dl at D = {d} ({state:?}): {force} vs {fd_force}"
+    );
+    let tol_t = 1e-7 * (tangent.abs() + K);
+    assert!(
+        (fd_tangent - tangent).abs() <= tol_t,
+        "tangent != df/dl at D = {d} ({state:?}): {tangent} vs {fd_tangent}"
+    );
+}
+
+fn exp_law(dc: f64, cap: Option<f64>, failure: f64) -> BondLaw {
+    BondLaw::Exponential { dc, cap, failure }
+}
+
+#[test]
+fn exponential_derivatives_across_peak_cap_and_failure() {
+    let dc = 0.02;
+    for cap in [Some(1.0), Some(0.0), Some(2.5), None] {
+        let law = exp_law(dc, cap, 10.0);
+        // Across the peak (D = dc), the cap (D = -m dc, when capped) and up to failure.
+        let mut points = vec![-3.0 * dc, -1.3 * dc, -0.5 * dc, 1e-4, 0.5 * dc, 0.999 * dc, dc];
+        points.extend([1.001 * dc, 2.0 * dc, 5.0 * dc, 9.99 * dc]);
+        if let Some(m) = cap {
+            points.extend([-m * dc - 1e-4 * dc, -m * dc + 1e-4 * dc, -m * dc - 0.5 * dc]);
+        }
+        for d in points {
+            if d == 0.0 {
+                continue;
+            }
+            check_derivatives(&law, d, BondState::Intact, dc);
+        }
+        // Failed: compression branch only.
+        for d in [-2.0 * dc, -0.3 * dc, 0.3 * dc, 12.0 * dc] {
+            check_derivatives(&law, d, BondState::Failed, dc);
+        }
+    }
+}
+
+#[test]
+fn elastobrittle_derivatives_near_breakage() {
+    let beta = 1.001;
+    for law in [BondLaw::Elastobrittle { beta: Some(beta) }, BondLaw::Elastobrittle { beta: None }] {
+        for d in [-0.01, -1e-4, 1e-4, 0.5e-3, 0.999e-3, 0.9999e-3] {
+            check_derivatives(&law, d, BondState::Intact, 1e-3);
+        }
+        for d in [-0.01, -1e-4, 1e-4, 0.0011, 0.5] {
+            check_derivatives(&law, d, BondState::Broken, 1e-3);
+        }
+    }
+}
+
+#[test]
+fn exponential_peak_is_at_dc_with_fmax_k_l0_dc_over_e() {
+    for dc in [0.003, 0.02, 0.5] {
+        let law = exp_law(dc, Some(1.0), 10.0);
+        let f = |d: f64| law.force(K, L0, d, BondState::Intact);
+        // Dense scan, then golden-section refinement of the bracket.
+        let n = 10_000;
+        let (mut best, mut best_d) = (f64::MIN, 0.0);
+        for i in 0..=n {
+            let d = 5.0 * dc * i as f64 / n as f64;
+            if f(d) > best {
+                best = f(d);
+                best_d = d;
+            }
+        }
+        let (mut a, mut b) = (best_d - 5.0 * dc / n as f64, best_d + 5.0 * dc / n as f64);
+        let r = (5f64.sqrt() - 1.0) / 2.0;
+        for _ in 0..200 {
+            let c = b - r * (b - a);
+            let e = a + r * (b - a);
+            if f(c) > f(e) { b = e } else { a = c }
+        }
+        let d_peak = 0.5 * (a + b);
+        // The maximum of a smooth function is flat: f(d) = fmax (1 - O((d - dc)^2)), so a
+        // golden search finds the location only to about sqrt(eps) ~ 1e-8 relative; the value
+        // to round-off.
+        assert!((d_peak / dc - 1.0).abs() < 1e-6, "peak at {d_peak}, expected {dc}");
+        let fmax = K * L0 * dc / std::f64::consts::E;
+        assert!((f(d_peak) / fmax - 1.0).abs() < 1e-12, "fmax {} vs {fmax}", f(d_peak));
+        // The analytic maximum itself.
+        assert!((f(dc) / fmax - 1.0).abs() < 1e-14);
+    }
+}
+
+#[test]
+fn exponential_cohesive_energy_is_k_l0_squared_dc_squared() {
+    let dc = 0.02;
+    // failure far out so that the intact branch is integrated to (numerical) infinity.
+    let law = exp_law(dc, Some(1.0), 1e9);
+    let f = |d: f64| law.force(K, L0, d, BondState::Intact);
+    // Composite Simpson on D in [0, 60 dc], l = l0 (1 + D): dl = l0 dD. The tail beyond 60 dc
+    // is 61 e^-60 ~ 6e-25 of the total; Simpson's error with 60000 intervals is ~1e-15.
+    let (a, b, n) = (0.0, 60.0 * dc, 60_000usize);
+    let h = (b - a) / n as f64;
+    let mut s = f(a) + f(b);
+    for i in 1..n {
+        let w = if i % 2 == 1 { 4.0 } else { 2.0 };
+        s += w * f(a + i as f64 * h);
+    }
+    let integral = s * h / 3.0 * L0;
+    let expected = K * L0 * L0 * dc * dc;
+    assert!((integral / expected - 1.0).abs() < 1e-9, "{integral} vs {expected}");
+    // The energy function agrees at the far end, and at the failure strain n = 10 it has
+    // released 1 - 11 e^-10 = 99.95 % of it.
+    let e60 = law.energy(K, L0, b, BondState::Intact);
+    assert!((e60 / expected - 1.0).abs() < 1e-12);
+    let e10 = law.energy(K, L0, 10.0 * dc, BondState::Intact) / expected;
+    assert!((e10 - (1.0 - 11.0 * (-10f64).exp())).abs() < 1e-14 && e10 > 0.9995);
+}
+
+#[test]
+fn energy_has_no_cancellation_at_small_strain() {
+    // G(D) = D^2 / 2 - D^3 / (3 dc) + ... : at D = 1e-8 dc the closed form would lose all
+    // digits; the series keeps them.
+    let law = Exponential { dc: 0.02, cap: Some(1.0), failure: 10.0 };
+    for x in [1e-8, 1e-4, -1e-4, 0.049, 0.051, -0.049, -0.051] {
+        let d = x * 0.02;
+        let g = law.energy_factor(d, BondState::Intact);
+        // Reference: the series to x^4 where x^5 / 30 is negligible (|x| <= 1e-4: 1e-14
+        // relative), else the closed form with expm1 (cancellation error ~ 2 eps / x < 1e-13).
+        let reference = if x.abs() <= 1e-4 {
+            d * d / 2.0 - d * d * d / (3.0 * 0.02) + d.powi(4) / (8.0 * 0.02 * 0.02)
+        } else {
+            0.02 * 0.02 * (-(-x).exp_m1() - x * (-x).exp())
+        };
+        assert!((g / reference - 1.0).abs() < 1e-12, "x = {x}: {g} vs {reference}");
+    }
+}
+
+#[test]
+fn cap_is_c1_and_bounds_the_tangent() {
+    let dc = 0.01;
+    for m in [0.0, 0.5, 1.0, 3.0] {
+        let law = exp_law(dc, Some(m), 10.0);
+        let d = -m * dc;
+        let eps = 1e-9 * dc;
+        let (fl, fr) = (law.force(K, L0, d - eps, BondState::Intact), law.force(K, L0, d + eps, BondState::Intact));
+        let (tl, tr) = (law.tangent(K, L0, d - eps, BondState::Intact), law.tangent(K, L0, d + eps, BondState::Intact));
+        // Force jumps by at most tangent * 2 eps; tangent by at most |g''| * 2 eps ~ 1e-9.
+        assert!((fl - fr).abs() <= 3.0 * eps * L0 * tl.abs().max(K));
+        assert!((tl - tr).abs() <= 1e-7 * tl.abs().max(K), "tangent jump at the cap m = {m}: {tl} vs {tr}");
+        let kmax = law.max_tangent(K).unwrap();
+        assert!((kmax / (K * m.exp() * (1.0 + m)) - 1.0).abs() < 1e-15);
+        // No reachable strain exceeds it (scan from deep compression to past failure).
+        for i in 0..=20_000 {
+            let d = -50.0 * dc + i as f64 * 0.003 * dc;
+            for s in [BondState::Intact, BondState::Failed] {
+                assert!(law.tangent(K, L0, d, s) <= kmax * (1.0 + 1e-14));
+            }
+        }
+    }
+    assert_eq!(exp_law(dc, None, 10.0).max_tangent(K), None);
+    assert_eq!(BondLaw::Elastobrittle { beta: Some(1.01) }.max_tangent(K), Some(K));
+    assert_eq!(BondLaw::Elastobrittle { beta: None }.max_tangent(K), Some(K));
+}
+
+/// Drives one bond through a strain history with `step` (the solvers' path) and returns the
+/// forces.
+fn drive(law: &dyn BondPotential, history: &[f64]) -> (Vec<f64>, BondState) {
+    let mut state = BondState::Intact;
+    let f = history.iter().map(|&d| K * L0 * law.step(d, &mut state)).collect();
+    (f, state)
+}
+
+#[test]
+fn broken_and_failed_bonds_never_carry_tension_again() {
+    let dc = 0.01;
+    let cases: [(BondLaw, f64, BondState); 2] = [
+        (BondLaw::Elastobrittle { beta: Some(1.002) }, 0.0021, BondState::Broken),
+        (exp_law(dc, Some(1.0), 10.0), 10.0 * dc, BondState::Failed),
+    ];
+    for (law, past, expected) in cases {
+        // Stretch past the limit, compress hard, re-stretch below and above the limit.
+        let history = [0.0, 0.5 * past, past, -0.5 * past, -3.0 * past, 0.1 * past, 0.5 * past, 2.0 * past, -1e-3];
+        let (f, state) = drive(&law, &history);
+        assert_eq!(state, expected);
+        assert!(f[1] > 0.0, "intact below the limit carries tension");
+        for (i, &d) in history.iter().enumerate().skip(2) {
+            if d >= 0.0 {
+                assert_eq!(f[i], 0.0, "tension {} at D = {d} after breakage", f[i]);
+            } else {
+                assert!(f[i] < 0.0, "compression must still be resisted at D = {d}");
+                // ... with the intact law's compressive branch.
+                let intact = law.force(K, L0, d, BondState::Intact);
+                assert_eq!(f[i], intact);
+            }
+        }
+        // Energy: nothing stored in tension after breakage.
+        assert_eq!(law.energy(K, L0, 0.5 * past, state), 0.0);
+    }
+}
+
+#[test]
+fn elastobrittle_breaks_strictly_past_beta_minus_one_and_exponential_at_n_dc() {
+    let law = Elastobrittle { beta: Some(1.5) };
+    assert_eq!(law.update_state(0.5, BondState::Intact), BondState::Intact);
+    assert_eq!(law.update_state(0.5 + 1e-12, BondState::Intact), BondState::Broken);
+    let law = Exponential { dc: 0.1, cap: Some(1.0), failure: 10.0 };
+    let nd = 10.0 * 0.1;
+    assert_eq!(law.update_state(nd * (1.0 - 1e-12), BondState::Intact), BondState::Intact);
+    assert_eq!(law.update_state(nd, BondState::Intact), BondState::Failed);
+    // Irreversible: never back to intact.
+    for s in [BondState::Broken, BondState::Failed] {
+        assert_eq!(law.update_state(-0.5, s), s);
+        assert_eq!(Elastobrittle { beta: Some(1.5) }.update_state(-0.5, s), s);
+    }
+}
+
+#[test]
+fn beta_none_never_breaks_at_any_strain() {
+    let law = BondLaw::Elastobrittle { beta: None };
+    let mut state = BondState::Intact;
+    for i in 0..=4000 {
+        // -1 < D up to 1e6, log-spaced in tension.
+        let d = if i < 1000 { -0.999 + i as f64 * 1e-3 } else { 10f64.powf((i - 2000) as f64 / 333.0) };
+        let g = law.step(d, &mut state);
+        assert_eq!(state, BondState::Intact, "broke at D = {d}");
+        assert_eq!(g, d);
+    }
+    assert_eq!(law.step(f64::MAX, &mut state), f64::MAX);
+    assert_eq!(state, BondState::Intact);
+}
+
+#[test]
+fn step_equals_update_then_force() {
+    let laws = [
+        BondLaw::Elastobrittle { beta: Some(1.01) },
+        BondLaw::Elastobrittle { beta: None },
+        exp_law(0.02, Some(1.0), 10.0),
+        exp_law(0.02, None, 3.0),
+    ];
+    for law in laws {
+        for s0 in [BondState::Intact, BondState::Broken, BondState::Failed] {
+            for i in 0..200 {
+                let d = -0.5 + i as f64 * 0.005;
+                let mut s = s0;
+                let g = law.step(d, &mut s);
+                let s2 = law.update_state(d, s0);
+                assert_eq!(s, s2);
+                assert_eq!(g.to_bits(), law.force_factor(d, s2).to_bits());
+            }
+        }
+    }
+}
+
+#[test]
+fn validation_names_bad_parameters() {
+    assert!(BondLaw::Elastobrittle { beta: Some(0.9) }.validate().unwrap_err().contains("beta"));
+    assert!(BondLaw::Elastobrittle { beta: Some(f64::NAN) }.validate().is_err());
+    assert!(BondLaw::Elastobrittle { beta: None }.validate().is_ok());
+    assert!(exp_law(0.0, Some(1.0), 10.0).validate().unwrap_err().contains("dc"));
+    assert!(exp_law(0.1, Some(-1.0), 10.0).validate().unwrap_err().contains("compression_cap"));
+    assert!(exp_law(0.1, Some(1.0), 0.0).validate().unwrap_err().contains("failure_factor"));
+    assert!(exp_law(0.1, None, 10.0).validate().is_ok());
+    assert_eq!(BondState::from_code(2), Some(BondState::Failed));
+    assert_eq!(BondState::from_code(3), None);
+}

@@ -1,0 +1,255 @@
+//! model.msh (DESIGN.md): the calibrated model as MSH 4.1, and back. Cells keep the mesh's
+//! physical groups (`body`, `body/zone`); bonds are 2-node lines in groups `intra` and `inter`.
+//! Node data: `mass` (kg), `body`, `block`; element data: `kind` (0 intra, 1 inter, -1 on
+//! cells), `l0` (m), `stiffness` (N/m), `cell` (owning cell tag), `material` (index into the
+//! scenario's sorted material names).
+
+use dvib::{Bond, BondKind, Cell, Model};
+use msh::{DataBlock, DataSection, Element, Entity, Mesh, PhysicalName};
+
+/// A model.msh that does not hold a model.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct ModelFileError(pub String);
+
+fn bad(m: impl Into<String>) -> ModelFileError {
+    ModelFileError(m.into())
+}
+
+/// Curve entity and physical tags of the bond groups.
+const INTRA: i32 = 1;
+const INTER: i32 = 2;
+
+/// model.msh: the mesh's cells and nodes, the bonds as 2-node lines in groups `intra` and
+/// `inter`, and the fields of DESIGN.md. Element data covers every element in file order
+/// (meshio assigns it by position), with neutral values on cells for bond fields.
+pub fn to_msh(mesh: &Mesh, model: &Model) -> Mesh {
+    let mut out = Mesh {
+        physical_names: mesh.physical_names.iter().filter(|p| p.dim == 2).cloned().collect(),
+        entities: mesh.entities.iter().filter(|e| e.dim == 2).cloned().collect(),
+        ..Mesh::default()
+    };
+    out.physical_names.push(PhysicalName { dim: 1, tag: INTRA, name: "intra".into() });
+    out.physical_names.push(PhysicalName { dim: 1, tag: INTER, name: "inter".into() });
+    out.entities.push(Entity { dim: 1, tag: INTRA, physical_tags: vec![INTRA] });
+    out.entities.push(Entity { dim: 1, tag: INTER, physical_tags: vec![INTER] });
+    let index = mesh.node_index();
+    out.nodes = model
+        .node_tags
+        .iter()
+        .filter_map(|t| index.get(*t).map(|i| mesh.nodes[i].clone()))
+        .collect();
+    let cell_tags: std::collections::HashMap<usize, usize> =
+        model.cells.iter().enumerate().map(|(i, c)| (c.tag, i)).collect();
+    out.elements = mesh
+        .elements
+        .iter()
+        .filter(|e| e.entity_dim == 2 && cell_tags.contains_key(&e.tag))
+        .cloned()
+        .collect();
+    let mut next = out.elements.iter().map(|e| e.tag).max().unwrap_or(0);
+    let (mut kind, mut l0, mut stiffness, mut cell, mut material) = (
+        DataBlock::new("kind", 0.0, 0, 1),
+        DataBlock::new("l0", 0.0, 0, 1),
+        DataBlock::new("stiffness", 0.0, 0, 1),
+        DataBlock::new("cell", 0.0, 0, 1),
+        DataBlock::new("material", 0.0, 0, 1),
+    );
+    for e in &out.elements {
+        let c = &model.cells[cell_tags[&e.tag]];
+        kind.push(e.tag, &[-1.0]);
+        l0.push(e.tag, &[0.0]);
+        stiffness.push(e.tag, &[0.0]);
+        cell.push(e.tag, &[c.tag as f64]);
+        material.push(e.tag, &[c.material as f64]);
+    }
+    // Intra bonds first, then inter: each group is one entity block.
+    for wanted in [BondKind::Intra, BondKind::Inter] {
+        for b in model.bonds.iter().filter(|b| b.kind == wanted) {
+            next += 1;
+            let entity_tag = if wanted == BondKind::Intra { INTRA } else { INTER };
+            out.elements.push(Element {
+                tag: next,
+                element_type: msh::LINE2,
+                entity_dim: 1,
+                entity_tag,
+                nodes: vec![model.node_tags[b.nodes[0]], model.node_tags[b.nodes[1]]],
+            });
+            kind.push(next, &[wanted as i32 as f64]);
+            l0.push(next, &[b.l0]);
+            stiffness.push(next, &[b.stiffness]);
+            cell.push(next, &[b.cell as f64]);
+            material.push(next, &[b.material as f64]);
+        }
+    }
+    out.element_data = vec![kind, l0, stiffness, cell, material];
+    let (mut mass, mut body, mut block) =
+        (DataBlock::new("mass", 0.0, 0, 1), DataBlock::new("body", 0.0, 0, 1), DataBlock::new("block", 0.0, 0, 1));
+    for (i, t) in model.node_tags.iter().enumerate() {
+        mass.push(*t, &[model.mass[i]]);
+        body.push(*t, &[model.body[i] as f64]);
+        block.push(*t, &[model.block[i] as f64]);
+    }
+    out.node_data = vec![mass, body, block];
+    out
+}
+
+
+/// A field of the file, by section and name (the first block of that name).
+pub fn field<'a>(mesh: &'a Mesh, section: DataSection, name: &str) -> Result<&'a DataBlock, ModelFileError> {
+    let blocks = match section {
+        DataSection::Node => &mesh.node_data,
+        DataSection::Element => &mesh.element_data,
+    };
+    blocks
+        .iter()
+        .find(|b| b.name == name)
+        .ok_or_else(|| bad(format!("no ${} field named \"{name}\"", section.name())))
+}
+
+/// Values of a scalar field by index of `tags`, erroring on a missing tag.
+fn by_tag(block: &DataBlock, index: &msh::TagIndex, n: usize) -> Result<Vec<f64>, ModelFileError> {
+    if block.components != 1 {
+        return Err(bad(format!("field \"{}\" has {} components, expected 1", block.name, block.components)));
+    }
+    let mut out = vec![f64::NAN; n];
+    for (t, v) in block.iter() {
+        if let Some(i) = index.get(t) {
+            out[i] = v[0];
+        }
+    }
+    if let Some(i) = out.iter().position(|v| v.is_nan()) {
+        return Err(bad(format!("field \"{}\" has no value for entry {}", block.name, i + 1)));
+    }
+    Ok(out)
+}
+
+fn as_index(v: f64, what: &str) -> Result<usize, ModelFileError> {
+    if v >= 0.0 && v.fract() == 0.0 && v < 1e15 {
+        Ok(v as usize)
+    } else {
+        Err(bad(format!("{what} {v} is not a non-negative integer")))
+    }
+}
+
+/// Read a model back from model.msh. Cell bodies come from the `body` node data of their first
+/// node, cell materials from the `material` element data, volumes from area * `thickness`.
+pub fn from_msh(mesh: &Mesh, thickness: f64) -> Result<Model, ModelFileError> {
+    let node_index = mesh.node_index();
+    let element_index = mesh.element_index();
+    let n = mesh.nodes.len();
+    let ne = mesh.elements.len();
+    let mass = by_tag(field(mesh, DataSection::Node, "mass")?, &node_index, n)?;
+    let body = by_tag(field(mesh, DataSection::Node, "body")?, &node_index, n)?;
+    let block = by_tag(field(mesh, DataSection::Node, "block")?, &node_index, n)?;
+    let kind = by_tag(field(mesh, DataSection::Element, "kind")?, &element_index, ne)?;
+    let l0 = by_tag(field(mesh, DataSection::Element, "l0")?, &element_index, ne)?;
+    let stiffness = by_tag(field(mesh, DataSection::Element, "stiffness")?, &element_index, ne)?;
+    let cell = by_tag(field(mesh, DataSection::Element, "cell")?, &element_index, ne)?;
+    let material = by_tag(field(mesh, DataSection::Element, "material")?, &element_index, ne)?;
+    let mut model = Model {
+        node_tags: mesh.nodes.iter().map(|x| x.tag).collect(),
+        nodes: mesh.nodes.iter().map(|x| [x.xyz[0], x.xyz[1]]).collect(),
+        mass,
+        body: body.iter().map(|v| as_index(*v, "body")).collect::<Result<_, _>>()?,
+        block: block.iter().map(|v| v.round() as i64).collect(),
+        ..Model::default()
+    };
+    for (e, el) in mesh.elements.iter().enumerate() {
+        let mut nodes = Vec::with_capacity(el.nodes.len());
+        for t in &el.nodes {
+            nodes.push(node_index.get(*t).ok_or_else(|| bad(format!("element {} names node {t}, which is not in the file", el.tag)))?);
+        }
+        match (el.entity_dim, el.element_type) {
+            (2, msh::TRI3 | msh::QUAD4) => {
+                let area = dvib::calibrate::polygon_area(&model.nodes, &nodes).abs();
+                model.cells.push(Cell {
+                    tag: el.tag,
+                    body: model.body[nodes[0]],
+                    material: as_index(material[e], "material")?,
+                    volume: area * thickness,
+                    nodes,
+                });
+            }
+            (1, msh::LINE2) => {
+                let kind = match kind[e] {
+                    k if k == 0.0 => BondKind::Intra,
+                    k if k == 1.0 => BondKind::Inter,
+                    k => return Err(bad(format!("bond {} has kind {k}, expected 0 or 1", el.tag))),
+                };
+                if !(l0[e] > 0.0 && l0[e].is_finite() && stiffness[e] > 0.0 && stiffness[e].is_finite()) {
+                    return Err(bad(format!("bond {} has l0 {} and stiffness {}: both must be > 0", el.tag, l0[e], stiffness[e])));
+                }
+                let [i, j] = [nodes[0].min(nodes[1]), nodes[0].max(nodes[1])];
+                model.bonds.push(Bond {
+                    nodes: [i, j],
+                    kind,
+                    l0: l0[e],
+                    stiffness: stiffness[e],
+                    cell: as_index(cell[e], "cell")?,
+                    material: as_index(material[e], "material")?,
+                });
+            }
+            (d, t) => return Err(bad(format!("element {} of type {t} on a {d}D entity is neither a cell nor a bond", el.tag))),
+        }
+    }
+    if model.cells.is_empty() {
+        return Err(bad("the model has no cells"));
+    }
+    Ok(model)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use dvib::calibrate::{calibrate, CellSpec, MaterialConstants, Rule};
+
+    #[test]
+    fn a_model_survives_the_file_bit_for_bit() {
+        let pts = [[0.0, 0.0], [0.1, 0.0], [0.1, 0.1], [0.0, 0.1], [0.05, 0.05]];
+        let cells: Vec<CellSpec> = [[0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4]]
+            .iter()
+            .enumerate()
+            .map(|(i, n)| CellSpec { tag: i + 1, nodes: n.to_vec(), body: 0, material: 0 })
+            .collect();
+        let mat = MaterialConstants { density: 2400.0, e_intra: 6e10, e_inter: Some(4e10), law_key: [0, 0] };
+        let (model, _) = calibrate(&pts, vec![1, 2, 3, 4, 5], vec![0, 1, 1, 0, 0], &cells, &[mat], 3.0, 1.0, Rule::Bond).unwrap();
+        let mut mesh = Mesh {
+            physical_names: vec![PhysicalName { dim: 2, tag: 1, name: "plate".into() }],
+            entities: vec![Entity { dim: 2, tag: 1, physical_tags: vec![1] }],
+            ..Mesh::default()
+        };
+        for (i, p) in pts.iter().enumerate() {
+            mesh.nodes.push(msh::Node { tag: i + 1, entity_dim: 2, entity_tag: 1, xyz: [p[0], p[1], 0.0] });
+        }
+        for c in &cells {
+            let nodes = c.nodes.iter().map(|i| i + 1).collect();
+            mesh.elements.push(Element { tag: c.tag, element_type: msh::TRI3, entity_dim: 2, entity_tag: 1, nodes });
+        }
+        let file = to_msh(&mesh, &model);
+        let mut bytes = Vec::new();
+        msh::write(&file, &mut bytes).unwrap();
+        let back = from_msh(&msh::read(std::str::from_utf8(&bytes).unwrap()).unwrap(), 1.0).unwrap();
+        assert_eq!(back.nodes, model.nodes);
+        assert_eq!(back.mass, model.mass);
+        assert_eq!(back.block, model.block);
+        // Bonds come back grouped by kind (intra first): compare as sets.
+        let mut a = model.bonds.clone();
+        let mut b = back.bonds.clone();
+        let key = |x: &Bond| (x.kind, x.nodes);
+        a.sort_by_key(key);
+        b.sort_by_key(key);
+        assert_eq!(a, b);
+        assert_eq!(back.cells.len(), 4);
+        for (x, y) in back.cells.iter().zip(&model.cells) {
+            assert!((x.volume - y.volume).abs() <= 1e-15 * y.volume);
+        }
+    }
+
+    #[test]
+    fn a_file_without_the_fields_is_refused() {
+        let mesh = Mesh::default();
+        let e = from_msh(&mesh, 1.0).unwrap_err();
+        assert!(e.0.contains("mass"), "{e}");
+    }
+}

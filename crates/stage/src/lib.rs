@@ -1,0 +1,127 @@
+//! What every stage binary shares: reading the scenario, atomic writes, and the one place that
+//! turns an error into a message and an exit status (2 for bad input, 1 for a failed run).
+
+use std::fmt::Display;
+use std::fs;
+use std::io::{self, BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// A stage failure: bad input (exit status 2) or a run that could not finish (exit status 1).
+#[derive(Debug, thiserror::Error)]
+pub enum StageError {
+    /// An input file is missing, unreadable or invalid. `file`: the path; the message names
+    /// the key or line.
+    #[error("{file}: {message}")]
+    Input { file: String, message: String },
+    /// The inputs were valid but the run failed (a tool failed, the solve went unstable...).
+    #[error("{0}")]
+    Run(String),
+}
+
+impl StageError {
+    /// Bad input in `file`.
+    pub fn input(file: impl AsRef<Path>, message: impl Display) -> Self {
+        StageError::Input { file: file.as_ref().display().to_string(), message: message.to_string() }
+    }
+    /// A failed run.
+    pub fn run(message: impl Display) -> Self {
+        StageError::Run(message.to_string())
+    }
+    /// The exit status this error gives.
+    pub fn exit_status(&self) -> u8 {
+        match self {
+            StageError::Input { .. } => 2,
+            StageError::Run(_) => 1,
+        }
+    }
+}
+
+/// Run a stage body and turn its result into an exit status, printing one line on error.
+pub fn main_with(stage: &str, body: impl FnOnce() -> Result<(), StageError>) -> ExitCode {
+    match body() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("{stage}: error: {e}");
+            ExitCode::from(e.exit_status())
+        }
+    }
+}
+
+/// Read a whole input file as text; a missing or unreadable file is an input error.
+pub fn read_text(path: &Path) -> Result<String, StageError> {
+    fs::read_to_string(path).map_err(|e| StageError::input(path, format!("cannot read: {e}")))
+}
+
+/// Read and validate a scenario file.
+pub fn read_scenario(path: &Path) -> Result<scenario::Scenario, StageError> {
+    let text = read_text(path)?;
+    scenario::parse(&text).map_err(|e| StageError::input(path, e))
+}
+
+/// Write `path` atomically: the content goes to a temporary file beside it, which is renamed
+/// over `path` only once fully written, so a failed or killed stage leaves no half-written
+/// output for make to take as up to date.
+pub fn write_atomic(
+    path: &Path,
+    fill: impl FnOnce(&mut BufWriter<fs::File>) -> io::Result<()>,
+) -> Result<(), StageError> {
+    let tmp = temporary_beside(path);
+    let result = (|| {
+        let file = fs::File::create(&tmp)?;
+        let mut w = BufWriter::with_capacity(1 << 20, file);
+        fill(&mut w)?;
+        let file = w.into_inner().map_err(|e| e.into_error())?;
+        file.sync_all()?;
+        fs::rename(&tmp, path)
+    })();
+    result.map_err(|e| {
+        let _ = fs::remove_file(&tmp);
+        StageError::run(format!("cannot write {}: {e}", path.display()))
+    })
+}
+
+/// Write bytes atomically (see [`write_atomic`]).
+pub fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> Result<(), StageError> {
+    write_atomic(path, |w| w.write_all(bytes))
+}
+
+/// A temporary path in the same directory (so that the rename is atomic).
+pub fn temporary_beside(path: &Path) -> PathBuf {
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    path.with_file_name(format!(".{name}.tmp{}", std::process::id()))
+}
+
+/// A companion output path: `dir/model.msh` with extension `json` gives `dir/model.json`.
+pub fn beside(path: &Path, extension: &str) -> PathBuf {
+    path.with_extension(extension)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn atomic_write_leaves_nothing_on_failure() {
+        let dir = std::env::temp_dir().join(format!("stage-test-{}", std::process::id()));
+        fs::create_dir_all(&dir).unwrap();
+        let out = dir.join("out.txt");
+        let r = write_atomic(&out, |w| {
+            w.write_all(b"half")?;
+            Err(io::Error::other("killed"))
+        });
+        assert!(r.is_err());
+        assert!(!out.exists());
+        assert_eq!(fs::read_dir(&dir).unwrap().count(), 0, "temporary file left behind");
+        write_atomic(&out, |w| w.write_all(b"whole")).unwrap();
+        assert_eq!(fs::read_to_string(&out).unwrap(), "whole");
+        fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn input_errors_exit_2_and_run_errors_1() {
+        assert_eq!(StageError::input("a.json", "bad").exit_status(), 2);
+        assert_eq!(StageError::run("unstable").exit_status(), 1);
+        assert_eq!(StageError::input("a.json", "k: bad").to_string(), "a.json: k: bad");
+    }
+}

@@ -1,0 +1,16 @@
+# The stages of one scene's pipeline, shared by pipelines/*/rules.mk.
+# One pipeline per scene: $(1) scene name, $(2) scenario file.
+define pipeline
+$(BUILD)/$(1)/blocks.json: $(2) $(BIN)/voronoi-gen
+	@mkdir -p $$(@D)
+	$(BIN)/voronoi-gen $(2) -o $$@ $(QUIET)
+$(BUILD)/$(1)/mesh.msh: $(2) $(BIN)/dvib-mesh
+	@mkdir -p $$(@D)
+	$(BIN)/dvib-mesh $(2) -o $$@ $(QUIET)
+$(BUILD)/$(1)/model.msh: $(2) $(BUILD)/$(1)/mesh.msh $(BUILD)/$(1)/blocks.json $(BIN)/classify-bonds
+	$(BIN)/classify-bonds $(2) $(BUILD)/$(1)/mesh.msh $(BUILD)/$(1)/blocks.json -o $$@ $(QUIET)
+$(BUILD)/$(1)/model.png: $(2) $(BUILD)/$(1)/model.msh $(BUILD)/$(1)/blocks.json $(BIN)/plot-model
+	$(BIN)/plot-model $(2) $(BUILD)/$(1)/model.msh $(BUILD)/$(1)/blocks.json -o $$@ $(QUIET)
+$(1): deps $(BUILD)/$(1)/model.msh $(BUILD)/$(1)/model.png
+endef
+
