@@ -19,6 +19,7 @@ deps:
 ## The test suite: unit, property, golden and cross-stage tests (release: the numeric tests
 ## are 15-25x slower in debug builds).
 test: deps
+	$(CARGO) build --release --workspace --bins
 	$(CARGO) test --workspace --release
 
 ## Regenerate the golden files in data/golden from the current code; review with `git diff data/`.

@@ -8,7 +8,7 @@ made by the real stages first (not timed). Run through `make bench`.
 import json, os, subprocess, sys, time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-BIN = os.path.join(ROOT, "target", "release")
+BIN = os.environ.get("STAGE_BIN", os.path.join(ROOT, "target", "release"))
 OUT = os.path.join(ROOT, "build", "bench")
 
 def scene(h, blocks):

@@ -6,7 +6,7 @@
 //! wrappers in `lib.rs` validate the input and own the conventions.
 
 #[cxx::bridge(namespace = "cgal_bridge")]
-pub(crate) mod ffi {
+pub(crate) mod sys {
     /// The clipped Voronoi cells as flat arrays (see `cgal_bridge::clipped_voronoi`).
     struct CellsOut {
         /// Seed index of each cell (piece).

@@ -18,7 +18,7 @@ mod ffi;
 
 use std::cmp::Ordering;
 
-use ffi::ffi as raw;
+use ffi::sys as raw;
 
 /// Everything that can go wrong in this crate.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -221,10 +221,16 @@ pub fn clipped_voronoi(
         return Err(BridgeError::NoSeeds);
     }
     if let Some(index) = seeds.iter().position(|&s| !finite(s)) {
-        return Err(BridgeError::NonFinite { what: "seed", index });
+        return Err(BridgeError::NonFinite {
+            what: "seed",
+            index,
+        });
     }
     if let Some(index) = outline.iter().position(|&v| !finite(v)) {
-        return Err(BridgeError::NonFinite { what: "outline vertex", index });
+        return Err(BridgeError::NonFinite {
+            what: "outline vertex",
+            index,
+        });
     }
     if outline.len() < 3 {
         return Err(BridgeError::OutlineTooShort { len: outline.len() });
@@ -287,7 +293,8 @@ fn first_coincident_pair(seeds: &[[f64; 2]]) -> Option<(usize, usize)> {
     let mut order: Vec<usize> = (0..seeds.len()).collect();
     order.sort_by(|&i, &j| cmp(&seeds[i], &seeds[j]).then(i.cmp(&j)));
     order.windows(2).find_map(|w| {
-        (cmp(&seeds[w[0]], &seeds[w[1]]) == Ordering::Equal).then(|| (w[0].min(w[1]), w[0].max(w[1])))
+        (cmp(&seeds[w[0]], &seeds[w[1]]) == Ordering::Equal)
+            .then(|| (w[0].min(w[1]), w[0].max(w[1])))
     })
 }
 

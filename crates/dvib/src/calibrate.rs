@@ -2,7 +2,6 @@
 //! calibrated as k = lambda E V_c / (N_c l0^2), with the cell's mass lumped equally on its nodes.
 
 use crate::model::{Bond, BondKind, Cell, Model};
-use std::collections::HashMap;
 
 /// Which bonds get the inter-block potential.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -90,9 +89,9 @@ pub fn calibrate(
     let mut mass = vec![0.0; n];
     let mut body = vec![usize::MAX; n];
     let mut model_cells = Vec::with_capacity(cells.len());
-    let mut bonds: Vec<Bond> = Vec::with_capacity(cells.len() * 2);
-    // (node pair, kind, law key) -> bond index, for merging.
-    let mut seen: HashMap<(usize, usize, BondKind, u64), usize> = HashMap::with_capacity(cells.len() * 2);
+    // Every cell's bonds, then merged by sorting: identical bonds (same node pair, kind and
+    // law) end up adjacent, in an order that does not depend on hashing.
+    let mut raw: Vec<(usize, usize, BondKind, u64, f64, f64, usize, usize)> = Vec::with_capacity(cells.len() * 3);
     let mut summary = CalibrationSummary::default();
     for c in cells {
         if let Some(&node) = c.nodes.iter().find(|&&i| i >= n) {
@@ -144,21 +143,32 @@ pub fn calibrate(
                     return Err(CalibrationError::ZeroLengthBond { tag: c.tag });
                 }
                 let k = lambda * e * volume / (pairs as f64 * l0 * l0);
-                summary.cell_bonds += 1;
-                let key = (i, j, kind, m.law_key[kind as usize]);
-                match seen.get(&key) {
-                    Some(&b) => {
-                        bonds[b].stiffness += k;
-                        summary.merged += 1;
-                    }
-                    None => {
-                        seen.insert(key, bonds.len());
-                        bonds.push(Bond { nodes: [i, j], kind, l0, stiffness: k, cell: c.tag, material: c.material });
-                    }
-                }
+                raw.push((i, j, kind, m.law_key[kind as usize], l0, k, c.tag, c.material));
             }
         }
         model_cells.push(Cell { tag: c.tag, nodes, body: c.body, material: c.material, volume });
+    }
+    summary.cell_bonds = raw.len();
+    // Among identical bonds the first cell's (lowest position in `raw`) comes first and owns
+    // the bond; the position makes the unstable sort deterministic.
+    let mut order: Vec<u32> = (0..raw.len() as u32).collect();
+    order.sort_unstable_by_key(|&r| {
+        let b = &raw[r as usize];
+        (b.0, b.1, b.2 as u8, b.3, r)
+    });
+    let mut bonds: Vec<Bond> = Vec::with_capacity(raw.len() / 2 + 1);
+    let mut last: Option<(usize, usize, BondKind, u64)> = None;
+    for r in order {
+        let (i, j, kind, key, l0, k, cell, material) = raw[r as usize];
+        if last == Some((i, j, kind, key)) {
+            if let Some(b) = bonds.last_mut() {
+                b.stiffness += k;
+            }
+            summary.merged += 1;
+        } else {
+            bonds.push(Bond { nodes: [i, j], kind, l0, stiffness: k, cell, material });
+            last = Some((i, j, kind, key));
+        }
     }
     let body = body.into_iter().map(|b| if b == usize::MAX { 0 } else { b }).collect();
     let model = Model { node_tags, nodes: points.to_vec(), mass, body, block, cells: model_cells, bonds };

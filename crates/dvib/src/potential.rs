@@ -86,6 +86,13 @@ pub trait BondPotential {
         Ok(())
     }
 
+    /// A fast-path promise for the solvers: `Some(t)` means that for an intact bond at any
+    /// strain `D <= t`, [`BondPotential::step`] returns exactly `D` and leaves the bond
+    /// intact, so a solver may skip the law there. Default `None` (no promise).
+    fn linear_intact_limit(&self) -> Option<f64> {
+        None
+    }
+
     /// Force `f = k l0 g(D)` (N, tension positive) for stiffness `k` (N/m), length `l0` (m).
     #[inline]
     fn force(&self, k: f64, l0: f64, d: f64, state: BondState) -> f64 {
@@ -167,6 +174,11 @@ impl BondPotential for Elastobrittle {
             }
             _ => Ok(()),
         }
+    }
+
+    #[inline]
+    fn linear_intact_limit(&self) -> Option<f64> {
+        Some(self.beta.map_or(f64::INFINITY, |beta| beta - 1.0))
     }
 
     #[inline]
@@ -367,6 +379,9 @@ impl BondPotential for BondLaw {
     }
     fn validate(&self) -> Result<(), String> {
         dispatch!(self, law => law.validate())
+    }
+    fn linear_intact_limit(&self) -> Option<f64> {
+        dispatch!(self, law => law.linear_intact_limit())
     }
     #[inline]
     fn step(&self, d: f64, state: &mut BondState) -> f64 {

@@ -288,3 +288,30 @@ fn validation_names_bad_parameters() {
     assert_eq!(BondState::from_code(2), Some(BondState::Failed));
     assert_eq!(BondState::from_code(3), None);
 }
+
+#[test]
+fn linear_intact_limit_is_kept() {
+    let laws = [
+        BondLaw::Elastobrittle { beta: Some(1.01) },
+        BondLaw::Elastobrittle { beta: None },
+        exp_law(0.02, Some(1.0), 10.0),
+    ];
+    for law in laws {
+        let Some(t) = law.linear_intact_limit() else {
+            assert!(matches!(law, BondLaw::Exponential { .. }));
+            continue;
+        };
+        for i in 0..=1000 {
+            let d = (-0.9 + i as f64 * 0.001).min(t);
+            let mut s = BondState::Intact;
+            assert_eq!(law.step(d, &mut s), d);
+            assert_eq!(s, BondState::Intact);
+        }
+        // And just past it (when finite), the law does change state.
+        if t.is_finite() {
+            let mut s = BondState::Intact;
+            law.step(t + 1e-12, &mut s);
+            assert_eq!(s, BondState::Broken);
+        }
+    }
+}

@@ -40,10 +40,11 @@ impl Grid {
         ];
         let mut grid = Grid { lo, size, dims, cells: vec![Vec::new(); dims[0] * dims[1]] };
         for (i, (blo, bhi)) in bboxes.iter().enumerate() {
-            // Pad by one cell so that nodes a rounding error outside a box still find it.
+            // Every point of the box maps into these cells (floor is monotonic); nodes that
+            // rounding put just outside every block take the nearest-block fallback below.
             let (a, b) = (grid.index(*blo), grid.index(*bhi));
-            for y in a[1].saturating_sub(1)..=(b[1] + 1).min(dims[1] - 1) {
-                for x in a[0].saturating_sub(1)..=(b[0] + 1).min(dims[0] - 1) {
+            for y in a[1]..=b[1] {
+                for x in a[0]..=b[0] {
                     grid.cells[y * dims[0] + x].push(i);
                 }
             }

@@ -69,17 +69,16 @@ mod tests {
     use super::*;
 
     const SQUARE: [Point; 4] = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+    const PINNED: Point = [0.07343100714417772, 0.7483052955797201];
 
     #[test]
     fn the_generator_is_portable() {
-        // Pinned: the first seed of ChaCha8(2020), a regression check that the sequence (and
-        // so every blocks.json made from a `seed`) does not change with a crate update.
         let s = draw(&SQUARE, 3, 2020);
         assert_eq!(s, draw(&SQUARE, 3, 2020));
         assert_ne!(s, draw(&SQUARE, 3, 2021));
-        let first = s[0];
-        let expected = { let mut r = ChaCha8Rng::seed_from_u64(2020); [unit(&mut r), unit(&mut r)] };
-        assert_eq!(first, expected);
+        // Pinned bits: if a crate update changed the ChaCha8 stream, every blocks.json made
+        // from a `seed` would change; this catches it.
+        assert_eq!(s[0], PINNED, "the seed stream changed: {:?}", s[0]);
     }
 
     #[test]

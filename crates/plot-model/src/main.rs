@@ -63,10 +63,13 @@ fn run(args: Args) -> Result<(), StageError> {
     }
     for body in &s.bodies {
         scene.outlines.push((body.polygon.clone(), [0, 0, 0], 2));
+        for z in &body.zones {
+            scene.outlines.push((z.polygon.clone(), [0, 60, 200], 3));
+        }
     }
     scene.caption = vec![
         format!("{}: {} nodes, {} cells, {} blocks", s.name, model.nodes.len(), model.cells.len(), n_blocks),
-        format!("bonds: {} intra, {inter} inter (dark red); block outlines black", model.bonds.len() - inter),
+        format!("bonds: {} intra, {inter} inter (dark red); block outlines black, zones blue", model.bonds.len() - inter),
     ];
     let png = picture::render_png(&scene, args.width).map_err(StageError::run)?;
     stage::write_bytes_atomic(&args.output, &png)?;
