@@ -1,0 +1,752 @@
+//! The contact stage: surfaces, candidate list, penalty and friction forces.
+
+use serde::{Deserialize, Serialize};
+
+use crate::grid::Grid;
+use crate::topology::{Surface, Topology};
+use crate::{ContactError, ContactParams};
+
+/// What one force evaluation found. Energies are per unit thickness in the units of the
+/// stiffness (J when k_p is in N/m for the whole slab).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ContactStep {
+    /// Penalty energy stored, sum of 0.5 k_p (d_c - g)^2 over the active contacts (J).
+    pub energy: f64,
+    /// Work dissipated by friction in this step, sum of |f_t| |v_t| dt (J), >= 0.
+    pub friction_work: f64,
+    /// Number of active contacts (node-edge and node-node).
+    pub active: usize,
+    /// Largest d_c - g over the active contacts (m); 0 when none is active. A value above
+    /// d_c means a node went past a surface (g < 0).
+    pub deepest_penetration: f64,
+    /// Whether the candidate list was rebuilt in this call (re-read
+    /// [`Contact::node_stiffness`] then).
+    pub rebuilt: bool,
+    /// Number of candidate pairs in the current list.
+    pub candidates: usize,
+    /// Candidate pairs skipped as degenerate in this call: a zero-length edge, or a node
+    /// exactly on a two-sided edge or on another node (no normal direction).
+    pub skipped: usize,
+}
+
+/// Counters over the life of a [`Contact`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ContactStats {
+    /// Grid (broad phase) builds, one per candidate-list rebuild. Stays 0 while there is one
+    /// piece.
+    pub grid_builds: u64,
+    /// Surface extractions (one per [`Contact::set_pieces`] that changed the partition into
+    /// two or more pieces).
+    pub surface_builds: u64,
+    /// Force evaluations that did work (two or more pieces).
+    pub evaluations: u64,
+    /// Cells of zero reference area, ignored as sides of surfaces.
+    pub degenerate_cells: usize,
+}
+
+/// A surface edge of the current partition, for inspection.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SurfaceEdge {
+    /// Its nodes. For a one-sided edge the piece's material is on the left of
+    /// `nodes[0] -> nodes[1]`, so the outward normal is the right-hand normal.
+    pub nodes: [usize; 2],
+    /// The piece it belongs to.
+    pub piece: u32,
+    /// One-sided (one full cell beside it, signed gap) or two-sided (none, unsigned gap).
+    pub one_sided: bool,
+}
+
+/// One active contact, kept for the friction pass.
+#[derive(Clone, Copy, Debug)]
+struct Active {
+    nodes: [u32; 3],
+    w: [f64; 3],
+    len: usize,
+    n: [f64; 2],
+    f_n: f64,
+}
+
+/// Squared distance (m^2) from point `p` to the segment [`a`, `b`] (to `a` when the segment
+/// has zero length).
+#[inline]
+pub fn point_segment_distance_squared(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let u = [b[0] - a[0], b[1] - a[1]];
+    let d = [p[0] - a[0], p[1] - a[1]];
+    let l2 = u[0] * u[0] + u[1] * u[1];
+    let t = if l2 > 0.0 {
+        ((d[0] * u[0] + d[1] * u[1]) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let c = [d[0] - t * u[0], d[1] - t * u[1]];
+    c[0] * c[0] + c[1] * c[1]
+}
+
+#[inline]
+fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    [a[0] - b[0], a[1] - b[1]]
+}
+
+#[inline]
+fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[0] + a[1] * b[1]
+}
+
+#[inline]
+fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[1] - a[1] * b[0]
+}
+
+#[inline]
+fn add_to(f: &mut [f64; 2], s: f64, v: [f64; 2]) {
+    f[0] += s * v[0];
+    f[1] += s * v[1];
+}
+
+/// Whether direction `d` from surface node `k` (at `xk`) lies in its exterior region:
+/// strictly outside the closed slab of every surface edge at it (d . (w - v) < 0) and
+/// outside every full cell's closed corner at it. Then the closest point of its piece's
+/// surface is the node itself. (The slab boundaries belong to the edges, which take half
+/// each there, so that a junction of a flat face is never counted twice.)
+#[inline]
+fn exterior(surf: &Surface, x: &[[f64; 2]], k: usize, xk: [f64; 2], d: [f64; 2]) -> bool {
+    for &w in surf.vertex_edges(k) {
+        if dot(d, sub(x[w as usize], xk)) >= 0.0 {
+            return false;
+        }
+    }
+    for &[prev, next] in surf.vertex_corners(k) {
+        if cross(sub(x[next as usize], xk), d) >= 0.0 && cross(d, sub(x[prev as usize], xk)) >= 0.0 {
+            return false;
+        }
+    }
+    true
+}
+
+/// Fills a CSR (`start`, `out`) from `(row, value)` pairs by a stable counting sort: rows
+/// ascending, values in their order of generation within a row.
+fn csr(rows: usize, pairs: &[(u32, u32)], start: &mut Vec<u32>, out: &mut Vec<u32>) {
+    start.clear();
+    start.resize(rows + 1, 0);
+    for &(r, _) in pairs {
+        start[r as usize + 1] += 1;
+    }
+    for r in 0..rows {
+        start[r + 1] += start[r];
+    }
+    out.clear();
+    out.resize(pairs.len(), 0);
+    let mut fill = start[..rows].to_vec();
+    for &(r, v) in pairs {
+        out[fill[r as usize] as usize] = v;
+        fill[r as usize] += 1;
+    }
+}
+
+/// Penalty contact with Coulomb friction between the pieces of a 2D model; see the crate
+/// documentation for the law, the surfaces, the friction regularisation and the stable-step
+/// contribution.
+#[derive(Clone, Debug)]
+pub struct Contact {
+    params: ContactParams,
+    mass: Vec<f64>,
+    topo: Topology,
+    /// Current partition (one label per node); empty until [`Contact::set_pieces`].
+    piece: Vec<u32>,
+    /// Two or more pieces (and so work to do).
+    multi: bool,
+    surf: Surface,
+    full: Vec<bool>,
+    grid: Grid,
+    /// Candidates per surface node (CSR): surface-edge indices, then higher surface-node
+    /// (local) indices, both ascending.
+    ce_start: Vec<u32>,
+    ce: Vec<u32>,
+    cv_start: Vec<u32>,
+    cv: Vec<u32>,
+    /// Surface-node positions at the last build (m).
+    x_build: Vec<[f64; 2]>,
+    stale: bool,
+    stats: ContactStats,
+    pairs: Vec<(u32, u32)>,
+    active: Vec<Active>,
+    touch: Vec<u32>,
+}
+
+impl Contact {
+    /// A contact stage for a model with the given reference node positions (m), cells (node
+    /// indices, any orientation: each is made counter-clockwise by its reference area; at
+    /// least 3 nodes, convex, e.g. triangles and quadrilaterals), lumped node masses (kg,
+    /// finite and > 0) and parameters. Until [`Contact::set_pieces`] names two or more pieces,
+    /// the whole model is one piece and contact costs nothing. An empty model is valid (it
+    /// never has contact).
+    pub fn new<C: AsRef<[usize]>>(
+        reference: &[[f64; 2]],
+        cells: &[C],
+        mass: &[f64],
+        params: ContactParams,
+    ) -> Result<Self, ContactError> {
+        params.validate()?;
+        let n = reference.len();
+        if n >= u32::MAX as usize {
+            return Err(ContactError::TooManyNodes {
+                n_nodes: n,
+                max: u32::MAX as usize - 1,
+            });
+        }
+        if mass.len() != n {
+            return Err(ContactError::Length {
+                what: "mass",
+                len: mass.len(),
+                expected: n,
+            });
+        }
+        if let Some(i) = mass.iter().position(|m| !(m.is_finite() && *m > 0.0)) {
+            return Err(ContactError::Value {
+                what: "mass of node",
+                index: i,
+                value: mass[i],
+                expected: "must be finite and > 0 (kg)",
+            });
+        }
+        if let Some(i) = reference.iter().position(|p| !(p[0].is_finite() && p[1].is_finite())) {
+            let v = if reference[i][0].is_finite() {
+                reference[i][1]
+            } else {
+                reference[i][0]
+            };
+            return Err(ContactError::Value {
+                what: "reference position of node",
+                index: i,
+                value: v,
+                expected: "must be finite (m)",
+            });
+        }
+        if cells.len() >= u32::MAX as usize {
+            return Err(ContactError::Length {
+                what: "cells",
+                len: cells.len(),
+                expected: u32::MAX as usize - 1,
+            });
+        }
+        let topo = Topology::new(reference, cells)?;
+        let stats = ContactStats {
+            degenerate_cells: topo.degenerate_cells,
+            ..Default::default()
+        };
+        Ok(Contact {
+            params,
+            mass: mass.to_vec(),
+            topo,
+            piece: Vec::new(),
+            multi: false,
+            surf: Surface::default(),
+            full: Vec::new(),
+            grid: Grid::default(),
+            ce_start: Vec::new(),
+            ce: Vec::new(),
+            cv_start: Vec::new(),
+            cv: Vec::new(),
+            x_build: Vec::new(),
+            stale: true,
+            stats,
+            pairs: Vec::new(),
+            active: Vec::new(),
+            touch: vec![0; n],
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &ContactParams {
+        &self.params
+    }
+
+    /// The number of nodes.
+    pub fn n_nodes(&self) -> usize {
+        self.mass.len()
+    }
+
+    /// Whether there are two or more pieces (otherwise every call returns at once).
+    pub fn is_active(&self) -> bool {
+        self.multi
+    }
+
+    /// Counters (grid builds, surface builds, evaluations).
+    pub fn stats(&self) -> ContactStats {
+        self.stats
+    }
+
+    /// The candidate search radius d_c + s (m).
+    pub fn search_radius(&self) -> f64 {
+        self.params.distance + self.params.skin
+    }
+
+    /// Sets the partition into pieces: one label per node (any `u32`; only equality
+    /// matters), e.g. from [`crate::pieces`] over the intact bonds. Nodes of different pieces
+    /// interact by contact; nodes of one piece never do (no self-contact within a piece). A
+    /// partition equal to the current one is a no-op; otherwise the surfaces are extracted
+    /// again (linear in nodes + cells + edges) and the candidate list is rebuilt at the next
+    /// force evaluation. With one piece, contact is switched off and its lists freed.
+    pub fn set_pieces(&mut self, piece_of_node: &[u32]) -> Result<(), ContactError> {
+        let n = self.n_nodes();
+        if piece_of_node.len() != n {
+            return Err(ContactError::Length {
+                what: "piece_of_node",
+                len: piece_of_node.len(),
+                expected: n,
+            });
+        }
+        if self.piece == piece_of_node {
+            return Ok(());
+        }
+        self.piece.clear();
+        self.piece.extend_from_slice(piece_of_node);
+        self.multi = piece_of_node.iter().any(|&p| p != piece_of_node[0]);
+        self.stale = true;
+        if !self.multi {
+            self.surf.clear();
+            self.full = Vec::new();
+            self.grid = Grid::default();
+            for v in [&mut self.ce_start, &mut self.ce, &mut self.cv_start, &mut self.cv] {
+                *v = Vec::new();
+            }
+            self.x_build = Vec::new();
+            return Ok(());
+        }
+        self.surf.build(&self.topo, &self.piece, &mut self.full);
+        self.ce_start.clear();
+        self.ce.clear();
+        self.cv_start.clear();
+        self.cv.clear();
+        self.stats.surface_builds += 1;
+        Ok(())
+    }
+
+    /// The surface nodes of the current partition (global indices, ascending): the nodes
+    /// that can touch another piece. Empty with one piece.
+    pub fn surface_nodes(&self) -> &[u32] {
+        &self.surf.nodes
+    }
+
+    /// The surface edges of the current partition.
+    pub fn surface_edges(&self) -> Vec<SurfaceEdge> {
+        self.surf
+            .edges
+            .iter()
+            .map(|e| SurfaceEdge {
+                nodes: [e.a as usize, e.b as usize],
+                piece: e.piece,
+                one_sided: e.one_sided,
+            })
+            .collect()
+    }
+
+    /// The node-edge candidates of the current list, as (node, index into
+    /// [`Contact::surface_edges`]), by node then edge.
+    pub fn candidate_edges(&self) -> Vec<[usize; 2]> {
+        let mut out = Vec::with_capacity(self.ce.len());
+        if self.ce_start.is_empty() {
+            return out;
+        }
+        for (k, &p) in self.surf.nodes.iter().enumerate() {
+            for &e in &self.ce[self.ce_start[k] as usize..self.ce_start[k + 1] as usize] {
+                out.push([p as usize, e as usize]);
+            }
+        }
+        out
+    }
+
+    /// The node-node candidates of the current list, as (node, other node) with node < other
+    /// node, by node then other node.
+    pub fn candidate_node_pairs(&self) -> Vec<[usize; 2]> {
+        let mut out = Vec::with_capacity(self.cv.len());
+        if self.cv_start.is_empty() {
+            return out;
+        }
+        for (k, &p) in self.surf.nodes.iter().enumerate() {
+            for &v in &self.cv[self.cv_start[k] as usize..self.cv_start[k + 1] as usize] {
+                out.push([p as usize, self.surf.nodes[v as usize] as usize]);
+            }
+        }
+        out
+    }
+
+    fn check_len(&self, what: &'static str, len: usize) -> Result<(), ContactError> {
+        if len != self.n_nodes() {
+            return Err(ContactError::Length {
+                what,
+                len,
+                expected: self.n_nodes(),
+            });
+        }
+        Ok(())
+    }
+
+    fn check_finite(&self, what: &'static str, x: &[[f64; 2]]) -> Result<(), ContactError> {
+        for &i in &self.surf.nodes {
+            let p = x[i as usize];
+            if !(p[0].is_finite() && p[1].is_finite()) {
+                return Err(ContactError::NonFinite {
+                    what,
+                    node: i as usize,
+                    x: p[0],
+                    y: p[1],
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Rebuilds the candidate list now at positions `x` (m), whatever the skin says. Errors
+    /// on a wrong length or a non-finite surface-node position.
+    pub fn rebuild(&mut self, x: &[[f64; 2]]) -> Result<(), ContactError> {
+        self.check_len("positions", x.len())?;
+        if !self.multi {
+            return Ok(());
+        }
+        self.check_finite("position", x)?;
+        self.build_list(x);
+        Ok(())
+    }
+
+    /// Rebuilds the candidate list if it is stale (new partition) or a surface node moved
+    /// more than half the skin since the last build; returns whether it did.
+    pub fn update(&mut self, x: &[[f64; 2]]) -> Result<bool, ContactError> {
+        self.check_len("positions", x.len())?;
+        if !self.multi {
+            return Ok(false);
+        }
+        self.check_finite("position", x)?;
+        Ok(self.update_unchecked(x))
+    }
+
+    fn update_unchecked(&mut self, x: &[[f64; 2]]) -> bool {
+        let half = 0.5 * self.params.skin;
+        let lim = half * half;
+        let moved = self.stale
+            || self.surf.nodes.iter().zip(&self.x_build).any(|(&i, b)| {
+                let d = sub(x[i as usize], *b);
+                dot(d, d) > lim
+            });
+        if moved {
+            self.build_list(x);
+        }
+        moved
+    }
+
+    /// Broad phase: every (surface node, surface edge of another piece) pair within
+    /// r = d_c + s, and every pair of surface nodes of different pieces within r (once,
+    /// under the lower node).
+    fn build_list(&mut self, x: &[[f64; 2]]) {
+        let r = self.search_radius();
+        let r2 = r * r;
+        // Query boxes are inflated a little beyond r so that rounding in the box bounds
+        // cannot drop a pair that the exact distance test accepts.
+        let infl = r * (1.0 + 1e-9);
+        let Contact {
+            surf,
+            grid,
+            pairs,
+            ce_start,
+            ce,
+            cv_start,
+            cv,
+            x_build,
+            stats,
+            ..
+        } = self;
+        let ns = surf.nodes.len();
+        let pos = |k: usize| x[surf.nodes[k] as usize];
+        grid.build(r, (0..ns).map(pos));
+        stats.grid_builds += 1;
+        // Long edges (more cells than points in their box) are tested against every point.
+        let brute_limit = (4 * ns + 64) as f64;
+        pairs.clear();
+        for (e, se) in surf.edges.iter().enumerate() {
+            let (pa, pb) = (x[se.a as usize], x[se.b as usize]);
+            let lo = [pa[0].min(pb[0]) - infl, pa[1].min(pb[1]) - infl];
+            let hi = [pa[0].max(pb[0]) + infl, pa[1].max(pb[1]) + infl];
+            let mut visit = |k: usize, xk: [f64; 2]| {
+                if surf.piece[k] != se.piece && point_segment_distance_squared(xk, pa, pb) < r2 {
+                    pairs.push((k as u32, e as u32));
+                }
+            };
+            if grid.cells_in_box(lo, hi) > brute_limit {
+                (0..ns).for_each(|k| visit(k, pos(k)));
+            } else {
+                grid.query(lo, hi, &mut visit);
+            }
+        }
+        csr(ns, pairs, ce_start, ce);
+        pairs.clear();
+        for v in 0..ns {
+            let pv = pos(v);
+            let lo = [pv[0] - infl, pv[1] - infl];
+            let hi = [pv[0] + infl, pv[1] + infl];
+            grid.query(lo, hi, |k, xk| {
+                let d = sub(xk, pv);
+                if k < v && surf.piece[k] != surf.piece[v] && dot(d, d) < r2 {
+                    pairs.push((k as u32, v as u32));
+                }
+            });
+        }
+        csr(ns, pairs, cv_start, cv);
+        x_build.clear();
+        x_build.extend((0..ns).map(pos));
+        self.stale = false;
+    }
+
+    /// The penalty stiffness (N/m) each node can see until the next rebuild of the
+    /// candidate list, written to `out` (one entry per node): k_p for every candidate pair
+    /// the node is part of (as the contacting node, an edge end, or either node of a
+    /// node-node pair). Every active
+    /// contact is a candidate, and a contact adds at most 2 k_p |w_i| <= 2 k_p to the
+    /// Gershgorin row sum of its node i (weights w = 1, 1 - t, t), so with these values the
+    /// solver's bound omega^2 <= max_i 2 (sum of k at i) / m_i counts contact exactly as it
+    /// counts bonds. It over-counts (a node sees 2-3 times more candidates than contacts);
+    /// a smaller skin tightens it. The geometric part of the contact tangent, of relative
+    /// size (d_c - g) / g or (d_c - g) / (edge length), is not counted: it stays below about
+    /// a third while penetrations stay below d_c / 4. Re-read after every call whose
+    /// [`ContactStep::rebuilt`] is true. All zeros with one piece or before the first build.
+    pub fn node_stiffness(&self, out: &mut [f64]) -> Result<(), ContactError> {
+        self.check_len("node_stiffness", out.len())?;
+        out.fill(0.0);
+        if !self.multi || self.ce_start.is_empty() {
+            return Ok(());
+        }
+        let kp = self.params.stiffness;
+        for (k, &p) in self.surf.nodes.iter().enumerate() {
+            for &e in &self.ce[self.ce_start[k] as usize..self.ce_start[k + 1] as usize] {
+                let se = self.surf.edges[e as usize];
+                out[p as usize] += kp;
+                out[se.a as usize] += kp;
+                out[se.b as usize] += kp;
+            }
+            for &v in &self.cv[self.cv_start[k] as usize..self.cv_start[k + 1] as usize] {
+                out[p as usize] += kp;
+                out[self.surf.nodes[v as usize] as usize] += kp;
+            }
+        }
+        Ok(())
+    }
+
+    /// [`Contact::forces`] on flat arrays `[x0, y0, x1, y1, ...]`.
+    pub fn forces_flat(
+        &mut self,
+        x: &[f64],
+        v: &[f64],
+        dt: f64,
+        forces_out: &mut [f64],
+    ) -> Result<ContactStep, ContactError> {
+        let n2 = 2 * self.n_nodes();
+        for (what, len) in [
+            ("positions", x.len()),
+            ("velocities", v.len()),
+            ("forces", forces_out.len()),
+        ] {
+            if len != n2 {
+                return Err(ContactError::Length {
+                    what,
+                    len,
+                    expected: n2,
+                });
+            }
+        }
+        let (xc, _) = x.as_chunks::<2>();
+        let (vc, _) = v.as_chunks::<2>();
+        let (fc, _) = forces_out.as_chunks_mut::<2>();
+        self.forces(xc, vc, dt, fc)
+    }
+
+    /// One contact evaluation at positions `x` (m) and velocities `v` (m/s), for a step of
+    /// `dt` (s, finite and > 0; it sizes the friction regularisation): **adds** the contact
+    /// forces (N) to `forces_out` and returns the energies and counts. Rebuilds the
+    /// candidate list when needed (see [`ContactStep::rebuilt`]). With one piece it returns
+    /// at once (zero step, nothing added). Errors, before anything is added, on a wrong
+    /// length, a bad dt, or a non-finite position or velocity of a surface node (only
+    /// surface nodes are checked, to keep the cost proportional to them; a non-finite
+    /// interior node next to a surface can only switch a node-node contact on or off).
+    /// Deterministic: contacts are summed in a fixed order (by node, then its edges, then
+    /// its node pairs), so the same inputs give bit-identical forces, and a stale candidate list gives
+    /// the same bits as a fresh one.
+    pub fn forces(
+        &mut self,
+        x: &[[f64; 2]],
+        v: &[[f64; 2]],
+        dt: f64,
+        forces_out: &mut [[f64; 2]],
+    ) -> Result<ContactStep, ContactError> {
+        self.check_len("positions", x.len())?;
+        self.check_len("velocities", v.len())?;
+        self.check_len("forces", forces_out.len())?;
+        if !self.multi {
+            return Ok(ContactStep::default());
+        }
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(ContactError::Parameter {
+                name: "dt",
+                value: dt,
+                expected: "must be finite and > 0 (s)",
+            });
+        }
+        self.check_finite("position", x)?;
+        let mu = self.params.friction;
+        if mu > 0.0 {
+            self.check_finite("velocity", v)?;
+        }
+        self.stats.evaluations += 1;
+        let rebuilt = self.update_unchecked(x);
+        let mut step = ContactStep {
+            rebuilt,
+            candidates: self.ce.len() + self.cv.len(),
+            ..Default::default()
+        };
+        let (dc, kp) = (self.params.distance, self.params.stiffness);
+        self.active.clear();
+        let surf = &self.surf;
+        let f = forces_out;
+        for (k, &p) in surf.nodes.iter().enumerate() {
+            let xp = x[p as usize];
+            // Node against edge: only when the projection falls on the edge.
+            for &e in &self.ce[self.ce_start[k] as usize..self.ce_start[k + 1] as usize] {
+                let se = surf.edges[e as usize];
+                let (xa, xb) = (x[se.a as usize], x[se.b as usize]);
+                let u = sub(xb, xa);
+                let l2 = dot(u, u);
+                if !(l2 > 0.0) {
+                    step.skipped += 1;
+                    continue;
+                }
+                let d = sub(xp, xa);
+                let t = dot(d, u) / l2;
+                if !(0.0..=1.0).contains(&t) {
+                    continue;
+                }
+                // Exactly over an end, the node is over the junction of two edges (or on the
+                // boundary of a corner's exterior region): each edge takes half.
+                let share = if t == 0.0 || t == 1.0 { 0.5 } else { 1.0 };
+                let (g, n) = if se.one_sided {
+                    // Signed gap: negative behind the surface, so a node pushed past the
+                    // face is still pushed back out.
+                    let l = l2.sqrt();
+                    let n = [u[1] / l, -u[0] / l];
+                    (dot(d, n), n)
+                } else {
+                    let c = [d[0] - t * u[0], d[1] - t * u[1]];
+                    let g = dot(c, c).sqrt();
+                    if !(g > 0.0) {
+                        step.skipped += 1;
+                        continue;
+                    }
+                    (g, [c[0] / g, c[1] / g])
+                };
+                if !(g < dc && g > -dc) {
+                    continue;
+                }
+                let pen = dc - g;
+                let f_n = share * kp * pen;
+                let w = [1.0, -(1.0 - t), -t];
+                add_to(&mut f[p as usize], f_n, n);
+                add_to(&mut f[se.a as usize], f_n * w[1], n);
+                add_to(&mut f[se.b as usize], f_n * w[2], n);
+                step.energy += share * 0.5 * kp * pen * pen;
+                step.active += 1;
+                step.deepest_penetration = step.deepest_penetration.max(pen);
+                if mu > 0.0 {
+                    self.active.push(Active {
+                        nodes: [p, se.a, se.b],
+                        w,
+                        len: 3,
+                        n,
+                        f_n,
+                    });
+                }
+            }
+            // Node against node (a vertex of each surface): only when each lies in the
+            // other's exterior region (corner against corner, or a loose node); each pair
+            // once (the list holds it under its lower surface node).
+            for &vk in &self.cv[self.cv_start[k] as usize..self.cv_start[k + 1] as usize] {
+                let vk = vk as usize;
+                let vn = surf.nodes[vk];
+                let xv = x[vn as usize];
+                let d = sub(xp, xv);
+                let g2 = dot(d, d);
+                if !(g2 < dc * dc) {
+                    continue;
+                }
+                if !exterior(surf, x, vk, xv, d) || !exterior(surf, x, k, xp, [-d[0], -d[1]]) {
+                    continue;
+                }
+                let g = g2.sqrt();
+                if !(g > 0.0) {
+                    step.skipped += 1;
+                    continue;
+                }
+                let n = [d[0] / g, d[1] / g];
+                let pen = dc - g;
+                let f_n = kp * pen;
+                add_to(&mut f[p as usize], f_n, n);
+                add_to(&mut f[vn as usize], -f_n, n);
+                step.energy += 0.5 * kp * pen * pen;
+                step.active += 1;
+                step.deepest_penetration = step.deepest_penetration.max(pen);
+                if mu > 0.0 {
+                    self.active.push(Active {
+                        nodes: [p, vn, vn],
+                        w: [1.0, -1.0, 0.0],
+                        len: 2,
+                        n,
+                        f_n,
+                    });
+                }
+            }
+        }
+        if mu > 0.0 && !self.active.is_empty() {
+            step.friction_work = self.friction(v, dt, f);
+        }
+        Ok(step)
+    }
+
+    /// Regularised Coulomb friction over the active contacts; returns the work dissipated.
+    fn friction(&mut self, v: &[[f64; 2]], dt: f64, f: &mut [[f64; 2]]) -> f64 {
+        let mu = self.params.friction;
+        let eta = self.params.friction_regularisation;
+        for a in &self.active {
+            for &i in &a.nodes[..a.len] {
+                self.touch[i as usize] += 1;
+            }
+        }
+        let mut work = 0.0;
+        for a in &self.active {
+            let nodes = &a.nodes[..a.len];
+            let mut vr = [0.0, 0.0];
+            let mut inv_m = 0.0;
+            let mut count = 0;
+            for (j, &i) in nodes.iter().enumerate() {
+                add_to(&mut vr, a.w[j], v[i as usize]);
+                inv_m += a.w[j] * a.w[j] / self.mass[i as usize];
+                count = count.max(self.touch[i as usize]);
+            }
+            let vn = dot(vr, a.n);
+            let vt = [vr[0] - vn * a.n[0], vr[1] - vn * a.n[1]];
+            let s = dot(vt, vt).sqrt();
+            if !(s > 0.0) {
+                continue;
+            }
+            // Viscous in the stick range, c = eta m_eff / (count dt), capped at mu f_n.
+            let c = eta / (inv_m * dt * count as f64);
+            let ft = (mu * a.f_n).min(c * s);
+            let dir = [-vt[0] / s, -vt[1] / s];
+            for (j, &i) in nodes.iter().enumerate() {
+                add_to(&mut f[i as usize], ft * a.w[j], dir);
+            }
+            work += ft * s * dt;
+        }
+        for a in &self.active {
+            for &i in &a.nodes[..a.len] {
+                self.touch[i as usize] = 0;
+            }
+        }
+        work
+    }
+}
