@@ -5,9 +5,9 @@ CARGO   ?= cargo
 BIN     := target/release
 BUILD   := build
 QUIET   ?=
-STAGES  := voronoi-gen dvib-mesh classify-bonds plot-model
+STAGES  := voronoi-gen dvib-mesh classify-bonds plot-model solve-dynamic
 
-.PHONY: all deps test goldens bench impact impact-fast tunnel clean FORCE
+.PHONY: all deps test goldens bench bench-peer tunnel clean FORCE
 .DELETE_ON_ERROR:
 
 all: impact
@@ -26,9 +26,15 @@ test: deps
 goldens: deps
 	UPDATE_GOLDENS=1 $(CARGO) test --release -p chain-tests --test golden
 
-## Benchmarks: classify-bonds time and peak memory against problem size.
-bench: deps $(addprefix $(BIN)/,$(STAGES))
+## Benchmarks: classify-bonds time and peak memory against problem size, then the explicit
+## bond kernel (bond updates per second with 1 and 2 threads, bytes per bond).
+bench: deps $(addprefix $(BIN)/,$(STAGES)) $(BIN)/bench-kernel
 	/usr/bin/python3 scripts/bench_classify.py
+	$(BIN)/bench-kernel --sizes 1e4,1e5,1e6,4e6 --threads 1,2 --steps 100
+
+## Our kernel against LAMMPS peri/pmb on the same bond count (installs Debian's lammps).
+bench-peer: deps $(BIN)/bench-kernel
+	scripts/bench_peer.sh
 
 # cargo decides whether a binary is stale; make re-reads its time stamp afterwards, so stages
 # rerun only when the binary really changed.

@@ -14,3 +14,10 @@ $(BUILD)/$(1)/model.png: $(2) $(BUILD)/$(1)/model.msh $(BUILD)/$(1)/blocks.json 
 $(1): deps $(BUILD)/$(1)/model.msh $(BUILD)/$(1)/model.png
 endef
 
+
+# The explicit stage of a scene without a static stage: $(1) scene name, $(2) scenario file.
+define dynamic
+$(BUILD)/$(1)/dynamic.msh: $(2) $(BUILD)/$(1)/model.msh $(BIN)/solve-dynamic
+	$(BIN)/solve-dynamic $(2) $(BUILD)/$(1)/model.msh -o $$@ $(QUIET)
+$(1): $(BUILD)/$(1)/dynamic.msh
+endef

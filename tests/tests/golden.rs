@@ -39,6 +39,26 @@ fn geometry_stages_match_their_goldens() {
 }
 
 #[test]
+fn solve_dynamic_matches_its_golden() {
+    // The small impact at 100 m/s: contact, failed inter-block and broken intra-block bonds
+    // within a few hundred steps.
+    let dir = scratch("golden-small-impact");
+    let c = geometry_chain(&root().join("tests/scenes/small-impact.json"), &dir);
+    let out = dir.join("dynamic.msh");
+    run_ok("solve-dynamic", &[&c.scenario, &c.model, Path::new("-o"), &out, Path::new("--threads"), Path::new("1")]);
+    let golden = root().join("data/golden/small-impact");
+    compare(&out, &golden.join("dynamic.msh"));
+    // dynamic.json holds wall time and speed: compare everything else.
+    let mut summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.with_extension("json")).unwrap()).unwrap();
+    for k in ["wall_seconds", "bond_updates_per_second", "threads"] {
+        summary.as_object_mut().unwrap().remove(k);
+    }
+    let stable = dir.join("dynamic-stable.json");
+    std::fs::write(&stable, serde_json::to_string_pretty(&summary).unwrap() + "\n").unwrap();
+    compare(&stable, &golden.join("dynamic.json"));
+}
+
+#[test]
 fn stages_are_deterministic() {
     let a = geometry_chain(&root().join("tests/scenes/layers.json"), &scratch("determinism-a"));
     let b = geometry_chain(&root().join("tests/scenes/layers.json"), &scratch("determinism-b"));

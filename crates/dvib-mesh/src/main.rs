@@ -27,6 +27,7 @@ struct Args {
 }
 
 fn run(args: Args) -> Result<(), StageError> {
+    stage::check_outputs(&[&args.scenario], &[args.output.clone(), stage::beside(&args.output, "geo")])?;
     let s = stage::read_scenario(&args.scenario)?;
     let geo = stage::beside(&args.output, "geo");
     stage::write_bytes_atomic(&geo, geometry::geo::script(&s).as_bytes())?;

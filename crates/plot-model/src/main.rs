@@ -32,6 +32,7 @@ struct Args {
 }
 
 fn run(args: Args) -> Result<(), StageError> {
+    stage::check_outputs(&[&args.scenario, &args.model, &args.blocks], &[args.output.clone()])?;
     let s = stage::read_scenario(&args.scenario)?;
     let text = stage::read_text(&args.model)?;
     let mesh = msh::read(&text).map_err(|e| StageError::input(&args.model, e))?;

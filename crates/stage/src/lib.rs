@@ -92,6 +92,26 @@ pub fn temporary_beside(path: &Path) -> PathBuf {
     path.with_file_name(format!(".{name}.tmp{}", std::process::id()))
 }
 
+/// Refuse to run when an output (or a file written beside it) is one of the inputs, e.g.
+/// `-o scene.msh` next to `scene.json` would overwrite the scenario with dynamic.json.
+pub fn check_outputs(inputs: &[&Path], outputs: &[PathBuf]) -> Result<(), StageError> {
+    let canon = |p: &Path| {
+        let parent = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        fs::canonicalize(parent).ok().map(|d| d.join(p.file_name().unwrap_or_default()))
+    };
+    for out in outputs {
+        for input in inputs {
+            if canon(out).is_some() && canon(out) == canon(input) {
+                return Err(StageError::input(
+                    input,
+                    format!("an output of this stage ({}) would overwrite this input; choose another -o", out.display()),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// A companion output path: `dir/model.msh` with extension `json` gives `dir/model.json`.
 pub fn beside(path: &Path, extension: &str) -> PathBuf {
     path.with_extension(extension)

@@ -1,0 +1,160 @@
+//! dynamic.msh and dynamic.json: the model mesh once, then per frame the fields of DESIGN.md
+//! as MSH data blocks (real tag = time, integer tag = frame index, as gmsh numbers steps).
+//! Element data covers every element in file order (meshio reads it by position): cells get
+//! -1 for `state` and 0 for `force`, bonds 0 for `stress`.
+
+use msh::{DataBlock, DataSection, Mesh};
+use solve::{ExplicitSolver, SolveError};
+use stage::StageError;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+
+/// Element tags of the model's cells and bonds, in model order (= file order).
+pub struct FileLayout {
+    node_tags: Vec<usize>,
+    cell_tags: Vec<usize>,
+    bond_tags: Vec<usize>,
+}
+
+impl FileLayout {
+    pub fn new(mesh: &Mesh, model: &dvib::Model) -> Self {
+        FileLayout {
+            node_tags: model.node_tags.clone(),
+            cell_tags: model.cells.iter().map(|c| c.tag).collect(),
+            bond_tags: mesh.elements.iter().filter(|e| e.entity_dim == 1).map(|e| e.tag).collect(),
+        }
+    }
+}
+
+/// The time of each frame: 0, interval, 2 interval, ..., and the end of the run.
+pub fn frame_times(duration: f64, interval: f64) -> Vec<f64> {
+    let frames = (duration / interval).floor() as u64;
+    let mut out: Vec<f64> = (0..=frames).map(|k| k as f64 * interval).collect();
+    if duration - out[out.len() - 1] > 1e-9 * duration {
+        out.push(duration);
+    }
+    out
+}
+
+/// Streams dynamic.msh into a temporary file that is renamed into place when complete.
+pub struct FrameWriter {
+    tmp: PathBuf,
+    /// None once finished.
+    w: Option<BufWriter<File>>,
+}
+
+fn io(path: &Path) -> impl Fn(std::io::Error) -> StageError + '_ {
+    move |e| StageError::run(format!("cannot write {}: {e}", path.display()))
+}
+
+impl FrameWriter {
+    /// Write the mesh (nodes, cells, bonds, groups; no model data) to a temporary file.
+    pub fn create(output: &Path, model_mesh: &Mesh) -> Result<Self, StageError> {
+        let tmp = stage::temporary_beside(output);
+        let file = File::create(&tmp).map_err(io(&tmp))?;
+        let mut w = BufWriter::with_capacity(1 << 20, file);
+        let mesh = Mesh { node_data: vec![], element_data: vec![], ..model_mesh.clone() };
+        msh::write(&mesh, &mut w).map_err(io(&tmp))?;
+        Ok(FrameWriter { tmp, w: Some(w) })
+    }
+
+    /// Append one frame of the solver's current state.
+    pub fn frame(&mut self, l: &FileLayout, s: &ExplicitSolver, index: i64) -> Result<(), StageError> {
+        let t = s.time();
+        let tmp = self.tmp.clone();
+        let Some(w) = self.w.as_mut() else { return Err(StageError::run("frame after finish")) };
+        let node_vec = |name: &str, v: Vec<[f64; 2]>| {
+            let mut b = DataBlock::new(name, t, index, 3);
+            for (tag, x) in l.node_tags.iter().zip(v) {
+                b.push(*tag, &[x[0], x[1], 0.0]);
+            }
+            b
+        };
+        let blocks = [
+            (DataSection::Node, node_vec("displacement", s.displacements())),
+            (DataSection::Node, node_vec("velocity", s.velocities())),
+        ];
+        for (section, b) in &blocks {
+            msh::write_data_block(&mut *w, *section, b).map_err(io(&tmp))?;
+        }
+        let mut state = DataBlock::new("state", t, index, 1);
+        let mut force = DataBlock::new("force", t, index, 1);
+        let mut stress = DataBlock::new("stress", t, index, 9);
+        for (&tag, sig) in l.cell_tags.iter().zip(s.cell_stress()) {
+            state.push(tag, &[-1.0]);
+            force.push(tag, &[0.0]);
+            stress.push(tag, &[sig[0][0], sig[0][1], 0.0, sig[1][0], sig[1][1], 0.0, 0.0, 0.0, 0.0]);
+        }
+        for ((&tag, st), f) in l.bond_tags.iter().zip(s.bond_states()).zip(s.bond_forces()) {
+            state.push(tag, &[st.code() as f64]);
+            force.push(tag, &[f]);
+            stress.push(tag, &[0.0; 9]);
+        }
+        for b in [&state, &force, &stress] {
+            msh::write_data_block(&mut *w, DataSection::Element, b).map_err(io(&tmp))?;
+        }
+        Ok(())
+    }
+
+    /// Flush and rename the file to `path`.
+    pub fn finish_as(mut self, path: &Path) -> Result<(), StageError> {
+        let tmp = self.tmp.clone();
+        let Some(w) = self.w.take() else { return Err(StageError::run("finished twice")) };
+        let file = w.into_inner().map_err(|e| io(&tmp)(e.into_error()))?;
+        file.sync_all().map_err(io(&tmp))?;
+        std::fs::rename(&tmp, path).map_err(io(&tmp))
+    }
+
+}
+
+impl Drop for FrameWriter {
+    fn drop(&mut self) {
+        // A writer dropped without finish_as (an error) leaves no temporary file behind.
+        if self.w.take().is_some() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
+}
+
+/// dynamic.json (DESIGN.md keys), plus the energy balance error and, after a failure, why.
+pub fn summary(
+    s: &ExplicitSolver,
+    dt: f64,
+    bound: Option<f64>,
+    nodes: usize,
+    bonds: usize,
+    wall: f64,
+    failure: Option<&SolveError>,
+) -> serde_json::Value {
+    let history = s.history();
+    let total = |r: &solve::HistoryRecord| r.kinetic + r.strain + r.contact + r.dissipated - r.external_work;
+    // The balance error relative to the largest energy the run held or received.
+    let scale = history
+        .iter()
+        .map(|r| r.kinetic.abs().max(r.strain.abs()).max(r.external_work.abs()))
+        .fold(0.0f64, f64::max);
+    let balance = match (history.first(), history.last()) {
+        (Some(a), Some(b)) if scale > 0.0 => (total(b) - total(a)).abs() / scale,
+        _ => 0.0,
+    };
+    let updates = s.steps() as f64 * bonds as f64;
+    let _ = dt;
+    serde_json::json!({
+        "dt": dt,
+        "dt_final": s.dt(),
+        "dt_stable": bound,
+        "contact": s.contact_summary().map(|(active, deepest, friction)| serde_json::json!({
+            "active": active, "deepest_penetration": deepest, "friction_work": friction,
+        })),
+        "steps": s.steps(),
+        "nodes": nodes,
+        "bonds": bonds,
+        "wall_seconds": wall,
+        "bond_updates_per_second": if wall > 0.0 { updates / wall } else { 0.0 },
+        "threads": s.threads(),
+        "energy_balance_error": balance,
+        "error": failure.map(|e| e.to_string()),
+        "history": history,
+    })
+}
