@@ -5,7 +5,7 @@ CARGO   ?= cargo
 BIN     := target/release
 BUILD   := build
 QUIET   ?=
-STAGES  := voronoi-gen dvib-mesh classify-bonds plot-model solve-dynamic
+STAGES  := voronoi-gen dvib-mesh classify-bonds plot-model solve-dynamic fragment-report
 
 .PHONY: all deps test goldens bench bench-peer tunnel clean FORCE
 .DELETE_ON_ERROR:
@@ -24,7 +24,9 @@ test: deps
 
 ## Regenerate the golden files in data/golden from the current code; review with `git diff data/`.
 goldens: deps
+	$(CARGO) build --release --workspace --bins
 	UPDATE_GOLDENS=1 $(CARGO) test --release -p chain-tests --test golden
+	UPDATE_GOLDENS=1 $(CARGO) test --release -p fragment-report --test cli
 
 ## Benchmarks: classify-bonds time and peak memory against problem size, then the explicit
 ## bond kernel (bond updates per second with 1 and 2 threads, bytes per bond).

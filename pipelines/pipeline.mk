@@ -21,3 +21,18 @@ $(BUILD)/$(1)/dynamic.msh: $(2) $(BUILD)/$(1)/model.msh $(BIN)/solve-dynamic
 	$(BIN)/solve-dynamic $(2) $(BUILD)/$(1)/model.msh -o $$@ $(QUIET)
 $(1): $(BUILD)/$(1)/dynamic.msh
 endef
+
+# The fragment report of a scene's last frame: $(1) scene name, $(2) scenario file.
+define report
+$(BUILD)/$(1)/report.json: $(2) $(BUILD)/$(1)/model.msh $(BUILD)/$(1)/dynamic.msh $(BUILD)/$(1)/blocks.json $(BIN)/fragment-report
+	$(BIN)/fragment-report $(2) $(BUILD)/$(1)/model.msh $(BUILD)/$(1)/dynamic.msh $(BUILD)/$(1)/blocks.json -o $$@ $(QUIET)
+$(1): $(BUILD)/$(1)/report.json
+endef
+
+# ParaView: the frames of a scene's dynamic.msh as VTU files and a .pvd series (meshio).
+define vtu
+$(BUILD)/$(1)/vtu/frames.pvd: $(BUILD)/$(1)/dynamic.msh scripts/msh_to_vtu.py
+	/usr/bin/python3 scripts/msh_to_vtu.py $$< $(BUILD)/$(1)/vtu
+$(1)-vtu: deps $(BUILD)/$(1)/vtu/frames.pvd
+.PHONY: $(1)-vtu
+endef

@@ -3,4 +3,6 @@
 IMPACT_SCENES := impact impact-fast impact-elastic impact-fast-elastic
 $(foreach s,$(IMPACT_SCENES),$(eval $(call pipeline,$(s),pipelines/impact/$(s).json)))
 $(foreach s,$(IMPACT_SCENES),$(eval $(call dynamic,$(s),pipelines/impact/$(s).json)))
+$(foreach s,$(IMPACT_SCENES),$(eval $(call report,$(s),pipelines/impact/$(s).json)))
+$(foreach s,$(IMPACT_SCENES),$(eval $(call vtu,$(s))))
 .PHONY: $(IMPACT_SCENES)

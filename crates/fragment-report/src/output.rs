@@ -1,0 +1,85 @@
+//! report.json and the CSV tables, from the analysis of one frame. Numbers are written in
+//! their shortest form that reads back to the same double (serde_json's and Rust's `{}`).
+
+use crate::Analysis;
+use serde_json::{Value, json};
+use std::fmt::Write;
+
+/// A number, or null where it is not finite (JSON has no NaN).
+fn num(x: f64) -> Value {
+    if x.is_finite() { json!(x) } else { Value::Null }
+}
+
+/// report.json: the keys of DESIGN.md, plus `scenario`, `frame`, `time`, `smash_fraction`
+/// and, per fragment, `id`, `nodes`, `area`.
+pub fn report_json(a: &Analysis, block_count: usize) -> Value {
+    let list: Vec<Value> = a
+        .fragmentation
+        .fragments
+        .iter()
+        .map(|f| {
+            json!({
+                "id": f.id,
+                "nodes": f.nodes,
+                "mass": num(f.mass),
+                "area": num(f.area),
+                "size": num(f.size),
+                "centroid": [num(f.centroid[0]), num(f.centroid[1])],
+                "velocity": [num(f.velocity[0]), num(f.velocity[1])],
+                "blocks": f.blocks,
+            })
+        })
+        .collect();
+    let smashed: Vec<usize> = a.blocks.iter().filter(|b| b.smashed).map(|b| b.id).collect();
+    json!({
+        "scenario": a.scenario,
+        "frame": a.frame,
+        "time": num(a.time),
+        "smash_fraction": a.smash_fraction,
+        "fragments": { "count": list.len(), "list": list },
+        "blocks": { "count": block_count, "smashed": smashed.len(), "smashed_ids": smashed },
+        "broken_bonds": { "intra": a.broken.intra, "inter": a.broken.inter },
+        "distribution": {
+            "x50": a.x50.map_or(Value::Null, num),
+            "rosin_rammler": {
+                "xc": a.fit.map_or(Value::Null, |f| num(f.xc)),
+                "n": a.fit.map_or(Value::Null, |f| num(f.n)),
+            },
+        },
+    })
+}
+
+/// fragments.csv: a row per fragment (by id), the blocks it holds separated by spaces.
+pub fn fragments_csv(a: &Analysis) -> String {
+    let mut s = String::from("id,nodes,mass,area,size,centroid_x,centroid_y,velocity_x,velocity_y,blocks\n");
+    for f in &a.fragmentation.fragments {
+        let blocks: Vec<String> = f.blocks.iter().map(|b| b.to_string()).collect();
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{},{},{},{}",
+            f.id,
+            f.nodes,
+            f.mass,
+            f.area,
+            f.size,
+            f.centroid[0],
+            f.centroid[1],
+            f.velocity[0],
+            f.velocity[1],
+            blocks.join(" ")
+        );
+    }
+    s
+}
+
+/// distribution.csv: per distinct fragment size (m), the cumulative mass passing `P(x)` (the
+/// fraction of fragments `<= x`, ending at 1), the plotting position (the middle of the step,
+/// which x50 and the fit use) and the fitted Rosin-Rammler value (empty without a fit).
+pub fn distribution_csv(a: &Analysis) -> String {
+    let mut s = String::from("size,passing,position,rosin_rammler\n");
+    for ((x, p), q) in a.curve.sizes.iter().zip(&a.curve.passing).zip(&a.curve.position) {
+        let fit = a.fit.map(|f| f.passing(*x).to_string()).unwrap_or_default();
+        let _ = writeln!(s, "{x},{p},{q},{fit}");
+    }
+    s
+}

@@ -1,0 +1,369 @@
+//! fragment-report as a user runs it, on constructed dynamic.msh files of the real small model
+//! (crates/report/tests/common: the chain's model of tests/scenes/small.json with bonds
+//! broken by hand): golden files, pictures, frame selection, bad inputs.
+//!
+//! Regenerate the goldens with `UPDATE_GOLDENS=1 cargo test -p fragment-report --test cli`
+//! and review them with `git diff data/golden/fragment-report`.
+
+#[path = "../../report/tests/common/mod.rs"]
+mod common;
+
+use common::*;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const OUTPUTS: [&str; 5] = ["report.json", "fragments.csv", "distribution.csv", "fragments.png", "distribution.png"];
+
+/// An empty scratch directory for one test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("fragment-report").join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The inputs of a run: the scenario, the model, the blocks (the small scene's) and a
+/// dynamic.msh written into `dir`.
+struct Inputs {
+    scenario: PathBuf,
+    model: PathBuf,
+    blocks: PathBuf,
+    dynamic: PathBuf,
+}
+
+fn inputs(dir: &Path, dynamic: &[u8]) -> Inputs {
+    let s = small();
+    let i = Inputs {
+        scenario: root().join("tests/scenes/small.json"),
+        model: s.dir.join("model.msh"),
+        blocks: s.dir.join("blocks.json"),
+        dynamic: dir.join("dynamic.msh"),
+    };
+    std::fs::write(&i.dynamic, dynamic).unwrap();
+    i
+}
+
+fn run(i: &Inputs, out: &Path, extra: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_fragment-report"))
+        .arg(&i.scenario)
+        .arg(&i.model)
+        .arg(&i.dynamic)
+        .arg(&i.blocks)
+        .arg("-o")
+        .arg(out.join("report.json"))
+        .arg("--quiet")
+        .args(extra)
+        .output()
+        .expect("run fragment-report")
+}
+
+fn run_ok(i: &Inputs, out: &Path, extra: &[&str]) -> serde_json::Value {
+    std::fs::create_dir_all(out).unwrap();
+    let o = run(i, out, extra);
+    assert!(o.status.success(), "fragment-report failed: {}", String::from_utf8_lossy(&o.stderr));
+    assert!(o.stdout.is_empty(), "--quiet prints nothing");
+    serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap()
+}
+
+/// The constructed run of the goldens: four frames 1e-4 s apart. The flyer rebounds upwards
+/// at 10 m/s throughout; at frame 2 the second-biggest block is freed and flies off; at
+/// frame 3 the biggest block is also freed and cut in two. Freed pieces fly away from the
+/// target's centre at a speed proportional to their distance from it (the halves of the cut
+/// block also apart from each other), so that nothing overlaps in the pictures.
+fn golden_state() -> (Vec<u8>, i64, i64) {
+    let s = small();
+    let m = &s.model;
+    let (b, c) = biggest_two(&s);
+    let flyer: Vec<usize> = (0..m.nodes.len()).filter(|&i| m.body[i] == 1).collect();
+    let centre = |nodes: &[usize]| {
+        let n = nodes.len() as f64;
+        [nodes.iter().map(|&i| m.nodes[i][0]).sum::<f64>() / n, nodes.iter().map(|&i| m.nodes[i][1]).sum::<f64>() / n]
+    };
+    // Away from `from` at 2500 1/s times the distance (m/s).
+    let away = |nodes: &[usize], from: [f64; 2]| {
+        let c = centre(nodes);
+        [2500.0 * (c[0] - from[0]), 2500.0 * (c[1] - from[1])]
+    };
+    let target = [0.01, 0.01];
+    let mut frames = Vec::new();
+    for k in 0..4 {
+        let mut f = FrameSpec::rest(m, k as f64 * 1e-4);
+        f.drift(&flyer, [0.0, 10.0]);
+        if k >= 2 {
+            free_block(m, c, &mut f.state);
+            let nodes = block_nodes(m, c);
+            f.drift(&nodes, away(&nodes, target));
+        }
+        if k >= 3 {
+            let (left, right) = cut_block(m, b, &mut f.state);
+            let mid = centre(&block_nodes(m, b));
+            for half in [&left, &right] {
+                let (v, w) = (away(half, target), away(half, mid));
+                f.drift(half, [v[0] + w[0], v[1] + w[1]]);
+            }
+        }
+        frames.push(f);
+    }
+    (dynamic_msh(&s.mesh, m, &frames), b, c)
+}
+
+/// The biggest block by node count and the next one (ties: the lower id).
+fn biggest_two(s: &Small) -> (i64, i64) {
+    let key = |x: &i64| (block_nodes(&s.model, *x).len(), -*x);
+    let b = (0..s.blocks as i64).max_by_key(key).unwrap();
+    let c = (0..s.blocks as i64).filter(|&x| x != b).max_by_key(key).unwrap();
+    (b, c)
+}
+
+fn compare(produced: &Path, golden: &Path) {
+    let got = std::fs::read_to_string(produced).expect("stage output");
+    if std::env::var_os("UPDATE_GOLDENS").is_some() {
+        std::fs::create_dir_all(golden.parent().unwrap()).unwrap();
+        std::fs::write(golden, &got).unwrap();
+        return;
+    }
+    let want = std::fs::read_to_string(golden)
+        .unwrap_or_else(|_| panic!("{} is missing: run with UPDATE_GOLDENS=1", golden.display()));
+    if got != want {
+        let line = got.lines().zip(want.lines()).position(|(a, b)| a != b).unwrap_or(got.lines().count().min(want.lines().count()));
+        panic!(
+            "{} differs from {} at line {}:\n  got:  {}\n  want: {}\n(if the change is intended: UPDATE_GOLDENS=1, then review `git diff data/golden`)",
+            produced.display(),
+            golden.display(),
+            line + 1,
+            got.lines().nth(line).unwrap_or("<end of file>"),
+            want.lines().nth(line).unwrap_or("<end of file>"),
+        );
+    }
+}
+
+#[test]
+fn the_constructed_run_matches_its_goldens() {
+    let dir = scratch("golden");
+    let (dynamic, b, c) = golden_state();
+    let i = inputs(&dir, &dynamic);
+    let r = run_ok(&i, &dir.join("out"), &[]);
+    let golden = root().join("data/golden/fragment-report");
+    for name in ["report.json", "fragments.csv", "distribution.csv"] {
+        compare(&dir.join("out").join(name), &golden.join(name));
+    }
+    // What the construction says, independently of the goldens.
+    assert_eq!(r["frame"], 3);
+    assert_eq!(r["time"].as_f64(), Some(3.0 * 1e-4));
+    assert_eq!(r["fragments"]["count"], 5, "the rest of the target, block {c}, two halves of block {b}, the flyer");
+    assert_eq!(r["blocks"]["count"], 6);
+    assert_eq!(r["blocks"]["smashed"], 1);
+    assert_eq!(r["blocks"]["smashed_ids"], serde_json::json!([b]));
+    let list = r["fragments"]["list"].as_array().unwrap();
+    let mass: f64 = list.iter().map(|f| f["mass"].as_f64().unwrap()).sum();
+    assert!((mass - 1.056).abs() <= 1e-12 * 1.056);
+    let flyer = list.iter().find(|f| f["blocks"].as_array().unwrap().is_empty()).unwrap();
+    assert!((flyer["velocity"][1].as_f64().unwrap() - 10.0).abs() < 1e-12);
+    assert!((flyer["mass"].as_f64().unwrap() - 0.096).abs() < 1e-15);
+    let freed = list.iter().find(|f| f["blocks"] == serde_json::json!([c]) && f["velocity"][0].as_f64().unwrap().hypot(f["velocity"][1].as_f64().unwrap()) > 1.0);
+    assert!(freed.is_some(), "block {c} flies off whole");
+    assert!(r["distribution"]["x50"].as_f64().unwrap() > 0.0);
+    assert!(r["distribution"]["rosin_rammler"]["n"].as_f64().unwrap() > 0.0);
+    // The report has exactly the DESIGN.md keys (and the documented extras).
+    let keys = |v: &serde_json::Value| v.as_object().unwrap().keys().cloned().collect::<Vec<_>>();
+    assert_eq!(keys(&r), ["blocks", "broken_bonds", "distribution", "fragments", "frame", "scenario", "smash_fraction", "time"]);
+    assert_eq!(keys(&r["fragments"]), ["count", "list"]);
+    assert_eq!(keys(&list[0]), ["area", "blocks", "centroid", "id", "mass", "nodes", "size", "velocity"]);
+    assert_eq!(keys(&r["blocks"]), ["count", "smashed", "smashed_ids"]);
+    assert_eq!(keys(&r["broken_bonds"]), ["inter", "intra"]);
+    assert_eq!(keys(&r["distribution"]), ["rosin_rammler", "x50"]);
+    assert_eq!(keys(&r["distribution"]["rosin_rammler"]), ["n", "xc"]);
+    // The CSV tables: a row per fragment, a row per distinct size ending at 1.
+    let csv = std::fs::read_to_string(dir.join("out/fragments.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 5);
+    let dist = std::fs::read_to_string(dir.join("out/distribution.csv")).unwrap();
+    assert!(dist.lines().last().unwrap().split(',').nth(1) == Some("1"));
+}
+
+#[test]
+fn outputs_are_deterministic() {
+    let dir = scratch("determinism");
+    let (dynamic, _, _) = golden_state();
+    let i = inputs(&dir, &dynamic);
+    run_ok(&i, &dir.join("a"), &[]);
+    run_ok(&i, &dir.join("b"), &[]);
+    for name in OUTPUTS {
+        assert_eq!(std::fs::read(dir.join("a").join(name)).unwrap(), std::fs::read(dir.join("b").join(name)).unwrap(), "{name}");
+    }
+}
+
+/// Decode a PNG: (width, height, RGB bytes).
+fn decode(path: &Path) -> (u32, u32, Vec<u8>) {
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!(info.color_type, png::ColorType::Rgb);
+    buf.truncate(info.buffer_size());
+    (info.width, info.height, buf)
+}
+
+/// Distinct colours and the fraction of non-white pixels.
+fn colours(rgb: &[u8]) -> (usize, f64) {
+    let px: Vec<[u8; 3]> = rgb.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
+    let mut set: Vec<[u8; 3]> = px.clone();
+    set.sort();
+    set.dedup();
+    let ink = px.iter().filter(|p| **p != [255, 255, 255]).count();
+    (set.len(), ink as f64 / px.len() as f64)
+}
+
+#[test]
+fn the_pictures_have_their_size_and_show_the_fragments() {
+    let dir = scratch("pictures");
+    let (dynamic, _, _) = golden_state();
+    let i = inputs(&dir, &dynamic);
+    let out = dir.join("out");
+    run_ok(&i, &out, &[]);
+    let (w, h, rgb) = decode(&out.join("fragments.png"));
+    assert_eq!((w, h), report::figures::strip_size(4), "four panels by default");
+    assert_eq!((w, h), (1920, 534));
+    let (n, ink) = colours(&rgb);
+    assert!(n >= 6, "5 fragment colours and the boundary lines at least, got {n}");
+    assert!(ink > 0.05, "the strip is not blank: {ink}");
+    // Every fragment's colour is in the last panel.
+    let last_panel: Vec<u8> = rgb
+        .chunks(3 * w as usize)
+        .flat_map(|row| row[3 * 1440..].to_vec())
+        .collect();
+    for id in 0..5 {
+        let c = report::picture::palette(id);
+        assert!(last_panel.chunks(3).any(|p| p == c), "fragment {id} is drawn in its colour");
+    }
+    let (w, h, rgb) = decode(&out.join("distribution.png"));
+    assert_eq!((w, h), report::figures::DISTRIBUTION_PX);
+    let (n, ink) = colours(&rgb);
+    assert!(n > 10 && ink > 0.02, "{n} colours, {ink} ink");
+    assert!(rgb.chunks(3).any(|p| p == [210, 30, 30]), "the fit is drawn in red");
+    assert!(rgb.chunks(3).any(|p| p == [20, 70, 200]), "the curve is drawn in blue");
+    // --frames picks the panels.
+    let out2 = dir.join("two");
+    run_ok(&i, &out2, &["--frames", "0,3"]);
+    assert_eq!(decode(&out2.join("fragments.png")).0, 960);
+}
+
+#[test]
+fn frame_and_smash_fraction_options() {
+    let dir = scratch("options");
+    let (dynamic, b, _) = golden_state();
+    let i = inputs(&dir, &dynamic);
+    let r = run_ok(&i, &dir.join("f1"), &["--frame", "1"]);
+    assert_eq!((r["frame"].as_i64(), r["fragments"]["count"].as_u64()), (Some(1), Some(2)));
+    // Two sizes (target, flyer): the law passes through both step middles.
+    let (xc, n) = (r["distribution"]["rosin_rammler"]["xc"].as_f64().unwrap(), r["distribution"]["rosin_rammler"]["n"].as_f64().unwrap());
+    let flyer_size = (4.0 * 0.01 * 0.004 / std::f64::consts::PI).sqrt();
+    let p = 1.0 - (-(flyer_size / xc).powf(n)).exp();
+    assert!((p - 0.5 * 0.096 / 1.056).abs() < 1e-9, "{p}");
+    let r = run_ok(&i, &dir.join("f2"), &["--frame", "2"]);
+    assert_eq!((r["fragments"]["count"].as_u64(), r["blocks"]["smashed"].as_u64()), (Some(3), Some(0)));
+    // The cut halves of block b: smashed at 5 %, not at 50 % (unless exactly even).
+    let r = run_ok(&i, &dir.join("half"), &["--smash-fraction", "0.5"]);
+    let smashed = r["blocks"]["smashed_ids"].as_array().unwrap().clone();
+    assert!(smashed.is_empty() || smashed == [serde_json::json!(b)]);
+    let o = run(&i, &dir.join("half"), &["--smash-fraction", "0.7"]);
+    assert_eq!(o.status.code(), Some(2), "a fraction above 0.5 is refused");
+}
+
+/// A run that must fail on bad input: exit status 2, one line naming `file`, no output.
+fn refused(i: &Inputs, dir: &Path, extra: &[&str], file: &Path, says: &str) {
+    let out = dir.join("out");
+    let _ = std::fs::remove_dir_all(&out);
+    std::fs::create_dir_all(&out).unwrap();
+    let o = run(i, &out, extra);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert_eq!(err.lines().count(), 1, "one line: {err}");
+    assert!(err.contains(&file.display().to_string()), "names {}: {err}", file.display());
+    assert!(err.contains(says), "says {says:?}: {err}");
+    assert_eq!(std::fs::read_dir(&out).unwrap().count(), 0, "no output, no temporary file: {err}");
+}
+
+#[test]
+fn bad_inputs_exit_2_with_no_output() {
+    let s = small();
+    let m = &s.model;
+    let dir = scratch("bad");
+    let frames = vec![FrameSpec::rest(m, 0.0), FrameSpec::rest(m, 1e-5)];
+    let good = dynamic_msh(&s.mesh, m, &frames);
+    let text = String::from_utf8(good.clone()).unwrap();
+    let i = inputs(&dir, &good);
+
+    // A frame that is not in the file.
+    refused(&i, &dir, &["--frame", "2"], &i.dynamic, "frame 2 is out of range");
+    refused(&i, &dir, &["--frames", "0,5"], &i.dynamic, "frame 5 is out of range");
+
+    // A missing field: drop every velocity block.
+    let mut mesh = msh::read(&text).unwrap();
+    mesh.node_data.retain(|b| b.name != "velocity");
+    let mut bytes = Vec::new();
+    msh::write(&mesh, &mut bytes).unwrap();
+    std::fs::write(&i.dynamic, &bytes).unwrap();
+    refused(&i, &dir, &[], &i.dynamic, "no $NodeData \"velocity\"");
+
+    // No state at all.
+    let mut mesh = msh::read(&text).unwrap();
+    mesh.element_data.retain(|b| b.name != "state");
+    let mut bytes = Vec::new();
+    msh::write(&mesh, &mut bytes).unwrap();
+    std::fs::write(&i.dynamic, &bytes).unwrap();
+    refused(&i, &dir, &[], &i.dynamic, "no $ElementData \"state\"");
+
+    // A state with one bond fewer than the model.
+    let mut mesh = msh::read(&text).unwrap();
+    let last = mesh.elements.last().unwrap().tag;
+    for b in &mut mesh.element_data {
+        let keep: Vec<bool> = b.tags.iter().map(|t| *t != last).collect();
+        let comps = b.components;
+        b.values = b.values.chunks(comps).zip(&keep).filter(|(_, k)| **k).flat_map(|(v, _)| v.to_vec()).collect();
+        b.tags.retain(|t| *t != last);
+    }
+    let mut bytes = Vec::new();
+    msh::write(&mesh, &mut bytes).unwrap();
+    std::fs::write(&i.dynamic, &bytes).unwrap();
+    refused(&i, &dir, &[], &i.dynamic, &format!("no value for bond {last}"));
+
+    // The state of another model: its mesh lacks a bond of this one.
+    let mut mesh = msh::read(&text).unwrap();
+    mesh.elements.pop();
+    for b in &mut mesh.element_data {
+        b.values.truncate(b.values.len() - b.components);
+        b.tags.pop();
+    }
+    let mut bytes = Vec::new();
+    msh::write(&mesh, &mut bytes).unwrap();
+    std::fs::write(&i.dynamic, &bytes).unwrap();
+    refused(&i, &dir, &[], &i.dynamic, "not a state of this model");
+
+    // A state code that is not 0, 1 or 2.
+    let mut frames3 = frames.clone();
+    frames3[1].state[3] = 7;
+    std::fs::write(&i.dynamic, dynamic_msh(&s.mesh, m, &frames3)).unwrap();
+    refused(&i, &dir, &[], &i.dynamic, "expected 0, 1 or 2");
+
+    // A truncated file.
+    std::fs::write(&i.dynamic, &good[..good.len() / 2]).unwrap();
+    refused(&i, &dir, &[], &i.dynamic, "line");
+
+    // A missing file.
+    std::fs::remove_file(&i.dynamic).unwrap();
+    refused(&i, &dir, &[], &i.dynamic, "cannot read");
+
+    // A model that is not a model, and blocks that do not fit the scene.
+    std::fs::write(&i.dynamic, &good).unwrap();
+    let bad_model = dir.join("model.msh");
+    std::fs::write(&bad_model, "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n").unwrap();
+    let j = Inputs { model: bad_model.clone(), ..inputs(&dir, &good) };
+    refused(&j, &dir, &[], &bad_model, "mass");
+    let blocks: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&i.blocks).unwrap()).unwrap();
+    let mut fewer = blocks.clone();
+    fewer["bodies"][0]["blocks"].as_array_mut().unwrap().pop();
+    let bad_blocks = dir.join("blocks.json");
+    std::fs::write(&bad_blocks, serde_json::to_string(&fewer).unwrap()).unwrap();
+    let j = Inputs { blocks: bad_blocks.clone(), ..inputs(&dir, &good) };
+    refused(&j, &dir, &[], &bad_blocks, "bodies[0]");
+}
