@@ -5,9 +5,9 @@ CARGO   ?= cargo
 BIN     := target/release
 BUILD   := build
 QUIET   ?=
-STAGES  := voronoi-gen dvib-mesh classify-bonds plot-model solve-dynamic fragment-report
+STAGES  := voronoi-gen dvib-mesh classify-bonds plot-model solve-static solve-dynamic fragment-report
 
-.PHONY: all deps test goldens bench bench-peer tunnel clean FORCE
+.PHONY: all deps test goldens bench bench-static bench-peer clean FORCE
 .DELETE_ON_ERROR:
 
 all: impact
@@ -27,12 +27,17 @@ goldens: deps
 	$(CARGO) build --release --workspace --bins
 	UPDATE_GOLDENS=1 $(CARGO) test --release -p chain-tests --test golden
 	UPDATE_GOLDENS=1 $(CARGO) test --release -p fragment-report --test cli
+	UPDATE_GOLDENS=1 $(CARGO) test --release -p solve-static --test golden
 
 ## Benchmarks: classify-bonds time and peak memory against problem size, then the explicit
 ## bond kernel (bond updates per second with 1 and 2 threads, bytes per bond).
 bench: deps $(addprefix $(BIN)/,$(STAGES)) $(BIN)/bench-kernel
 	/usr/bin/python3 scripts/bench_classify.py
 	$(BIN)/bench-kernel --sizes 1e4,1e5,1e6,4e6 --threads 1,2 --steps 100
+
+## Factorisation and solve time of the static stage against degrees of freedom.
+bench-static: deps
+	$(CARGO) run --release -p statics --example bench
 
 ## Our kernel against LAMMPS peri/pmb on the same bond count (installs Debian's lammps).
 bench-peer: deps $(BIN)/bench-kernel

@@ -36,3 +36,10 @@ $(BUILD)/$(1)/vtu/frames.pvd: $(BUILD)/$(1)/dynamic.msh scripts/msh_to_vtu.py
 $(1)-vtu: deps $(BUILD)/$(1)/vtu/frames.pvd
 .PHONY: $(1)-vtu
 endef
+
+# The implicit static stage (in-situ stress and gravity): $(1) scene name, $(2) scenario file.
+define static
+$(BUILD)/$(1)/static.msh: $(2) $(BUILD)/$(1)/model.msh $(BIN)/solve-static
+	$(BIN)/solve-static $(2) $(BUILD)/$(1)/model.msh -o $$@ $(QUIET)
+$(1): $(BUILD)/$(1)/static.msh
+endef

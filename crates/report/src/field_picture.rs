@@ -83,6 +83,7 @@ pub fn diverging(t: f64) -> Rgb {
 }
 
 /// The map and range a scene's values get.
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // NaN-aware on purpose
 pub fn range_of(values: &[f64], map: Option<ColourMap>) -> (ColourMap, f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for v in values.iter().filter(|v| v.is_finite()) {
@@ -111,6 +112,7 @@ pub fn range_of(values: &[f64], map: Option<ColourMap>) -> (ColourMap, f64, f64)
     (map, lo, hi)
 }
 
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // NaN-aware on purpose
 /// Round tick positions (1, 2 or 5 times a power of ten) inside `[lo, hi]`, about `n` of them.
 pub fn ticks(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     if !(hi > lo) || n == 0 {
