@@ -43,3 +43,10 @@ $(BUILD)/$(1)/static.msh: $(2) $(BUILD)/$(1)/model.msh $(BIN)/solve-static
 	$(BIN)/solve-static $(2) $(BUILD)/$(1)/model.msh -o $$@ $(QUIET)
 $(1): $(BUILD)/$(1)/static.msh
 endef
+
+# The explicit stage started from the static state, after the excavation: $(1) scene, $(2) scenario.
+define dynamic_after_static
+$(BUILD)/$(1)/dynamic.msh: $(2) $(BUILD)/$(1)/model.msh $(BUILD)/$(1)/static.msh $(BIN)/solve-dynamic
+	$(BIN)/solve-dynamic $(2) $(BUILD)/$(1)/model.msh --initial $(BUILD)/$(1)/static.msh -o $$@ $(QUIET)
+$(1): $(BUILD)/$(1)/dynamic.msh
+endef

@@ -18,13 +18,19 @@ pub struct FileLayout {
 }
 
 impl FileLayout {
-    pub fn new(mesh: &Mesh, model: &dvib::Model) -> Self {
+    /// `bond_tags`: the element tag of each model bond, model order.
+    pub fn new(model: &dvib::Model, bond_tags: Vec<usize>) -> Self {
         FileLayout {
             node_tags: model.node_tags.clone(),
             cell_tags: model.cells.iter().map(|c| c.tag).collect(),
-            bond_tags: mesh.elements.iter().filter(|e| e.entity_dim == 1).map(|e| e.tag).collect(),
+            bond_tags,
         }
     }
+}
+
+/// The element tags of the bonds of a model file, in file (= model) order.
+pub fn bond_tags(mesh: &Mesh) -> Vec<usize> {
+    mesh.elements.iter().filter(|e| e.entity_dim == 1).map(|e| e.tag).collect()
 }
 
 /// The time of each frame: 0, interval, 2 interval, ..., and the end of the run.
@@ -49,12 +55,21 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> StageError + '_ {
 }
 
 impl FrameWriter {
-    /// Write the mesh (nodes, cells, bonds, groups; no model data) to a temporary file.
-    pub fn create(output: &Path, model_mesh: &Mesh) -> Result<Self, StageError> {
+    /// Write the mesh (nodes, cells, bonds, groups; no model data) to a temporary file: the
+    /// nodes and elements of the layout only (an excavation removes some), in file order.
+    pub fn create(output: &Path, model_mesh: &Mesh, l: &FileLayout) -> Result<Self, StageError> {
         let tmp = stage::temporary_beside(output);
         let file = File::create(&tmp).map_err(io(&tmp))?;
         let mut w = BufWriter::with_capacity(1 << 20, file);
-        let mesh = Mesh { node_data: vec![], element_data: vec![], ..model_mesh.clone() };
+        let nodes: std::collections::HashSet<usize> = l.node_tags.iter().copied().collect();
+        let elements: std::collections::HashSet<usize> = l.cell_tags.iter().chain(&l.bond_tags).copied().collect();
+        let mesh = Mesh {
+            node_data: vec![],
+            element_data: vec![],
+            nodes: model_mesh.nodes.iter().filter(|n| nodes.contains(&n.tag)).cloned().collect(),
+            elements: model_mesh.elements.iter().filter(|e| elements.contains(&e.tag)).cloned().collect(),
+            ..model_mesh.clone()
+        };
         msh::write(&mesh, &mut w).map_err(io(&tmp))?;
         Ok(FrameWriter { tmp, w: Some(w) })
     }

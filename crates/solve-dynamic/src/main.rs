@@ -6,6 +6,7 @@
 //! over time, dt and its stable bound, speed). A run that goes unstable stops with a message
 //! naming the step and writes the last good state to `<output>.last-good.msh` instead.
 
+mod excavation;
 mod frames;
 mod scene;
 
@@ -26,6 +27,11 @@ struct Args {
     scenario: PathBuf,
     /// The model (classify-bonds).
     model: PathBuf,
+    /// Start from this static state (solve-static's static.msh): its displacements and bond
+    /// states, after removing the scenario's `excavation` region (cells by centroid, with
+    /// their bonds' share and mass).
+    #[arg(long)]
+    initial: Option<PathBuf>,
     /// Output: dynamic.msh (dynamic.json is written beside it).
     #[arg(short = 'o', long = "output")]
     output: PathBuf,
@@ -41,8 +47,12 @@ struct Args {
 }
 
 fn run(args: Args) -> Result<(), StageError> {
+    let mut inputs: Vec<&std::path::Path> = vec![&args.scenario, &args.model];
+    if let Some(p) = &args.initial {
+        inputs.push(p);
+    }
     stage::check_outputs(
-        &[&args.scenario, &args.model],
+        &inputs,
         &[args.output.clone(), stage::beside(&args.output, "json"), stage::beside(&args.output, "last-good.msh"), stage::beside(&args.output, "last-good.json")],
     )?;
     let s = stage::read_scenario(&args.scenario)?;
@@ -54,9 +64,27 @@ fn run(args: Args) -> Result<(), StageError> {
     let mesh = msh::read(&text).map_err(|e| StageError::input(&args.model, e))?;
     drop(text);
     let model = model_io::from_msh(&mesh, s.thickness).map_err(|e| StageError::input(&args.model, e))?;
-    let layout = frames::FileLayout::new(&mesh, &model);
+    let bond_tags = frames::bond_tags(&mesh);
+    let (model, bond_tags, initial) = match &args.initial {
+        None => (model, bond_tags, None),
+        Some(path) => {
+            let text = stage::read_text(path)?;
+            let state = msh::read(&text).map_err(|e| StageError::input(path, e))?;
+            let init = excavation::from_static(&s, model, bond_tags, &state).map_err(|e| StageError::input(path, e))?;
+            if !args.quiet && s.excavation.is_some() {
+                let [c, b, n] = init.removed;
+                println!("solve-dynamic: excavation removed {c} cells, {b} bonds, {n} nodes");
+            }
+            (init.model, init.bond_tags, Some((init.displacement, init.state)))
+        }
+    };
+    let layout = frames::FileLayout::new(&model, bond_tags);
 
     let mut options = scene::options(&s, &model);
+    if let Some((displacement, state)) = initial {
+        options.initial_displacement = displacement;
+        options.initial_state = state;
+    }
     options.dt = match dynamic.dt {
         TimeStep::Auto => solve::TimeStep::Auto { fraction: 0.9 },
         TimeStep::Fixed(dt) => solve::TimeStep::Fixed(dt),
@@ -92,7 +120,7 @@ fn run(args: Args) -> Result<(), StageError> {
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
 
-    let mut writer = frames::FrameWriter::create(&args.output, &mesh)?;
+    let mut writer = frames::FrameWriter::create(&args.output, &mesh, &layout)?;
     let started = Instant::now();
     let mut failure = None;
     'frames: for (k, &target) in frame_times.iter().enumerate() {
