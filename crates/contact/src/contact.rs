@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::grid::Grid;
-use crate::topology::{Surface, Topology};
+use crate::topology::{SurfEdge, Surface, Topology};
 use crate::{ContactError, ContactParams};
 
 /// What one force evaluation found. Energies are per unit thickness in the units of the
@@ -106,8 +106,9 @@ fn add_to(f: &mut [f64; 2], s: f64, v: [f64; 2]) {
 /// Whether direction `d` from surface node `k` (at `xk`) lies in its exterior region:
 /// strictly outside the closed slab of every surface edge at it (d . (w - v) < 0) and
 /// outside every full cell's closed corner at it. Then the closest point of its piece's
-/// surface is the node itself. (The slab boundaries belong to the edges, which take half
-/// each there, so that a junction of a flat face is never counted twice.)
+/// surface is the node itself. (The slab boundaries belong to the edges, which share a
+/// junction by the nearest-edge rule, so that a junction of a flat face is never counted
+/// twice.)
 #[inline]
 fn exterior(surf: &Surface, x: &[[f64; 2]], k: usize, xk: [f64; 2], d: [f64; 2]) -> bool {
     for &w in surf.vertex_edges(k) {
@@ -121,6 +122,87 @@ fn exterior(surf: &Surface, x: &[[f64; 2]], k: usize, xk: [f64; 2], d: [f64; 2])
         }
     }
     true
+}
+
+/// Where a node at `xp` lies against a surface edge.
+#[derive(Clone, Copy, Debug)]
+enum EdgeGap {
+    /// A zero-length edge, or the node exactly on a two-sided edge (no normal direction).
+    Degenerate,
+    /// The node does not project on the edge (t outside [0, 1]).
+    Outside,
+    /// Projection parameter t in [0, 1], gap g (signed for a one-sided edge: negative behind
+    /// it) and unit normal n (from the edge towards the node's side, or outward).
+    Over { t: f64, g: f64, n: [f64; 2] },
+}
+
+/// The gap of a node at `xp` to the surface edge `se` (see [`EdgeGap`]). Every use of an
+/// edge goes through this one function, so that two evaluations of the same node against
+/// the same edge give the same bits (the nearest-edge rule compares them).
+#[inline]
+fn edge_gap(x: &[[f64; 2]], se: SurfEdge, xp: [f64; 2]) -> EdgeGap {
+    let (xa, xb) = (x[se.a as usize], x[se.b as usize]);
+    let u = sub(xb, xa);
+    let l2 = dot(u, u);
+    if !(l2 > 0.0) {
+        return EdgeGap::Degenerate;
+    }
+    let d = sub(xp, xa);
+    let t = dot(d, u) / l2;
+    if !(0.0..=1.0).contains(&t) {
+        return EdgeGap::Outside;
+    }
+    if se.one_sided {
+        // Signed gap: negative behind the surface, so a node pushed past the face is still
+        // pushed back out.
+        let l = l2.sqrt();
+        let n = [u[1] / l, -u[0] / l];
+        EdgeGap::Over { t, g: dot(d, n), n }
+    } else {
+        let c = [d[0] - t * u[0], d[1] - t * u[1]];
+        let g = dot(c, c).sqrt();
+        if !(g > 0.0) {
+            return EdgeGap::Degenerate;
+        }
+        EdgeGap::Over {
+            t,
+            g,
+            n: [c[0] / g, c[1] / g],
+        }
+    }
+}
+
+/// The share (0, 1/2, 1/3, ...) of the contact of a node at `xp` with surface edge `e`, over
+/// which it lies with gap `g`: where it also lies over another surface edge that meets `e`
+/// at one of its ends (over a junction, or in the region where the slabs of the two edges
+/// of a concave corner overlap), only the nearer edge (smaller |gap|) counts, and edges at
+/// equal distance share it. So each pass sees the distance to the other piece's surface
+/// polyline, which is continuous: at the limit of the overlap of a concave corner the edge
+/// left behind is the farther one. (Counting both there, as an overlap of slabs would,
+/// doubles the contact inside the overlap and makes the energy jump by a whole contact
+/// where the node leaves it: at the junctions of two faces pressed together, where a tiny
+/// deformation makes each junction slightly concave or convex.)
+#[inline]
+fn edge_share(surf: &Surface, x: &[[f64; 2]], e: u32, xp: [f64; 2], g: f64) -> f64 {
+    let se = surf.edges[e as usize];
+    let mut ties = 0u32;
+    for v in [se.a, se.b] {
+        let kv = surf.local[v as usize] as usize;
+        for &e2 in surf.vertex_edge_indices(kv) {
+            if e2 == e {
+                continue;
+            }
+            if let EdgeGap::Over { g: g2, .. } = edge_gap(x, surf.edges[e2 as usize], xp) {
+                if g2.abs() < g.abs() {
+                    return 0.0;
+                }
+                if g2.abs() == g.abs() {
+                    ties += 1;
+                }
+            }
+        }
+    }
+    1.0 / f64::from(1 + ties)
 }
 
 /// Fills a CSR (`start`, `out`) from `(row, value)` pairs by a stable counting sort: rows
@@ -503,8 +585,11 @@ impl Contact {
     /// contact is a candidate, and a contact adds at most 2 k_p |w_i| <= 2 k_p to the
     /// Gershgorin row sum of its node i (weights w = 1, 1 - t, t), so with these values the
     /// solver's bound omega^2 <= max_i 2 (sum of k at i) / m_i counts contact exactly as it
-    /// counts bonds. It over-counts (a node sees 2-3 times more candidates than contacts);
-    /// a smaller skin tightens it. The geometric part of the contact tangent, of relative
+    /// counts bonds. (A node-node pair p, q that counts twice, p against the vertex q and q
+    /// against the vertex p, is still covered: q lies within d_c of an edge at p and
+    /// outside its slab, so that node-edge candidate of q, which also loads p, is inactive
+    /// and pays for the second half.) It over-counts (a node sees 2-3 times more candidates
+    /// than contacts); a smaller skin tightens it. The geometric part of the contact tangent, of relative
     /// size (d_c - g) / g or (d_c - g) / (edge length), is not counted: it stays below about
     /// a third while penetrations stay below d_c / 4. Re-read after every call whose
     /// [`ContactStep::rebuilt`] is true. All zeros with one piece or before the first build.
@@ -607,40 +692,23 @@ impl Contact {
         let f = forces_out;
         for (k, &p) in surf.nodes.iter().enumerate() {
             let xp = x[p as usize];
-            // Node against edge: only when the projection falls on the edge.
+            // Node against edge: only when the projection falls on the edge, and only the
+            // nearest of the edges meeting there (see `edge_share`).
             for &e in &self.ce[self.ce_start[k] as usize..self.ce_start[k + 1] as usize] {
                 let se = surf.edges[e as usize];
-                let (xa, xb) = (x[se.a as usize], x[se.b as usize]);
-                let u = sub(xb, xa);
-                let l2 = dot(u, u);
-                if !(l2 > 0.0) {
-                    step.skipped += 1;
-                    continue;
-                }
-                let d = sub(xp, xa);
-                let t = dot(d, u) / l2;
-                if !(0.0..=1.0).contains(&t) {
-                    continue;
-                }
-                // Exactly over an end, the node is over the junction of two edges (or on the
-                // boundary of a corner's exterior region): each edge takes half.
-                let share = if t == 0.0 || t == 1.0 { 0.5 } else { 1.0 };
-                let (g, n) = if se.one_sided {
-                    // Signed gap: negative behind the surface, so a node pushed past the
-                    // face is still pushed back out.
-                    let l = l2.sqrt();
-                    let n = [u[1] / l, -u[0] / l];
-                    (dot(d, n), n)
-                } else {
-                    let c = [d[0] - t * u[0], d[1] - t * u[1]];
-                    let g = dot(c, c).sqrt();
-                    if !(g > 0.0) {
+                let (t, g, n) = match edge_gap(x, se, xp) {
+                    EdgeGap::Over { t, g, n } => (t, g, n),
+                    EdgeGap::Outside => continue,
+                    EdgeGap::Degenerate => {
                         step.skipped += 1;
                         continue;
                     }
-                    (g, [c[0] / g, c[1] / g])
                 };
                 if !(g < dc && g > -dc) {
+                    continue;
+                }
+                let share = edge_share(surf, x, e, xp, g);
+                if share == 0.0 {
                     continue;
                 }
                 let pen = dc - g;
@@ -662,9 +730,14 @@ impl Contact {
                     });
                 }
             }
-            // Node against node (a vertex of each surface): only when each lies in the
-            // other's exterior region (corner against corner, or a loose node); each pair
-            // once (the list holds it under its lower surface node).
+            // Node against vertex: p against the vertex vn of the other surface when p lies
+            // in vn's exterior region (its nearest point of that surface is vn), and vn
+            // against the vertex p when vn lies in p's; once for each that holds, so that each
+            // pass is the distance to the other surface polyline, continuous where a node
+            // crosses from an edge's slab into a vertex's exterior region. A loose node (no
+            // surface edge) is no vertex of a surface: the nodes of a face do not push a
+            // loose node lying over it (which would make the face rough), and two loose
+            // nodes count once. Each pair is held once, under its lower surface node.
             for &vk in &self.cv[self.cv_start[k] as usize..self.cv_start[k + 1] as usize] {
                 let vk = vk as usize;
                 let vn = surf.nodes[vk];
@@ -674,7 +747,14 @@ impl Contact {
                 if !(g2 < dc * dc) {
                     continue;
                 }
-                if !exterior(surf, x, vk, xv, d) || !exterior(surf, x, k, xp, [-d[0], -d[1]]) {
+                let (vertex_k, vertex_v) = (!surf.vertex_edges(k).is_empty(), !surf.vertex_edges(vk).is_empty());
+                let count = if vertex_k || vertex_v {
+                    u8::from(vertex_v && exterior(surf, x, vk, xv, d))
+                        + u8::from(vertex_k && exterior(surf, x, k, xp, [-d[0], -d[1]]))
+                } else {
+                    1
+                };
+                if count == 0 {
                     continue;
                 }
                 let g = g2.sqrt();
@@ -684,10 +764,11 @@ impl Contact {
                 }
                 let n = [d[0] / g, d[1] / g];
                 let pen = dc - g;
-                let f_n = kp * pen;
+                let c = f64::from(count);
+                let f_n = c * kp * pen;
                 add_to(&mut f[p as usize], f_n, n);
                 add_to(&mut f[vn as usize], -f_n, n);
-                step.energy += 0.5 * kp * pen * pen;
+                step.energy += c * 0.5 * kp * pen * pen;
                 step.active += 1;
                 step.deepest_penetration = step.deepest_penetration.max(pen);
                 if mu > 0.0 {

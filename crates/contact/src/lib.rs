@@ -49,32 +49,54 @@
 //! a crack whose tip still holds) is not treated.
 //!
 //! # Law
-//! Two kinds of contact, so that the gap is the distance to the other piece's surface
-//! polyline and the surface is smooth:
+//! Two passes, nodes of A against the surface of B and nodes of B against the surface of A,
+//! each with the distance from a node to the other piece's surface polyline as the gap, so
+//! that the energy is continuous and the surface smooth. Two kinds of contact:
 //! - *node-edge*: a surface node p and a surface edge [a, b] of another piece, when p
-//!   projects on the edge (0 <= t <= 1, t the projection parameter; exactly at an end, over
-//!   the junction of two edges, each takes half). The gap g is the distance to the edge
+//!   projects on the edge (0 <= t <= 1, t the projection parameter) and the edge is the
+//!   nearest of the surface edges that meet it at its ends and over which p also lies: over
+//!   a junction, or where the slabs of the two edges of a concave corner overlap, only the
+//!   edge with the smaller |g| counts, and edges at equal |g| share (a node exactly over a
+//!   junction of a flat face takes half from each). The gap g is the distance to the edge
 //!   line, signed for a one-sided edge (negative behind it, so a node pushed past a face is
 //!   still pushed back out).
-//! - *node-node*: two surface nodes of different pieces, when each lies in the other's
-//!   *exterior region*: it projects strictly beyond the node on every surface edge at the
-//!   node, and lies outside every full cell's corner there. This is corner against corner,
-//!   or a loose node; g = |p - q|. Each pair counts once.
+//! - *node-vertex*: a surface node p and a *vertex* q of another piece's surface (a surface
+//!   node with a surface edge), when p lies in q's *exterior region*: it projects strictly
+//!   beyond q on every surface edge at q, and lies outside every full cell's corner there,
+//!   so that its nearest point of that surface is q; g = |p - q|. A pair p, q counts once
+//!   for each direction that holds (p in q's region, q in p's): twice for two corners facing
+//!   each other, once for a corner against a face node. A loose node (no surface edge) is
+//!   no vertex: it is pushed by the vertices whose region it is in, but the nodes of a face
+//!   never push a loose node lying over the face; two loose nodes count once.
 //!
-//! On a face the regions do not overlap (a junction's exterior region does not reach over
-//! the face; a node exactly over a junction is shared half and half by its two edges) and
-//! they meet with equal gaps and normals, so a node sliding over a flat face made of many
-//! edges feels exactly the normal force k_p (d_c - g), with no bump at the junctions; a
-//! face's own nodes never push a node that lies over the face (it is not in their exterior
-//! region), which is what makes node-to-node contact rough. While |g| < d_c the normal force
-//! f_n = k_p (d_c - g) acts on p along the normal n and on the edge ends with weights
-//! (1 - t) and t (or on the other node), equal and opposite, so momentum (and, for the
-//! normal force, angular momentum) is conserved. The force is the gradient of the penalty
-//! energy 0.5 k_p (d_c - g)^2, reported as [`ContactStep::energy`]. Both passes are done
-//! (nodes of A against edges of B and nodes of B against edges of A), so two flat faces in
-//! contact see about twice the stiffness of one pass. The energy is continuous everywhere
-//! (C1 on faces and at convex corners); it jumps where a node leaves an edge's slab at a
-//! concave corner sharper than 90 degrees while within d_c of it, or gets d_c behind a face.
+//! So each pass is continuous: where p crosses from an edge's slab into a vertex's exterior
+//! region, the edge gap is |p - q| with the same normal; at the limit of the overlap of a
+//! concave corner, the edge left behind is the farther one. On a flat face the regions meet
+//! with equal gaps and normals, so a node sliding over a face made of many edges feels
+//! exactly the normal force k_p (d_c - g), with no bump at the junctions. (The first law
+//! counted a node-node pair only when each node lay in the other's exterior region, and
+//! both edges of an overlap: the energy then jumped by a whole contact wherever one of the
+//! two regions was entered while the nodes were within d_c. At the faces of structured
+//! meshes pressed together, nodes over nodes, each junction is made slightly concave or
+//! convex by the deformation, and an elastic impact gained 3 % of its energy however small
+//! dt.) The price of continuity: the face nodes within d_c of a block's corner and in its
+//! exterior region push the corner, so a corner sliding over a face feels a small
+//! conservative ripple, about sqrt(delta / (2 d_c)) of its normal force at penetration
+//! delta (1e-4 of it for a block resting under gravity with the default penalty).
+//!
+//! While |g| < d_c the normal force f_n = k_p (d_c - g) (times the share or count) acts on p
+//! along the normal n and on the edge ends with weights (1 - t) and t (or on the other
+//! node), equal and opposite, so momentum (and, for the normal force, angular momentum) is
+//! conserved. The force is the gradient of the penalty energy 0.5 k_p (d_c - g)^2, reported
+//! as [`ContactStep::energy`]. Two flat faces in contact see about twice the stiffness of
+//! one pass. The energy is continuous except where a node gets d_c behind a face, or passes
+//! behind a concave corner (in no edge's slab) or behind a corner sharper than 90 degrees
+//! (where the nearest edge can change between gaps of opposite signs); its gradient has a
+//! kink at g = d_c and where the nearest edge of an overlap changes. The kink at g = d_c is
+//! what is left of the energy error of an explicit step: a node that reaches d_c within a
+//! step of relative motion v dt costs up to k_p (v dt)^2 / 8, second order in dt (a whole
+//! flat face entering within one step at 0.9 of the stable bound, all its nodes at the same
+//! phase: up to 0.4 % of the impact energy for a flyer of 8 x 8 cells, 0.9 % for 8 x 4).
 //!
 //! # Friction: viscous regularisation capped at Coulomb
 //! With v_t the relative tangential velocity at the contact point (node minus edge point),

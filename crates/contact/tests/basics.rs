@@ -374,19 +374,27 @@ fn exactly_aligned_nodes_are_not_a_soft_or_hard_spot() {
     println!(
         "aligned: energy {e0:.6e} J, lift {f0:.6e} N; shifted 1e-9 h: {e1:.6e}, {f1:.6e}; half a cell: {e2:.6e}, {f2:.6e}"
     );
-    // Shifted by any amount below a cell, 4 nodes of each strip lie over the other's face
-    // (the fifth hangs past its end): 8 full contacts at penetration 0.4 d_c. Aligned, the
-    // 3 inner nodes of each strip are over junctions (two halves each) and the end nodes over
-    // the end of the face (one half each, the other half from the other strip's end node):
-    // the same 8.
+    // Each pass sees the distance to the other strip's surface, so every node within d_c of
+    // it is one full contact at penetration 0.4 d_c. Aligned, the 3 inner nodes of each strip
+    // are over junctions (the nearer edge, or two halves) and the end nodes exactly over the
+    // end of the other's face (the edge's slab is closed): 10. Shifted by 1e-9 h, the same
+    // 10: 4 nodes of each strip over the other's face, and the end node hanging past it in
+    // the exterior region of the other's corner node, 0.6 d_c away. (Before, the end pair
+    // counted once; but then a node passing from a face into a corner's exterior region lost
+    // its contact whenever the corner did not also lie in its own exterior region, and the
+    // energy jumped by a whole contact.) Half a cell over, the corner nodes are more than
+    // d_c apart: the 8 over the faces.
     let pen = 0.4 * p.distance;
-    let (e_want, f_want) = (8.0 * 0.5 * p.stiffness * pen * pen, 8.0 * p.stiffness * pen);
-    for (e, f) in [(e0, f0), (e1, f1), (e2, f2)] {
+    let one = (0.5 * p.stiffness * pen * pen, p.stiffness * pen);
+    for ((e, f), n) in [((e0, f0), 10.0), ((e1, f1), 10.0), ((e2, f2), 8.0)] {
+        let (e_want, f_want) = (n * one.0, n * one.1);
         assert!(
             (e - e_want).abs() <= 1e-9 * e_want && (f - f_want).abs() <= 1e-9 * f_want,
             "{e} vs {e_want}, {f} vs {f_want}"
         );
     }
+    // Not a soft or hard spot: exactly aligned and shifted by 1e-9 h agree to round-off.
+    assert!((e0 - e1).abs() <= 1e-9 * e0 && (f0 - f1).abs() <= 1e-9 * f0);
 }
 
 #[test]

@@ -215,9 +215,10 @@ fn stale_list_within_half_the_skin_gives_the_bits_of_a_fresh_one() {
 #[test]
 fn force_is_the_gradient_of_the_penalty_energy() {
     // Central differences of the energy against the frictionless force, at random nodes of
-    // random scenes. The energy is C1 except where a node crosses the limit of the region
-    // of a concave corner or reaches d_c behind a face: a few samples may sit across such a
-    // seam, so at most 1 % may disagree.
+    // random scenes. The energy is C1 except at g = d_c, where the nearest edge of the
+    // overlap of a concave corner changes, and where it is not continuous (d_c behind a face,
+    // behind a concave or sharp corner): a few samples may sit across such a seam, so at most
+    // 1 % may disagree.
     let (mut samples, mut bad) = (0, 0);
     for seed in 0..200 {
         let mut rng = Rng(9000 + seed);

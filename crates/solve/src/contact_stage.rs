@@ -28,6 +28,10 @@ pub(crate) struct ContactStage {
     pub pieces_step: u64,
     /// Whether more than one piece exists.
     pub active: bool,
+    /// A smaller automatic dt asked for by the last rebuild of the candidate list, to take
+    /// effect once the step in progress is complete (its drift used the old dt, so its
+    /// closing half kick must too).
+    pub pending_dt: Option<f64>,
 }
 
 impl ContactStage {
@@ -49,6 +53,7 @@ impl ContactStage {
             broken_seen: u64::MAX,
             pieces_step: 0,
             active: false,
+            pending_dt: None,
         })
     }
 

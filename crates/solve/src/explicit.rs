@@ -775,12 +775,19 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             self.kick_drift();
             for k in 1..=n {
                 self.contact_forces()?;
-                let full = k == n || (self.steps + 1).is_multiple_of(self.check_interval);
+                // A smaller dt from a rebuild of the contact list: this step drifted with the
+                // old dt, so it ends with the old half kick (a full step), and the next step
+                // starts with the new dt.
+                let new_dt = self.contact.as_mut().and_then(|c| c.pending_dt.take());
+                let full = k == n || (self.steps + 1).is_multiple_of(self.check_interval) || new_dt.is_some();
                 if full {
                     self.force_pass::<{ kernel::FINAL }>(true);
                     std::mem::swap(&mut self.v, &mut self.v_next);
                     self.update_reactions(true);
                     self.steps += 1;
+                    if let Some(dt) = new_dt {
+                        self.change_dt(dt);
+                    }
                     if self.steps.is_multiple_of(self.check_interval) {
                         self.check()?;
                     }
@@ -1231,7 +1238,9 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
     /// penalty and friction forces at the current positions and half-step velocities, and
     /// set the step's external force to the loads plus contact. After a rebuild of the
     /// candidate list the contact stiffness enters the stable bound: an automatic dt follows
-    /// it down, a fixed dt above it is an error (unless allowed).
+    /// it down (from the next step on: the step in progress has drifted with the old dt and
+    /// ends with the old half kick, see `run`), a fixed dt above it is an error (unless
+    /// allowed).
     fn contact_forces(&mut self) -> Result<(), SolveError> {
         let Some(mut stage) = self.contact.take() else { return Ok(()) };
         let result = self.contact_forces_with(&mut stage);
@@ -1276,18 +1285,18 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             stage.contact.node_stiffness(&mut k).map_err(|e| opt_err("contact", e.to_string()))?;
             self.extra = k;
             self.bound = self.compute_bound();
-            if let (Some(fraction), Some(bound)) = (self.auto_fraction, self.bound.dt()) {
-                if self.dt > bound {
-                    self.change_dt(fraction * bound);
-                }
+            stage.pending_dt = None;
+            match (self.auto_fraction, self.bound.dt()) {
+                (Some(fraction), Some(bound)) if self.dt > bound => stage.pending_dt = Some(fraction * bound),
+                _ => self.set_dt_checked(self.dt)?,
             }
-            self.set_dt_checked(self.dt)?;
         }
         Ok(())
     }
 
-    /// A new dt from the next step on: the time so far is kept, and the damping factors that
-    /// depend on dt follow.
+    /// A new dt from the next step on (call it between steps: after a step's closing half
+    /// kick, before the next one's first): the time so far is kept, and the damping factors
+    /// that depend on dt follow.
     fn change_dt(&mut self, dt: f64) {
         self.time_offset = self.time();
         self.steps_at_dt = self.steps;
