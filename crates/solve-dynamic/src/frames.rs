@@ -149,8 +149,9 @@ pub fn summary(
         .iter()
         .map(|r| r.kinetic.abs().max(r.strain.abs()).max(r.external_work.abs()))
         .fold(0.0f64, f64::max);
-    let balance = match (history.first(), history.last()) {
-        (Some(a), Some(b)) if scale > 0.0 => (total(b) - total(a)).abs() / scale,
+    // The largest drift of the conserved total over the frames, relative to that scale.
+    let balance = match history.first() {
+        Some(a) if scale > 0.0 => history.iter().map(|r| (total(r) - total(a)).abs()).fold(0.0, f64::max) / scale,
         _ => 0.0,
     };
     let updates = s.steps() as f64 * bonds as f64;
@@ -159,8 +160,10 @@ pub fn summary(
         "dt": dt,
         "dt_final": s.dt(),
         "dt_stable": bound,
-        "contact": s.contact_summary().map(|(active, deepest, friction)| serde_json::json!({
+        "contact": s.contact_summary().zip(s.contact_bound_exceeded()).map(|((active, deepest, friction), (above, lowest))| serde_json::json!({
             "active": active, "deepest_penetration": deepest, "friction_work": friction,
+            "rebuilds_with_bound_below_dt": above,
+            "lowest_bound_below_dt": if above > 0 { Some(lowest) } else { None },
         })),
         "steps": s.steps(),
         "nodes": nodes,

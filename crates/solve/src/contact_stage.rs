@@ -10,8 +10,17 @@ use dvib::BondState;
 /// only needs contact once it comes back towards its neighbours, so a short delay is harmless.
 const PIECE_INTERVAL: u64 = 10;
 
+/// Contacts a surface node is assumed to have before any is seen, for the stable bound printed
+/// at the start (each counts the penalty stiffness once, as `Contact::node_stiffness` does per
+/// candidate): a node against a face, with a neighbour's corner besides.
+pub const A_PRIORI_CONTACTS: f64 = 3.0;
+
 pub(crate) struct ContactStage {
     pub contact: Contact,
+    /// The a-priori contact stiffness per node (N/m), internal order: A_PRIORI_CONTACTS k_p on
+    /// the initial surface nodes, so that the bound printed at the start already counts
+    /// contact; the bound after a rebuild counts the larger of this and the candidates'.
+    pub apriori: Vec<f64>,
     /// Internal node indices of every bond, model order.
     pub bonds: Vec<[usize; 2]>,
     /// Contact forces of the last evaluation (N), internal order.
@@ -28,6 +37,9 @@ pub(crate) struct ContactStage {
     pub pieces_step: u64,
     /// Whether more than one piece exists.
     pub active: bool,
+    /// Rebuilds whose bound fell below a fixed dt, and the lowest such bound (s).
+    pub above_bound: u64,
+    pub lowest_bound: f64,
     /// A smaller automatic dt asked for by the last rebuild of the candidate list, to take
     /// effect once the step in progress is complete (its drift used the old dt, so its
     /// closing half kick must too).
@@ -44,6 +56,7 @@ impl ContactStage {
     ) -> Result<Self, contact::ContactError> {
         let contact = Contact::new(reference, cells, mass, params)?;
         Ok(ContactStage {
+            apriori: vec![0.0; reference.len()],
             contact,
             bonds,
             fc: vec![[0.0; 2]; reference.len()],
@@ -54,6 +67,8 @@ impl ContactStage {
             pieces_step: 0,
             active: false,
             pending_dt: None,
+            above_bound: 0,
+            lowest_bound: f64::INFINITY,
         })
     }
 
@@ -63,13 +78,27 @@ impl ContactStage {
         let pieces = contact::pieces(n, intact)?;
         self.active = pieces.iter().any(|&p| p != pieces[0]);
         self.contact.set_pieces(&pieces)?;
+        if self.broken_seen == u64::MAX {
+            for &i in self.contact.surface_nodes() {
+                self.apriori[i as usize] = A_PRIORI_CONTACTS * kp_of(&self.contact);
+            }
+        }
         self.broken_seen = broken;
         self.pieces_step = step;
         Ok(())
+    }
+
+    /// The a-priori stiffness where it is set, else nothing (an empty vector).
+    pub fn apriori_extra(&self) -> Vec<f64> {
+        if self.apriori.iter().any(|k| *k > 0.0) { self.apriori.clone() } else { Vec::new() }
     }
 
     /// Whether the pieces are due for recomputation.
     pub fn pieces_due(&self, broken: u64, step: u64) -> bool {
         broken != self.broken_seen && (self.broken_seen == u64::MAX || step >= self.pieces_step + PIECE_INTERVAL)
     }
+}
+
+fn kp_of(c: &Contact) -> f64 {
+    c.params().stiffness
 }

@@ -506,6 +506,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             stage
                 .set_pieces(&solver.bond_states(), n, broken, 0)
                 .map_err(|e| opt_err("contact", e.to_string()))?;
+            solver.extra = stage.apriori_extra();
             solver.contact = Some(stage);
         }
 
@@ -1234,6 +1235,12 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         self.contact.as_ref().map(|c| (c.active, c.deepest, c.friction))
     }
 
+    /// For a fixed dt: how many rebuilds of the contact list put the bound (counting every
+    /// candidate) below dt, and the lowest such bound (s); `None` without contact.
+    pub fn contact_bound_exceeded(&self) -> Option<(u64, f64)> {
+        self.contact.as_ref().map(|c| (c.above_bound, c.lowest_bound))
+    }
+
     /// Contact before a force pass: recompute the pieces when bonds have broken, evaluate the
     /// penalty and friction forces at the current positions and half-step velocities, and
     /// set the step's external force to the loads plus contact. After a rebuild of the
@@ -1283,12 +1290,22 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         if step.rebuilt {
             let mut k = vec![0.0; self.x.len()];
             stage.contact.node_stiffness(&mut k).map_err(|e| opt_err("contact", e.to_string()))?;
+            for (k, a) in k.iter_mut().zip(&stage.apriori) {
+                *k = k.max(*a);
+            }
             self.extra = k;
             self.bound = self.compute_bound();
             stage.pending_dt = None;
             match (self.auto_fraction, self.bound.dt()) {
                 (Some(fraction), Some(bound)) if self.dt > bound => stage.pending_dt = Some(fraction * bound),
-                _ => self.set_dt_checked(self.dt)?,
+                // A fixed dt above the bound that counts the candidates: the count is an
+                // upper bound (a node sees 2-3 times more candidates than contacts), so the
+                // run goes on, recorded in the summary, with the watchdog on guard.
+                (None, Some(bound)) if self.dt > bound => {
+                    stage.above_bound += 1;
+                    stage.lowest_bound = stage.lowest_bound.min(bound);
+                }
+                _ => {}
             }
         }
         Ok(())

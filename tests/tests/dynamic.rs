@@ -1,0 +1,206 @@
+//! solve-dynamic through the real stages: the stable bound enforced, the watchdog, the
+//! impact scenes' breakage, no overlap of flyer and target, determinism across threads.
+
+use chain_tests::*;
+use std::path::{Path, PathBuf};
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).expect("read json")).expect("json")
+}
+
+/// A copy of a scenario with edits, in `dir`.
+fn edited(src: &str, dir: &Path, name: &str, edit: impl FnOnce(&mut serde_json::Value)) -> PathBuf {
+    let mut v = json(&root().join(src));
+    edit(&mut v);
+    let path = dir.join(name);
+    std::fs::write(&path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    path
+}
+
+fn dynamic(c: &Chain, dir: &Path, extra: &[&str]) -> (std::process::Output, PathBuf) {
+    let out = dir.join("dynamic.msh");
+    let mut args: Vec<&Path> = vec![&c.scenario, &c.model, Path::new("-o"), &out];
+    for e in extra {
+        args.push(Path::new(e));
+    }
+    (run("solve-dynamic", &args), out)
+}
+
+#[test]
+fn the_stable_bound_is_enforced_and_the_watchdog_keeps_the_last_good_state() {
+    let dir = scratch("dyn-stability");
+    let base = geometry_chain(&root().join("tests/scenes/small-impact.json"), &dir);
+    let (ok, out) = dynamic(&base, &dir, &[]);
+    assert!(ok.status.success(), "{}", String::from_utf8_lossy(&ok.stderr));
+    let bound = json(&out.with_extension("json"))["dt_stable"].as_f64().unwrap();
+
+    // 0.9 of the bound runs.
+    let s = edited("tests/scenes/small-impact.json", &dir, "dt09.json", |v| v["dynamic"]["dt"] = (0.9 * bound).into());
+    let c = Chain { scenario: s, ..geometry_chain(&root().join("tests/scenes/small-impact.json"), &dir) };
+    let (r, _) = dynamic(&c, &dir, &[]);
+    assert!(r.status.success(), "0.9 of the bound: {}", String::from_utf8_lossy(&r.stderr));
+
+    // Twice the bound is refused, naming both numbers, and nothing is written.
+    let s = edited("tests/scenes/small-impact.json", &dir, "dt2.json", |v| v["dynamic"]["dt"] = (2.0 * bound).into());
+    let c = Chain { scenario: s, ..c };
+    let _ = std::fs::remove_file(dir.join("dynamic.msh"));
+    let (r, out) = dynamic(&c, &dir, &[]);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(2), "{err}");
+    assert!(err.contains("dynamic.dt") && err.contains("stable bound"), "{err}");
+    assert!(!out.exists());
+
+    // Forced, the watchdog stops it cleanly: exit 1, the last good state kept aside.
+    let (r, out) = dynamic(&c, &dir, &["--allow-unstable"]);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(1), "{err}");
+    assert!(err.contains("unstable at step") && !err.contains("panicked"), "{err}");
+    assert!(!out.exists(), "no dynamic.msh for make to take as up to date");
+    let kept = dir.join("dynamic.last-good.msh");
+    let m = mesh(&kept);
+    let last = m.node_data.iter().filter(|b| b.name == "displacement").last().expect("frames kept");
+    assert!(last.values.iter().all(|v| v.is_finite()), "the last good frame is finite");
+}
+
+/// Broken intra and failed inter bonds at the end of a run, and the broken intra bonds'
+/// mean height against the target's.
+fn impact(scene: &str, name: &str) -> (u64, u64, Option<f64>, serde_json::Value, Chain, PathBuf) {
+    let dir = scratch(name);
+    let c = geometry_chain(&root().join(scene), &dir);
+    let (r, out) = dynamic(&c, &dir, &[]);
+    assert!(r.status.success(), "{scene}: {}", String::from_utf8_lossy(&r.stderr));
+    let summary = json(&out.with_extension("json"));
+    let last = summary["history"].as_array().unwrap().last().unwrap().clone();
+    let (bi, fi) = (last["broken_intra"].as_u64().unwrap(), last["failed_inter"].as_u64().unwrap());
+    // Where did intra bonds break? The state of the last frame, over the model's bonds.
+    let model = model_io::from_msh(&mesh(&c.model), 1.0).unwrap();
+    let states = mesh(&out);
+    let state = states.element_data.iter().filter(|b| b.name == "state").last().unwrap();
+    let index = states.element_index();
+    let bond_tags: Vec<usize> = states.elements.iter().filter(|e| e.entity_dim == 1).map(|e| e.tag).collect();
+    let mut ys = Vec::new();
+    for (b, tag) in model.bonds.iter().zip(&bond_tags) {
+        let v = state.value(state.tags.iter().position(|t| t == tag).unwrap())[0];
+        let _ = index.get(*tag);
+        if v == 1.0 && b.kind == dvib::BondKind::Intra {
+            ys.push(0.5 * (model.nodes[b.nodes[0]][1] + model.nodes[b.nodes[1]][1]));
+        }
+    }
+    let mean = if ys.is_empty() { None } else { Some(ys.iter().sum::<f64>() / ys.len() as f64) };
+    (bi, fi, mean, summary, c, out)
+}
+
+#[test]
+fn the_paper_impact_separates_blocks() {
+    let (_bi, fi, _, summary, c, out) = impact("pipelines/impact/impact.json", "dyn-impact");
+    assert!(fi > 100, "inter-block bonds fail at 25 m/s: {fi}");
+    assert!(summary["dt"].as_f64().unwrap() <= summary["dt_stable"].as_f64().unwrap());
+    no_overlap(&c, &out);
+}
+
+#[test]
+fn at_100_m_s_blocks_break_near_the_impact_face() {
+    let (bi, fi, mean, _, _, _) = impact("pipelines/impact/impact-fast.json", "dyn-impact-fast");
+    assert!(bi > 0 && fi > 0, "intra {bi}, inter {fi}");
+    // The target spans y in [0, 0.1] and is struck at y = 0.1: breakage sits in its upper half.
+    let y = mean.unwrap();
+    assert!(y > 0.05, "broken intra bonds at mean height {y} m");
+}
+
+#[test]
+fn elastic_twins_break_no_intra_block_bond() {
+    for (scene, name) in [("pipelines/impact/impact-elastic.json", "dyn-el"), ("pipelines/impact/impact-fast-elastic.json", "dyn-fast-el")] {
+        let (bi, fi, _, _, _, _) = impact(scene, name);
+        assert_eq!(bi, 0, "{scene}: beta null breaks nothing");
+        assert!(fi > 0, "{scene}: blocks still separate");
+    }
+}
+
+/// No flyer node inside a (deformed) target cell at any frame.
+fn no_overlap(c: &Chain, out: &Path) {
+    let model = model_io::from_msh(&mesh(&c.model), 1.0).unwrap();
+    let frames = mesh(out);
+    let index = frames.node_index();
+    for disp in frames.node_data.iter().filter(|b| b.name == "displacement") {
+        let mut x = model.nodes.clone();
+        for (t, v) in disp.iter() {
+            if let Some(i) = index.get(t) {
+                x[i] = [x[i][0] + v[0], x[i][1] + v[1]];
+            }
+        }
+        for (i, p) in x.iter().enumerate().filter(|(i, _)| model.body[*i] == 1) {
+            for cell in model.cells.iter().filter(|c| c.body == 0) {
+                let poly: Vec<[f64; 2]> = cell.nodes.iter().map(|&k| x[k]).collect();
+                assert_ne!(
+                    cgal_bridge::locate(*p, &poly),
+                    cgal_bridge::Side::Inside,
+                    "flyer node {i} inside target cell {} at t = {}",
+                    cell.tag,
+                    disp.time
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn outputs_are_identical_whatever_the_thread_count() {
+    let dir = scratch("dyn-threads");
+    let c = geometry_chain(&root().join("tests/scenes/small-impact.json"), &dir);
+    let (a, out) = dynamic(&c, &dir, &["--threads", "1"]);
+    assert!(a.status.success());
+    let one = std::fs::read(&out).unwrap();
+    let (b, out) = dynamic(&c, &dir, &["--threads", "2"]);
+    assert!(b.status.success());
+    assert_eq!(one, std::fs::read(&out).unwrap(), "dynamic.msh differs between 1 and 2 threads");
+}
+
+fn balance(summary: &serde_json::Value) -> f64 {
+    summary["energy_balance_error"].as_f64().unwrap()
+}
+
+#[test]
+fn two_elastic_bodies_colliding_keep_their_energy() {
+    // The impact with an unbroken, linear elastic target (no blocks, beta null): kinetic +
+    // strain + contact is conserved to 0.5 % (the issue's bound; the penalty's kink at the
+    // contact distance leaves an error second order in dt, 1e-4 here).
+    let dir = scratch("dyn-elastic-energy");
+    let scene = edited("pipelines/impact/impact.json", &dir, "elastic.json", |v| {
+        v["bodies"][0].as_object_mut().unwrap().remove("blocks");
+        v["materials"]["rock"]["intra"]["beta"] = serde_json::Value::Null;
+        v["dynamic"]["duration"] = 3e-4.into();
+    });
+    let c = geometry_chain(&scene, &dir);
+    let (r, out) = dynamic(&c, &dir, &[]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let s = json(&out.with_extension("json"));
+    assert!(s["history"].as_array().unwrap().last().unwrap()["contact"].is_number());
+    assert!(balance(&s) < 5e-3, "energy balance error {}", balance(&s));
+    no_overlap(&c, &out);
+}
+
+#[test]
+fn with_breakage_the_balance_closes_and_improves_with_a_smaller_step() {
+    // PHYSICS.md section 6: breakage releases a bond's energy within one step, so the balance
+    // error is first order in dt; the issue asks 2 % at the auto step and a smaller error at
+    // half of it.
+    let dir = scratch("dyn-fracture-energy");
+    let scene = edited("pipelines/impact/impact-fast.json", &dir, "fast.json", |v| v["dynamic"]["duration"] = 3e-4.into());
+    let c = geometry_chain(&scene, &dir);
+    let (r, out) = dynamic(&c, &dir, &[]);
+    assert!(r.status.success());
+    let auto = json(&out.with_extension("json"));
+    let dt = auto["dt_final"].as_f64().unwrap();
+    let last = &auto["history"].as_array().unwrap().last().unwrap().clone();
+    assert!(last["broken_intra"].as_u64().unwrap() > 0, "bonds break in this run");
+    assert!(balance(&auto) < 0.02, "auto step: {}", balance(&auto));
+    let half = edited("pipelines/impact/impact-fast.json", &dir, "fast-half.json", |v| {
+        v["dynamic"]["duration"] = 3e-4.into();
+        v["dynamic"]["dt"] = (0.5 * dt).into();
+    });
+    let c = Chain { scenario: half, ..c };
+    let (r, out) = dynamic(&c, &dir, &[]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let halved = json(&out.with_extension("json"));
+    assert!(balance(&halved) < balance(&auto), "dt/2: {} vs dt: {}", balance(&halved), balance(&auto));
+}
