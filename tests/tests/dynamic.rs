@@ -204,3 +204,46 @@ fn with_breakage_the_balance_closes_and_improves_with_a_smaller_step() {
     let halved = json(&out.with_extension("json"));
     assert!(balance(&halved) < balance(&auto), "dt/2: {} vs dt: {}", balance(&halved), balance(&auto));
 }
+
+/// fragment-report on a run of `scene`; returns report.json and the blocks.
+fn report_of(scene: &str, name: &str) -> (serde_json::Value, geometry::BlockSet) {
+    let dir = scratch(name);
+    let c = geometry_chain(&root().join(scene), &dir);
+    let (r, out) = dynamic(&c, &dir, &[]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let report = dir.join("report.json");
+    run_ok("fragment-report", &[&c.scenario, &c.model, &out, &c.blocks, Path::new("-o"), &report]);
+    (json(&report), blocks(&c.blocks))
+}
+
+#[test]
+fn smashed_blocks_lie_near_the_impact_and_elastic_twins_smash_none() {
+    let (r, set) = report_of("pipelines/impact/impact-fast.json", "report-fast");
+    let smashed: Vec<usize> = r["blocks"]["smashed_ids"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap() as usize).collect();
+    assert!(!smashed.is_empty(), "blocks are smashed at 100 m/s");
+    // The flyer strikes the middle of the top face, (0.05, 0.1).
+    let dist = |id: usize| {
+        let b = set.bodies[0].blocks.iter().find(|b| b.id == id).unwrap();
+        let g = scenario::polygon::centroid(&b.polygon);
+        (g[0] - 0.05).hypot(g[1] - 0.1)
+    };
+    let all: Vec<f64> = set.bodies[0].blocks.iter().map(|b| dist(b.id)).collect();
+    let mean_all = all.iter().sum::<f64>() / all.len() as f64;
+    let mean_smashed = smashed.iter().map(|&i| dist(i)).sum::<f64>() / smashed.len() as f64;
+    assert!(mean_smashed < mean_all, "smashed blocks at {mean_smashed} m from the impact, all at {mean_all} m");
+
+    for scene in ["pipelines/impact/impact-fast-elastic.json", "pipelines/impact/impact-elastic.json"] {
+        let (r, set) = report_of(scene, "report-elastic");
+        assert_eq!(r["blocks"]["smashed"].as_u64(), Some(0), "{scene}");
+        // Every fragment is a union of whole blocks: each block is in exactly one fragment.
+        let mut seen = std::collections::HashMap::new();
+        for f in r["fragments"]["list"].as_array().unwrap() {
+            for b in f["blocks"].as_array().unwrap() {
+                *seen.entry(b.as_u64().unwrap()).or_insert(0) += 1;
+            }
+        }
+        let n = set.bodies[0].blocks.len();
+        assert_eq!(seen.len(), n, "{scene}: every block in a fragment");
+        assert!(seen.values().all(|&k| k == 1), "{scene}: a block split over fragments");
+    }
+}
