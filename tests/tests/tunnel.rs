@@ -23,6 +23,14 @@ fn tunnel(elastic: bool, name: &str) -> (u64, u64, f64) {
     run_ok("solve-static", &[&c.scenario, &c.model, o, &st]);
     let dy = dir.join("dynamic.msh");
     run_ok("solve-dynamic", &[&c.scenario, &c.model, Path::new("--initial"), &st, o, &dy]);
+    // fragment-report reads the excavated state: fragments of the remaining model only.
+    let report = dir.join("report.json");
+    run_ok("fragment-report", &[&c.scenario, &c.model, &dy, &c.blocks, o, &report]);
+    let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let total: f64 = r["fragments"]["list"].as_array().unwrap().iter().map(|f| f["mass"].as_f64().unwrap()).sum();
+    let model = model_io::from_msh(&mesh(&c.model), 1.0).unwrap();
+    let whole: f64 = model.mass.iter().sum();
+    assert!(total < whole && total > 0.8 * whole, "fragments hold the remaining mass: {total} of {whole} kg");
     let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dy.with_extension("json")).unwrap()).unwrap();
     let last = summary["history"].as_array().unwrap().last().unwrap();
     // The excavated model's nodes above the opening (x < 0.4, 1.1 <= y < 1.5): their mean

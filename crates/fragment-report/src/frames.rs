@@ -262,3 +262,51 @@ mod tests {
         assert!(out.lines().nth(3).unwrap().trim().is_empty());
     }
 }
+
+/// The part of a model that a state file holds (an excavation removes cells, their nodes and
+/// some bonds): the model mesh restricted to the state's node and element tags, with its data
+/// blocks restricted alike; `true` when anything was removed.
+pub fn restrict_to_state(model: Mesh, state: &Mesh) -> (Mesh, bool) {
+    let nodes: std::collections::HashSet<usize> = state.nodes.iter().map(|n| n.tag).collect();
+    let elements: std::collections::HashSet<usize> = state.elements.iter().map(|e| e.tag).collect();
+    // An excavation removes cells: a state that lacks no cell, or holds a node or element the
+    // model does not have, is left to `Layout::check_mesh` to refuse.
+    let model_nodes: std::collections::HashSet<usize> = model.nodes.iter().map(|n| n.tag).collect();
+    let model_elements: std::collections::HashSet<usize> = model.elements.iter().map(|e| e.tag).collect();
+    let subset = nodes.is_subset(&model_nodes) && elements.is_subset(&model_elements);
+    let cells_removed = model.elements.iter().any(|e| e.entity_dim == 2 && !elements.contains(&e.tag));
+    if !subset || !cells_removed || nodes.is_empty() {
+        return (model, false);
+    }
+    let keep = |b: &msh::DataBlock, set: &std::collections::HashSet<usize>| {
+        let mut out = msh::DataBlock::new(b.name.clone(), b.time, b.step, b.components);
+        for (t, v) in b.iter() {
+            if set.contains(&t) {
+                out.push(t, v);
+            }
+        }
+        out
+    };
+    let out = Mesh {
+        nodes: model.nodes.iter().filter(|n| nodes.contains(&n.tag)).cloned().collect(),
+        elements: model.elements.iter().filter(|e| elements.contains(&e.tag)).cloned().collect(),
+        node_data: model.node_data.iter().map(|b| keep(b, &nodes)).collect(),
+        element_data: model.element_data.iter().map(|b| keep(b, &elements)).collect(),
+        ..model
+    };
+    (out, true)
+}
+
+/// Lumped masses from the remaining cells (rho V_c shared equally by a cell's nodes), for a
+/// model an excavation has cut.
+pub fn lump_masses(model: &mut dvib::Model, s: &scenario::Scenario) {
+    let densities: Vec<f64> = s.materials.values().map(|m| m.density).collect();
+    let mut mass = vec![0.0; model.nodes.len()];
+    for c in &model.cells {
+        let share = densities.get(c.material).copied().unwrap_or(0.0) * c.volume / c.nodes.len() as f64;
+        for &i in &c.nodes {
+            mass[i] += share;
+        }
+    }
+    model.mass = mass;
+}

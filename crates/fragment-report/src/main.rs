@@ -106,7 +106,6 @@ fn run(args: Args) -> Result<(), StageError> {
     let text = stage::read_text(&args.model)?;
     let model_mesh = msh::read(&text).map_err(|e| StageError::input(&args.model, e))?;
     drop(text);
-    let model = model_io::from_msh(&model_mesh, s.thickness).map_err(|e| StageError::input(&args.model, e))?;
     let blocks = read_blocks(&args.blocks, &s)?;
     let block_count: usize = blocks.bodies.iter().map(|b| b.blocks.len()).sum();
 
@@ -114,6 +113,12 @@ fn run(args: Args) -> Result<(), StageError> {
     let text = frames::drop_fields(stage::read_text(&args.dynamic)?, &frames::FIELDS);
     let state_mesh = msh::read(&text).map_err(|e| StageError::input(&args.dynamic, e))?;
     drop(text);
+    // After an excavation the state holds a part of the model: report on that part.
+    let (model_mesh, excavated) = frames::restrict_to_state(model_mesh, &state_mesh);
+    let mut model = model_io::from_msh(&model_mesh, s.thickness).map_err(|e| StageError::input(&args.model, e))?;
+    if excavated {
+        frames::lump_masses(&mut model, &s);
+    }
     let layout = frames::Layout::new(&model_mesh);
     layout.check_mesh(&model_mesh, &state_mesh).map_err(dyn_err)?;
     let available = frames::frame_list(&state_mesh).map_err(dyn_err)?;
