@@ -8,7 +8,6 @@
 //! Newton iterations, residuals, breakage, reactions, times) and static-stress.png beside it.
 
 mod output;
-mod scene;
 
 use clap::{Parser, ValueEnum};
 use stage::StageError;
@@ -68,14 +67,16 @@ fn run(args: Args) -> Result<(), StageError> {
         return Err(StageError::input(&args.model, format!("body index {b} is past the scenario's {} bodies", s.bodies.len())));
     }
     let layout = output::Layout::new(&mesh, &model).map_err(|e| StageError::input(&args.model, e))?;
-    let loads = scene::loads(&s, &model);
+    let loads = loads::loads(&s, &model);
+    let fixed: Vec<statics::FixedDof> =
+        loads.fixed.iter().map(|d| statics::FixedDof { node: d.node, component: d.component }).collect();
     let options = StaticOptions {
         load_steps: st.load_steps,
         tolerance: st.tolerance,
         max_iterations: st.max_iterations,
         line_search: Default::default(),
     };
-    let mut solver = StaticSolver::new(model, scene::laws(&s), &loads.fixed, loads.load.clone()).map_err(|e| match e {
+    let mut solver = StaticSolver::new(model, loads::laws(&s), &fixed, loads.load.clone()).map_err(|e| match e {
         StaticError::Mechanism { body, nodes, free, fixed } => StageError::input(
             &args.scenario,
             format!(

@@ -7,7 +7,7 @@
 //! the solve is in static.json. Element data covers every element in file order: cells get
 //! -1 for `state` and 0 for `force`, bonds 0 for `stress`.
 
-use crate::scene::Loads;
+use loads::Loads;
 use crate::Component;
 use dvib::{BondLaw, BondState};
 use msh::{DataBlock, Mesh};

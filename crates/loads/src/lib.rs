@@ -1,6 +1,6 @@
-//! From a scenario and a model to the static solver's laws, supports and loads (PHYSICS.md
-//! section 4). The rules are the dynamic stage's (`crates/solve-dynamic/src/scene.rs`), so
-//! that both stages load a model the same way:
+//! From a scenario and a model to the bond laws, supports and loads of PHYSICS.md section 4,
+//! one set of rules for the static and the dynamic stage, so that both load a model the same
+//! way:
 //! - law slot `2 * material + kind`, materials in sorted-name order; a material without an
 //!   inter-block law gets its intra law in the inter slot (no bond uses it);
 //! - the nodes of a side are the body's nodes on that side of the body's bounding box (within
@@ -12,7 +12,19 @@
 
 use dvib::{BondKind, BondLaw, Model};
 use scenario::{Axis, Scenario, Side};
-use statics::{law_slot, FixedDof};
+
+/// The index of a bond's law in [`laws`]: `2 * material + kind` (0 intra, 1 inter), as the
+/// solvers' `law_slot`.
+pub fn law_slot(material: usize, kind: BondKind) -> usize {
+    2 * material + kind as usize
+}
+
+/// A fixed displacement component: node index, 0 for x or 1 for y.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub struct FixedDof {
+    pub node: usize,
+    pub component: usize,
+}
 
 /// The law of every slot `law_slot(material, kind)`.
 pub fn laws(s: &Scenario) -> Vec<BondLaw> {
