@@ -1,4 +1,4 @@
-//! What the last stages show: pictures of models and states (and, later, fragment statistics).
+//! What the last stages show: fragments, size distributions and pictures of models and states.
 
 pub mod distribution;
 pub mod field_picture;
