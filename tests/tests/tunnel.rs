@@ -68,3 +68,36 @@ fn with_every_beta_null_no_intra_block_bond_breaks() {
     assert!(dy < 0.0, "{dy}");
     let _ = fi;
 }
+
+#[test]
+fn the_dynamic_stage_starts_from_the_static_state() {
+    // Without an excavation, solve-dynamic --initial starts in equilibrium: its first frame
+    // has the static stress (both stages share merged bonds between cells alike) and the
+    // run stays at rest.
+    let dir = scratch("static-to-dynamic");
+    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(root().join("tests/scenes/layers.json")).unwrap()).unwrap();
+    v.as_object_mut().unwrap().remove("excavation");
+    v["dynamic"]["duration"] = 0.002.into();
+    v["dynamic"]["output_interval"] = 0.001.into();
+    let scene = dir.join("scene.json");
+    std::fs::write(&scene, v.to_string()).unwrap();
+    let c = geometry_chain(&scene, &dir);
+    let o = Path::new("-o");
+    let st = dir.join("static.msh");
+    run_ok("solve-static", &[&c.scenario, &c.model, o, &st]);
+    let dy = dir.join("dynamic.msh");
+    run_ok("solve-dynamic", &[&c.scenario, &c.model, Path::new("--initial"), &st, o, &dy]);
+    let (a, b) = (mesh(&st), mesh(&dy));
+    let sa = a.element_data.iter().find(|x| x.name == "stress").unwrap();
+    let sb = b.element_data.iter().find(|x| x.name == "stress").unwrap();
+    assert_eq!(sa.tags, sb.tags);
+    let scale = sa.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let worst = sa.values.iter().zip(&sb.values).map(|(x, y)| (x - y).abs()).fold(0.0f64, f64::max);
+    // The static solve converged to 1e-8 of the load: the stresses agree far below that.
+    assert!(worst <= 1e-6 * scale, "stress differs by {worst} Pa of {scale} Pa");
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dy.with_extension("json")).unwrap()).unwrap();
+    let history = summary["history"].as_array().unwrap();
+    let strain = history[0]["strain"].as_f64().unwrap();
+    let kinetic = history.last().unwrap()["kinetic"].as_f64().unwrap();
+    assert!(kinetic < 1e-6 * strain, "the static state is at rest in the dynamic stage: kinetic {kinetic} J, strain {strain} J");
+}

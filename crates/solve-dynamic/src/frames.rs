@@ -15,6 +15,10 @@ pub struct FileLayout {
     node_tags: Vec<usize>,
     cell_tags: Vec<usize>,
     bond_tags: Vec<usize>,
+    /// Per bond its nodes and its (cell, weight) shares of the cell stress, per cell V_c.
+    bond_nodes: Vec<[usize; 2]>,
+    shares: Vec<Vec<(usize, f64)>>,
+    volumes: Vec<f64>,
 }
 
 impl FileLayout {
@@ -24,7 +28,35 @@ impl FileLayout {
             node_tags: model.node_tags.clone(),
             cell_tags: model.cells.iter().map(|c| c.tag).collect(),
             bond_tags,
+            bond_nodes: model.bonds.iter().map(|b| b.nodes).collect(),
+            shares: model.stress_shares(),
+            volumes: model.cells.iter().map(|c| c.volume).collect(),
         }
+    }
+
+    /// Virial cell stress (Pa) `(1 / V_c) sum_b w_bc f_b l_b n (x) n`, merged bonds shared by
+    /// their cells (`Model::stress_shares`), as static.msh writes it: [xx, xy, yy] per cell.
+    fn cell_stress(&self, x: &[[f64; 2]], force: &[f64]) -> Vec<[f64; 3]> {
+        let mut sigma = vec![[0.0; 3]; self.volumes.len()];
+        for ((&[i, j], w), &f) in self.bond_nodes.iter().zip(&self.shares).zip(force) {
+            let d = [x[j][0] - x[i][0], x[j][1] - x[i][1]];
+            let l = d[0].hypot(d[1]);
+            if !(l > 0.0) {
+                continue;
+            }
+            let g = f / l;
+            for &(c, weight) in w {
+                sigma[c][0] += weight * g * d[0] * d[0];
+                sigma[c][1] += weight * g * d[0] * d[1];
+                sigma[c][2] += weight * g * d[1] * d[1];
+            }
+        }
+        for (s, v) in sigma.iter_mut().zip(&self.volumes) {
+            for c in s.iter_mut() {
+                *c /= v;
+            }
+        }
+        sigma
     }
 }
 
@@ -96,12 +128,13 @@ impl FrameWriter {
         let mut state = DataBlock::new("state", t, index, 1);
         let mut force = DataBlock::new("force", t, index, 1);
         let mut stress = DataBlock::new("stress", t, index, 9);
-        for (&tag, sig) in l.cell_tags.iter().zip(s.cell_stress()) {
+        let forces = s.bond_forces();
+        for (&tag, sig) in l.cell_tags.iter().zip(l.cell_stress(&s.positions(), &forces)) {
             state.push(tag, &[-1.0]);
             force.push(tag, &[0.0]);
-            stress.push(tag, &[sig[0][0], sig[0][1], 0.0, sig[1][0], sig[1][1], 0.0, 0.0, 0.0, 0.0]);
+            stress.push(tag, &[sig[0], sig[1], 0.0, sig[1], sig[2], 0.0, 0.0, 0.0, 0.0]);
         }
-        for ((&tag, st), f) in l.bond_tags.iter().zip(s.bond_states()).zip(s.bond_forces()) {
+        for ((&tag, st), f) in l.bond_tags.iter().zip(s.bond_states()).zip(forces) {
             state.push(tag, &[st.code() as f64]);
             force.push(tag, &[f]);
             stress.push(tag, &[0.0; 9]);

@@ -525,46 +525,18 @@ impl<L: BondPotential> StaticSolver<L> {
     /// one of its two cells, which scatters single-cell values by tens of percent; this one
     /// is smooth. A node pair with several bonds (not merged) keeps the owner rule.
     pub fn cell_stress_shared(&self) -> Vec<[[f64; 2]; 2]> {
-        let mut pairs: Vec<([usize; 2], usize, f64)> = Vec::new();
-        for (ci, c) in self.model.cells.iter().enumerate() {
-            let n = c.nodes.len();
-            for a in 0..n {
-                for b in a + 1..n {
-                    let (i, j) = (c.nodes[a].min(c.nodes[b]), c.nodes[a].max(c.nodes[b]));
-                    pairs.push(([i, j], ci, c.volume / (n * (n - 1) / 2) as f64));
-                }
-            }
-        }
-        pairs.sort_by(|x, y| x.0.cmp(&y.0).then(x.1.cmp(&y.1)));
-        let mut bond_count: std::collections::HashMap<[usize; 2], usize> = std::collections::HashMap::new();
-        for b in &self.model.bonds {
-            *bond_count.entry(b.nodes).or_default() += 1;
-        }
-        let index: std::collections::HashMap<usize, usize> =
-            self.model.cells.iter().enumerate().map(|(i, c)| (c.tag, i)).collect();
+        let shares = self.model.stress_shares();
         let mut out = vec![[[0.0; 2]; 2]; self.model.cells.len()];
         let ev = self.bonds();
-        for (i, bond) in self.model.bonds.iter().enumerate() {
+        for (i, w) in shares.iter().enumerate() {
             let e = ev.eval(i, &self.u, self.states[i]);
             let g = e.f / e.l;
-            let start = pairs.partition_point(|x| x.0 < bond.nodes);
-            let end = pairs.partition_point(|x| x.0 <= bond.nodes);
-            let holders = &pairs[start..end];
-            let shared = bond_count[&bond.nodes] == 1 && holders.len() > 1;
-            let total: f64 = holders.iter().map(|h| h.2).sum();
-            let mut add = |c: usize, w: f64| {
+            for &(c, weight) in w {
                 for p in 0..2 {
                     for q in 0..2 {
-                        out[c][p][q] += w * g * e.dx[p] * e.dx[q];
+                        out[c][p][q] += weight * g * e.dx[p] * e.dx[q];
                     }
                 }
-            };
-            if shared {
-                for h in holders {
-                    add(h.1, h.2 / total);
-                }
-            } else if let Some(&c) = index.get(&bond.cell) {
-                add(c, 1.0);
             }
         }
         for (s, c) in out.iter_mut().zip(&self.model.cells) {
