@@ -9,7 +9,6 @@
 use crate::picture::{encode_png, PictureError, Rgb};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
-use std::sync::OnceLock;
 
 /// Which colour map to use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -132,17 +131,6 @@ fn label(v: f64, step: f64) -> String {
     format!("{v:.decimals$}")
 }
 
-fn font_ready() -> bool {
-    static READY: OnceLock<bool> = OnceLock::new();
-    *READY.get_or_init(|| match std::fs::read("/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf") {
-        Ok(bytes) => {
-            let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
-            plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).is_ok()
-        }
-        Err(_) => false,
-    })
-}
-
 /// Width of the colour-bar column (px).
 const BAR_COLUMN: u32 = 170;
 
@@ -166,7 +154,7 @@ pub fn render_field_png(scene: &FieldScene, width: u32) -> Result<Vec<u8>, Pictu
     let plot_w = width - BAR_COLUMN;
     let margin = 0.02 * (hi[0] - lo[0]).max(hi[1] - lo[1]);
     let (x0, x1, y0, y1) = (lo[0] - margin, hi[0] + margin, lo[1] - margin, hi[1] + margin);
-    let text = font_ready();
+    let text = crate::picture::font_ready();
     let caption_px = if text && !scene.caption.is_empty() { 22 * scene.caption.len() as u32 + 10 } else { 0 };
     let plot_h = ((plot_w as f64) * (y1 - y0) / (x1 - x0)).round().max(200.0) as u32;
     let height = plot_h + caption_px;

@@ -26,7 +26,6 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::collections::HashMap;
-use std::sync::OnceLock;
 
 /// The side of one panel's plot area in the strip (px).
 pub const PANEL_PX: u32 = 480;
@@ -39,22 +38,6 @@ pub const DISTRIBUTION_PX: (u32, u32) = (900, 600);
 
 /// Colour of the block boundaries.
 const BOUNDARY: Rgb = [30, 30, 30];
-
-/// DejaVu Sans from Debian's fonts-dejavu-core, registered once (as picture.rs does); without
-/// it the pictures are drawn without text.
-fn font_ready() -> bool {
-    static READY: OnceLock<bool> = OnceLock::new();
-    *READY.get_or_init(|| {
-        let path = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
-        match std::fs::read(path) {
-            Ok(bytes) => {
-                let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
-                plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).is_ok()
-            }
-            Err(_) => false,
-        }
-    })
-}
 
 fn draw_err(e: impl std::fmt::Display) -> PictureError {
     PictureError::Draw(e.to_string())
@@ -158,7 +141,7 @@ pub fn render_strip(panels: &[Scene]) -> Result<Vec<u8>, PictureError> {
     let (y0, y1) = (centre[1] - 0.5 * side, centre[1] + 0.5 * side);
     let (width, height) = strip_size(panels.len());
     let mut buf = vec![255u8; (width * height * 3) as usize];
-    let text = font_ready();
+    let text = crate::picture::font_ready();
     {
         let root = BitMapBackend::with_buffer(&mut buf, (width, height)).into_drawing_area();
         root.fill(&WHITE).map_err(draw_err)?;
@@ -237,7 +220,7 @@ pub fn render_distribution(
     let (x_lo, x_hi) = (lo / 1.6, hi * 1.6);
     let (width, height) = DISTRIBUTION_PX;
     let mut buf = vec![255u8; (width * height * 3) as usize];
-    let text = font_ready();
+    let text = crate::picture::font_ready();
     {
         let root = BitMapBackend::with_buffer(&mut buf, (width, height)).into_drawing_area();
         root.fill(&WHITE).map_err(draw_err)?;

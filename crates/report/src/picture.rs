@@ -31,9 +31,9 @@ pub struct Scene {
     pub caption: Vec<String>,
 }
 
-/// The font for captions: DejaVu Sans from Debian's fonts-dejavu-core (`make deps`). Without
-/// it, pictures are drawn without text.
-fn font_ready() -> bool {
+/// The font for captions: DejaVu Sans from Debian's fonts-dejavu-core (`make deps`),
+/// registered once for every picture of the crate. Without it, pictures are drawn without text.
+pub(crate) fn font_ready() -> bool {
     static READY: OnceLock<bool> = OnceLock::new();
     *READY.get_or_init(|| {
         let path = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
