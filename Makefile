@@ -37,7 +37,7 @@ bench: deps $(addprefix $(BIN)/,$(STAGES)) $(BIN)/bench-kernel
 
 ## Factorisation and solve time of the static stage against degrees of freedom.
 bench-static: deps
-	$(CARGO) run --release -p statics --example bench
+	$(CARGO) run --release -p statics --example factor_bench
 
 ## Our kernel against LAMMPS peri/pmb on the same bond count (installs Debian's lammps).
 bench-peer: deps $(BIN)/bench-kernel

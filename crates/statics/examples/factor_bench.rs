@@ -1,6 +1,6 @@
 //! Factorisation and solve times of the static solver against problem size.
 //!
-//!     cargo run --release -p statics --example bench [-- DOFS...]
+//!     cargo run --release -p statics --example factor_bench [-- DOFS...]
 //!
 //! Builds DVIB plates in memory (a jittered triangulated grid, calibrated as classify-bonds
 //! does, linear elastic bonds, plane stress), with rollers on two sides and a pressure on a

@@ -2,7 +2,7 @@
 //! with the bond fields of model.msh (`kind`, `l0`, `stiffness`, `cell`) and a 3-component
 //! node field.
 //!
-//! `cargo run --release -p msh --example bench [-- PATH]` (default: a file in the temp folder).
+//! `cargo run --release -p msh --example msh_io_bench [-- PATH]` (default: a file in the temp folder).
 
 use std::io::BufWriter;
 use std::time::Instant;
