@@ -247,3 +247,28 @@ fn smashed_blocks_lie_near_the_impact_and_elastic_twins_smash_none() {
         assert!(seen.values().all(|&k| k == 1), "{scene}: a block split over fragments");
     }
 }
+
+#[test]
+fn a_fine_body_near_a_coarse_one_starts_at_rest() {
+    // A flyer meshed at 2 mm resting 1.5 mm above a target meshed at 3.5 mm: the default
+    // contact distance (half the median bond length of the finest body, about 1 mm) leaves
+    // them apart. With the median over all bonds (about 1.8 mm, the target's) they started
+    // in contact and the penalty energy released at t = 0 ran away within 100 steps.
+    let dir = scratch("dyn-mixed-sizes");
+    let s = edited("pipelines/impact/impact.json", &dir, "mixed.json", |v| {
+        v["bodies"][0]["mesh_size"] = 0.0035.into();
+        v["bodies"][1]["initial_velocity"] = serde_json::json!([0.0, 0.0]);
+        v["dynamic"]["duration"] = 2e-5.into();
+        v["dynamic"]["output_interval"] = 1e-5.into();
+    });
+    let c = geometry_chain(&s, &dir);
+    let (r, out) = dynamic(&c, &dir, &[]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let summary = json(&out.with_extension("json"));
+    // At rest and apart: no energy from nothing (the floor: round-off of a model at rest).
+    for h in summary["history"].as_array().unwrap() {
+        let e = h["kinetic"].as_f64().unwrap() + h["strain"].as_f64().unwrap() + h["contact"].as_f64().unwrap();
+        assert!(e < 1e-9, "energy {e} J appeared at t = {}", h["time"]);
+    }
+
+}

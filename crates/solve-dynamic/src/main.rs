@@ -91,7 +91,11 @@ fn run(args: Args) -> Result<(), StageError> {
     };
     options.allow_unstable_dt = args.allow_unstable;
     options.threads = args.threads;
-    options.contact = Some(scene::contact(&s, &model).map_err(|e| StageError::input(&args.model, e))?);
+    let params = scene::contact(&s, &model).map_err(|e| StageError::input(&args.model, e))?;
+    if args.initial.is_none() {
+        scene::check_start_gaps(&s, params.distance).map_err(|e| StageError::input(&args.scenario, format!("bodies: {e}")))?;
+    }
+    options.contact = Some(params);
     let (nodes, bonds) = (model.nodes.len(), model.bonds.len());
     let mut solver = ExplicitSolver::new(model, scene::laws(&s), options).map_err(|e| match e {
         SolveError::DtAboveBound { .. } | SolveError::NoStableBound { .. } => {
