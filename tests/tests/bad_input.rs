@@ -24,6 +24,12 @@ const BROKEN: &[(&str, &str)] = &[
     ("non-finite", "line"),
     ("truncated", "line"),
     ("seed-outside", "bodies[0].blocks.seeds[1]"),
+    ("field-near-zero", "bodies[0].mesh_size.near"),
+    ("field-far-below-near", "bodies[0].mesh_size.far"),
+    ("field-from-not-below-to", "bodies[0].mesh_size.to"),
+    ("field-unknown-key", "bodies[0].mesh_size.nera"),
+    ("field-excavation-missing", "bodies[0].mesh_size.around[0]"),
+    ("field-empty-around", "bodies[0].mesh_size.around"),
 ];
 
 /// Run a stage that must refuse its input; check status, message and that nothing was written.

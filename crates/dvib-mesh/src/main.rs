@@ -2,7 +2,8 @@
 //!
 //! Writes the gmsh script of the scene beside the output (mesh.geo), runs gmsh on it, and
 //! writes mesh.msh (MSH 4.1): every body's triangles in a physical group named as the body,
-//! and those of each zone also in `body/zone`.
+//! and those of each zone also in `body/zone`. A body's `mesh_size` is a number or a size
+//! field (README, "Mesh size fields"); geometry::geo writes either into the script.
 
 use clap::Parser;
 use stage::StageError;

@@ -134,13 +134,136 @@ pub struct Body {
     /// Counter-clockwise outline (m).
     pub polygon: Vec<Point>,
     pub material: String,
-    /// Target element size (m). (Size fields are not supported yet.)
-    pub mesh_size: f64,
+    /// Target element size: a number (m), or a size field (fine near features, coarse far).
+    pub mesh_size: MeshSize,
     pub blocks: Option<Blocks>,
     #[serde(default)]
     pub zones: Vec<Zone>,
     /// Initial velocity (m/s), default at rest.
     pub initial_velocity: Option<[f64; 2]>,
+}
+
+/// A body's target element size (m): one number everywhere, or a size field.
+#[derive(Clone, Debug, PartialEq)]
+pub enum MeshSize {
+    /// The same size over the whole body (m).
+    Uniform(f64),
+    /// A size that grows with the distance to some features.
+    Field(SizeField),
+}
+
+impl MeshSize {
+    /// The smallest size the body asks for (m): the number, or the field's `near`.
+    pub fn min(&self) -> f64 {
+        match self {
+            MeshSize::Uniform(h) => *h,
+            MeshSize::Field(f) => f.near,
+        }
+    }
+
+    /// The field, if the size is one.
+    pub fn field(&self) -> Option<&SizeField> {
+        match self {
+            MeshSize::Uniform(_) => None,
+            MeshSize::Field(f) => Some(f),
+        }
+    }
+}
+
+impl From<f64> for MeshSize {
+    fn from(h: f64) -> Self {
+        MeshSize::Uniform(h)
+    }
+}
+
+// Hand-written rather than `#[serde(untagged)]`: an untagged enum buffers its input and reports
+// only "did not match any variant" at `mesh_size`, losing the key path of an error inside the
+// field (`bodies[0].mesh_size.nera`). Dispatching on the JSON type keeps serde_path_to_error's
+// tracking through the field's map, so its errors name the exact key.
+impl<'de> Deserialize<'de> for MeshSize {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = MeshSize;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a number (m) or a size field {near, far, from, to, around}")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<MeshSize, E> {
+                Ok(MeshSize::Uniform(v))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<MeshSize, E> {
+                Ok(MeshSize::Uniform(v as f64))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<MeshSize, E> {
+                Ok(MeshSize::Uniform(v as f64))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<MeshSize, A::Error> {
+                SizeField::deserialize(serde::de::value::MapAccessDeserializer::new(map)).map(MeshSize::Field)
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// A mesh size field: `near` within `from` of the nearest feature of `around`, `far` beyond
+/// `to`, linear in between (gmsh's Threshold field over a Distance field).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SizeField {
+    /// Size (m) within `from` of the nearest feature; > 0.
+    pub near: f64,
+    /// Size (m) beyond `to`; >= `near`.
+    pub far: f64,
+    /// Distance (m) up to which the size is `near`; >= 0.
+    pub from: f64,
+    /// Distance (m) from which the size is `far`; > `from`.
+    pub to: f64,
+    /// The features the distance is measured to (the nearest counts); at least one.
+    pub around: Vec<Feature>,
+}
+
+/// A feature a size field refines around.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(rename_all = "lowercase")]
+pub enum Feature {
+    /// `{"point": [x, y]}` (m).
+    Point(Point),
+    /// `{"segment": [[x0, y0], [x1, y1]]}` (m), of non-zero length.
+    Segment([Point; 2]),
+    /// `"excavation"`: the outline edges of the scenario's `excavation.polygon`.
+    Excavation,
+}
+
+impl SizeField {
+    /// Distance (m) from p to the nearest feature; `excavation` is the scenario's excavation
+    /// polygon (validation makes sure it exists when a feature names it).
+    pub fn distance(&self, p: Point, excavation: Option<&[Point]>) -> f64 {
+        self.around
+            .iter()
+            .map(|f| match f {
+                Feature::Point(q) => (p[0] - q[0]).hypot(p[1] - q[1]),
+                Feature::Segment([a, b]) => polygon::distance_to_segment(p, *a, *b),
+                Feature::Excavation => excavation.map_or(f64::INFINITY, |e| polygon::distance_to_outline(p, e)),
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The size (m) at distance d from the features: gmsh's Threshold law.
+    pub fn size_at_distance(&self, d: f64) -> f64 {
+        if d <= self.from {
+            self.near
+        } else if d >= self.to {
+            self.far
+        } else {
+            let r = (d - self.from) / (self.to - self.from);
+            self.near * (1.0 - r) + self.far * r
+        }
+    }
+
+    /// The size (m) at point p.
+    pub fn size_at(&self, p: Point, excavation: Option<&[Point]>) -> f64 {
+        self.size_at_distance(self.distance(p, excavation))
+    }
 }
 
 /// A side of a body's bounding box.
@@ -308,7 +431,7 @@ impl Scenario {
     /// bodies (the median bond length is of the order of the mesh size).
     pub fn nominal_contact_distance(&self) -> f64 {
         self.contact.distance.unwrap_or_else(|| {
-            0.5 * self.bodies.iter().map(|b| b.mesh_size).fold(f64::INFINITY, f64::min)
+            0.5 * self.bodies.iter().map(|b| b.mesh_size.min()).fold(f64::INFINITY, f64::min)
         })
     }
 }
@@ -507,19 +630,46 @@ fn validate_body(s: &Scenario, bi: usize, b: &Body) -> Result<(), ScenarioError>
     let material = s.materials.get(&b.material).ok_or_else(|| {
         err(format!("{k}.material"), format!("material '{}' is not defined", b.material))
     })?;
-    positive(&format!("{k}.mesh_size"), b.mesh_size, "m")?;
     let area = polygon::signed_area(&b.polygon);
-    let h = b.mesh_size;
-    if area / (h * h) > MAX_CELLS {
-        return Err(err(
-            format!("{k}.mesh_size"),
-            format!("{h} m would give about {:.1e} cells (more than {MAX_CELLS:.0e})", 2.0 * area / (h * h)),
-        ));
-    }
     let scale = b.polygon.iter().flat_map(|p| p.iter()).fold(0.0f64, |m, v| m.max(v.abs()));
-    if h > scale.max(area.sqrt()) {
-        return Err(err(format!("{k}.mesh_size"), format!("{h} m is larger than the body")));
-    }
+    let mk = format!("{k}.mesh_size");
+    // `capacity` is the integral of 1/h^2 over the body (area / h^2 for a uniform size): a
+    // triangle mesh has about 2 cells per h^2, and a block needs at least about one h^2.
+    let (capacity, size_text) = match &b.mesh_size {
+        MeshSize::Uniform(h) => {
+            let h = *h;
+            positive(&mk, h, "m")?;
+            if area / (h * h) > MAX_CELLS {
+                return Err(err(
+                    &mk,
+                    format!("{h} m would give about {:.1e} cells (more than {MAX_CELLS:.0e})", 2.0 * area / (h * h)),
+                ));
+            }
+            if h > scale.max(area.sqrt()) {
+                return Err(err(&mk, format!("{h} m is larger than the body")));
+            }
+            (area / (h * h), format!("mesh size {h} m"))
+        }
+        MeshSize::Field(f) => {
+            let excavation = s.excavation.as_ref().map(|e| e.polygon.as_slice());
+            if let Some(e) = excavation {
+                // Checked here too: validate() reaches excavation.polygon after the bodies.
+                check_polygon("excavation.polygon", e)?;
+            }
+            validate_field(&mk, f, excavation.is_some())?;
+            let (capacity, largest) = field_capacity(f, &b.polygon, excavation);
+            if capacity > MAX_CELLS {
+                return Err(err(
+                    &mk,
+                    format!("the size field would give about {:.1e} cells (more than {MAX_CELLS:.0e})", 2.0 * capacity),
+                ));
+            }
+            if largest > scale.max(area.sqrt()) {
+                return Err(err(format!("{mk}.far"), format!("the field reaches {largest} m in the body, larger than the body")));
+            }
+            (capacity, "its mesh size field".to_string())
+        }
+    };
     if let Some(v) = b.initial_velocity {
         finite(&format!("{k}.initial_velocity[0]"), v[0])?;
         finite(&format!("{k}.initial_velocity[1]"), v[1])?;
@@ -584,13 +734,13 @@ fn validate_body(s: &Scenario, bi: usize, b: &Body) -> Result<(), ScenarioError>
                 if blocks.seed.is_none() {
                     return Err(err(format!("{bk}.seed"), "`count` needs a `seed` for the generator"));
                 }
-                check_block_count(&format!("{bk}.count"), *count, area, h)?;
+                check_block_count(&format!("{bk}.count"), *count, capacity, &size_text)?;
             }
             (None, Some(seeds)) => {
                 if blocks.seed.is_some() {
                     return Err(err(format!("{bk}.seed"), "`seed` applies to `count`, not to `seeds`"));
                 }
-                check_block_count(&format!("{bk}.seeds"), seeds.len(), area, h)?;
+                check_block_count(&format!("{bk}.seeds"), seeds.len(), capacity, &size_text)?;
                 for (i, p) in seeds.iter().enumerate() {
                     let pk = format!("{bk}.seeds[{i}]");
                     if !p[0].is_finite() || !p[1].is_finite() {
@@ -612,19 +762,100 @@ fn validate_body(s: &Scenario, bi: usize, b: &Body) -> Result<(), ScenarioError>
     Ok(())
 }
 
-/// A block must be able to hold at least a couple of mesh cells.
-fn check_block_count(key: &str, count: usize, area: f64, h: f64) -> Result<(), ScenarioError> {
+/// A block must be able to hold at least a couple of mesh cells. `capacity` is the integral of
+/// 1/h^2 over the body (area / h^2 for a uniform size h), `size` says which size it is.
+fn check_block_count(key: &str, count: usize, capacity: f64, size: &str) -> Result<(), ScenarioError> {
     if count == 0 {
         return Err(err(key, "at least one block is needed"));
     }
-    let most = (area / (h * h)).floor().max(1.0);
+    let most = capacity.floor().max(1.0);
     if count as f64 > most {
         return Err(err(
             key,
-            format!("{count} blocks is more than the body can hold at mesh size {h} m (at most {most})"),
+            format!("{count} blocks is more than the body can hold at {size} (at most {most})"),
         ));
     }
     Ok(())
+}
+
+/// Check a size field's numbers and features; `key` is its path (`bodies[i].mesh_size`).
+fn validate_field(key: &str, f: &SizeField, has_excavation: bool) -> Result<(), ScenarioError> {
+    positive(&format!("{key}.near"), f.near, "m")?;
+    finite(&format!("{key}.far"), f.far)?;
+    if f.far < f.near {
+        return Err(err(format!("{key}.far"), format!("must be >= near ({}), found {}", f.near, f.far)));
+    }
+    finite(&format!("{key}.from"), f.from)?;
+    if f.from < 0.0 {
+        return Err(err(format!("{key}.from"), format!("must be >= 0 (m), found {}", f.from)));
+    }
+    finite(&format!("{key}.to"), f.to)?;
+    if f.to <= f.from {
+        return Err(err(format!("{key}.to"), format!("must be > from ({} m), found {}", f.from, f.to)));
+    }
+    if f.around.is_empty() {
+        return Err(err(format!("{key}.around"), "list at least one feature: {\"point\"}, {\"segment\"} or \"excavation\""));
+    }
+    for (i, feature) in f.around.iter().enumerate() {
+        let fk = format!("{key}.around[{i}]");
+        match feature {
+            Feature::Point(p) => {
+                if !p[0].is_finite() || !p[1].is_finite() {
+                    return Err(err(format!("{fk}.point"), "coordinates must be finite"));
+                }
+            }
+            Feature::Segment([a, b]) => {
+                if !a.iter().chain(b).all(|v| v.is_finite()) {
+                    return Err(err(format!("{fk}.segment"), "coordinates must be finite"));
+                }
+                if a == b {
+                    return Err(err(format!("{fk}.segment"), "the segment has zero length"));
+                }
+            }
+            Feature::Excavation => {
+                if !has_excavation {
+                    return Err(err(fk, "\"excavation\" needs the scenario's `excavation.polygon`, and there is none"));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The integral of 1/h(x)^2 over a body for a size field (about half its cell count) and the
+/// largest size the field reaches in it, by the midpoint rule on a grid over the bounding box.
+/// The grid spacing is at most a tenth of `to` (the field's scale) and a 200th of the box, with
+/// at most 512 samples a side: a typo guard (MAX_CELLS, blocks per body), not an exact count.
+fn field_capacity(f: &SizeField, poly: &[Point], excavation: Option<&[Point]>) -> (f64, f64) {
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in poly {
+        for k in 0..2 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    let extent = [hi[0] - lo[0], hi[1] - lo[1]];
+    let spacing = (0.1 * f.to).min(extent[0].max(extent[1]) / 200.0);
+    let n = |e: f64| ((e / spacing).ceil()).clamp(1.0, 512.0) as usize;
+    let (nx, ny) = (n(extent[0]), n(extent[1]));
+    let (dx, dy) = (extent[0] / nx as f64, extent[1] / ny as f64);
+    let (mut capacity, mut largest) = (0.0, 0.0f64);
+    for i in 0..nx {
+        for j in 0..ny {
+            let p = [lo[0] + (i as f64 + 0.5) * dx, lo[1] + (j as f64 + 0.5) * dy];
+            if polygon::locate(p, poly, 0.0) == Location::Outside {
+                continue;
+            }
+            let h = f.size_at(p, excavation);
+            capacity += dx * dy / (h * h);
+            largest = largest.max(h);
+        }
+    }
+    if largest == 0.0 {
+        // A sliver no sample hit: take the field's extreme sizes over the body's area.
+        return (polygon::signed_area(poly) / (f.near * f.near), f.far);
+    }
+    (capacity, largest)
 }
 
 #[cfg(test)]
@@ -669,6 +900,124 @@ mod tests {
         assert_eq!(e.key, "bodies[0].blocks.count");
         let e = with(|v| v["dynamic"]["dt"] = "fast".into()).unwrap_err();
         assert_eq!(e.key, "dynamic.dt");
+    }
+
+    /// The impact scene with body 0's mesh size replaced by `size` (and an excavation if asked).
+    fn with_size(size: serde_json::Value, excavation: bool) -> Result<Scenario, ScenarioError> {
+        with(|v| {
+            v["bodies"][0]["mesh_size"] = size;
+            if excavation {
+                v["excavation"] = serde_json::json!({"polygon": [[0.03, 0.04], [0.07, 0.04], [0.07, 0.06], [0.03, 0.06]]});
+            }
+        })
+    }
+
+    fn field() -> serde_json::Value {
+        serde_json::json!({
+            "near": 0.001, "far": 0.004, "from": 0.005, "to": 0.04,
+            "around": [{"point": [0.05, 0.1]}, {"segment": [[0.04, 0.1], [0.06, 0.1]]}]
+        })
+    }
+
+    #[test]
+    fn mesh_size_is_a_number_or_a_field() {
+        let s = parse(IMPACT).unwrap();
+        assert_eq!(s.bodies[0].mesh_size, MeshSize::Uniform(0.002));
+        assert_eq!(s.bodies[0].mesh_size.min(), 0.002);
+        // An integer is a number too.
+        let s = with_size(serde_json::json!(1), false);
+        assert!(s.unwrap_err().message.contains("larger than the body"), "1 m parses as a number");
+        let mut f = field();
+        f["around"].as_array_mut().unwrap().push("excavation".into());
+        let s = with_size(f, true).unwrap();
+        let MeshSize::Field(f) = &s.bodies[0].mesh_size else { panic!("a field") };
+        assert_eq!((f.near, f.far, f.from, f.to), (0.001, 0.004, 0.005, 0.04));
+        assert_eq!(
+            f.around,
+            vec![Feature::Point([0.05, 0.1]), Feature::Segment([[0.04, 0.1], [0.06, 0.1]]), Feature::Excavation]
+        );
+        assert_eq!(s.bodies[0].mesh_size.min(), 0.001);
+        // The default contact distance follows the smallest size: half of `near`.
+        assert_eq!(s.nominal_contact_distance(), 0.0005);
+        // The Threshold law: near within `from`, far beyond `to`, linear in between.
+        let ex = s.excavation.as_ref().map(|e| e.polygon.as_slice());
+        assert_eq!(f.size_at([0.05, 0.097], ex), 0.001);
+        assert_eq!(f.size_at([0.05, 0.06], ex), 0.001, "on the excavation outline");
+        assert!((f.size_at([0.05, 0.05], ex) - (0.001 + 0.003 * 5.0 / 35.0)).abs() < 1e-15, "10 mm inside it");
+        assert!((f.size_at_distance(0.0225) - 0.0025).abs() < 1e-15, "half way");
+        assert_eq!(f.size_at_distance(0.5), 0.004);
+    }
+
+    #[test]
+    fn size_field_errors_name_the_key() {
+        let key = |edit: fn(&mut serde_json::Value), excavation: bool| {
+            let mut f = field();
+            edit(&mut f);
+            match with_size(f, excavation) {
+                Ok(_) => (String::new(), "parsed".to_string()),
+                Err(e) => (e.key.clone(), e.to_string()),
+            }
+        };
+        assert_eq!(key(|f| f["near"] = 0.0.into(), false).0, "bodies[0].mesh_size.near");
+        assert_eq!(key(|f| f["near"] = (-1e-3).into(), false).0, "bodies[0].mesh_size.near");
+        assert_eq!(key(|f| f["far"] = 0.0005.into(), false).0, "bodies[0].mesh_size.far");
+        assert_eq!(key(|f| f["to"] = 0.005.into(), false).0, "bodies[0].mesh_size.to");
+        assert_eq!(key(|f| f["from"] = (-0.001).into(), false).0, "bodies[0].mesh_size.from");
+        assert_eq!(key(|f| f["around"] = serde_json::json!([]), false).0, "bodies[0].mesh_size.around");
+        let (k, m) = key(|f| f["nera"] = 0.001.into(), false);
+        assert_eq!(k, "bodies[0].mesh_size.nera", "{m}");
+        let (k, m) = key(|f| f.as_object_mut().unwrap().remove("far").map(|_| ()).unwrap_or(()), false);
+        assert_eq!(k, "bodies[0].mesh_size", "{m}");
+        assert!(m.contains("far"), "{m}");
+        assert_eq!(key(|f| f["near"] = "fine".into(), false).0, "bodies[0].mesh_size.near");
+        assert_eq!(key(|f| f["around"][1] = "excavation".into(), false).0, "bodies[0].mesh_size.around[1]");
+        assert_eq!(key(|f| f["around"][1] = "excavation".into(), true).0, "", "with an excavation it parses");
+        assert_eq!(key(|f| f["around"][0] = serde_json::json!({"pont": [0, 0]}), false).0, "bodies[0].mesh_size.around[0]");
+        assert_eq!(
+            key(|f| f["around"][1] = serde_json::json!({"segment": [[0.01, 0.1], [0.01, 0.1]]}), false).0,
+            "bodies[0].mesh_size.around[1].segment"
+        );
+        assert_eq!(key(|f| f["around"][0]["point"] = serde_json::json!([0.0]), false).0, "bodies[0].mesh_size.around[0].point");
+        let (k, m) = key(|f| f["around"] = "excavation".into(), true);
+        assert_eq!(k, "bodies[0].mesh_size.around", "{m}");
+        let e = with_size(serde_json::json!(true), false).unwrap_err();
+        assert_eq!(e.key, "bodies[0].mesh_size");
+        assert!(e.message.contains("a number (m) or a size field"), "{e}");
+    }
+
+    #[test]
+    fn the_cell_estimate_integrates_the_field() {
+        // A 0.1 m square: 1e-5 m everywhere is 1e8 h^2 (refused), but 1e-5 m only within 1 mm
+        // of one corner is a quarter disc of pi/4 1e-6 m^2, about 8e3 h^2 there (accepted).
+        let e = with_size(1e-5.into(), false).unwrap_err();
+        assert_eq!(e.key, "bodies[0].mesh_size");
+        let f = serde_json::json!({"near": 1e-5, "far": 0.002, "from": 0.001, "to": 0.01, "around": [{"point": [0.0, 0.0]}]});
+        let s = with_size(f.clone(), false).unwrap();
+        let MeshSize::Field(field) = &s.bodies[0].mesh_size else { panic!() };
+        let (capacity, largest) = field_capacity(field, &s.bodies[0].polygon, None);
+        // The near zone alone holds (pi/4) (1e-3 / 1e-5)^2 = 7854 h^2; the far part
+        // (0.01 - pi/4 0.01^2) / 0.002^2 = 2304; the ramp adds some more. The grid (0.2 mm
+        // spacing, 5 samples across the near zone) is good to a few tens of percent: a typo guard.
+        assert!(capacity > 0.7 * (7854.0 + 2304.0) && capacity < 3.0 * (7854.0 + 2304.0), "{capacity}");
+        assert_eq!(largest, 0.002);
+        // A field whose fine zone covers the body is refused like the number.
+        let mut big = f.clone();
+        big["from"] = 0.2.into();
+        big["to"] = 0.3.into();
+        assert_eq!(with_size(big, false).unwrap_err().key, "bodies[0].mesh_size");
+        // Blocks per body count against the field's capacity too: a uniform 2 mm takes at
+        // most 2500 blocks; the field above takes more, and refuses more than it holds.
+        let blocks = |n: usize, size: serde_json::Value| with(|v| {
+            v["bodies"][0]["mesh_size"] = size;
+            v["bodies"][0]["blocks"]["count"] = n.into();
+        });
+        assert_eq!(blocks(3000, 0.002.into()).unwrap_err().key, "bodies[0].blocks.count");
+        blocks(3000, f.clone()).unwrap();
+        assert_eq!(blocks(100_000, f.clone()).unwrap_err().key, "bodies[0].blocks.count");
+        // A field reaching sizes larger than the body.
+        let mut coarse = f;
+        coarse["far"] = 0.5.into();
+        assert_eq!(with_size(coarse, false).unwrap_err().key, "bodies[0].mesh_size.far");
     }
 
     #[test]
