@@ -253,6 +253,17 @@ pub struct Contact {
     pairs: Vec<(u32, u32)>,
     active: Vec<Active>,
     touch: Vec<u32>,
+    /// Per node, the contact distance its passes use (m): d_c, except for nodes of a piece
+    /// that has just split off, which start at their gap to the piece they left (see
+    /// `clamp_split_pairs`) and relax back to d_c as that gap opens.
+    reach: Vec<f64>,
+    /// Nodes whose reach is below d_c, and their smallest gap this evaluation.
+    reduced: Vec<u32>,
+    gmin: Vec<f64>,
+    /// The partition before the last change (empty: none), and whether the next evaluation
+    /// must clamp the reach of the pairs that it separated.
+    prev_piece: Vec<u32>,
+    split: bool,
 }
 
 impl Contact {
@@ -316,6 +327,7 @@ impl Contact {
             degenerate_cells: topo.degenerate_cells,
             ..Default::default()
         };
+        let distance = params.distance;
         Ok(Contact {
             params,
             mass: mass.to_vec(),
@@ -335,6 +347,11 @@ impl Contact {
             pairs: Vec::new(),
             active: Vec::new(),
             touch: vec![0; n],
+            reach: vec![distance; n],
+            reduced: Vec::new(),
+            gmin: vec![f64::INFINITY; n],
+            prev_piece: Vec::new(),
+            split: false,
         })
     }
 
@@ -381,7 +398,10 @@ impl Contact {
         if self.piece == piece_of_node {
             return Ok(());
         }
-        self.piece.clear();
+        // A change of an existing partition may put nodes that were one piece a moment ago
+        // within d_c of each other: their reach is clamped at the next evaluation.
+        self.split = !self.piece.is_empty();
+        self.prev_piece = std::mem::take(&mut self.piece);
         self.piece.extend_from_slice(piece_of_node);
         self.multi = piece_of_node.iter().any(|&p| p != piece_of_node[0]);
         self.stale = true;
@@ -687,8 +707,14 @@ impl Contact {
             ..Default::default()
         };
         let (dc, kp) = (self.params.distance, self.params.stiffness);
+        if self.split {
+            self.clamp_split_pairs(x);
+            self.split = false;
+        }
         self.active.clear();
         let surf = &self.surf;
+        let reach = &self.reach;
+        let gmin = &mut self.gmin;
         let f = forces_out;
         for (k, &p) in surf.nodes.iter().enumerate() {
             let xp = x[p as usize];
@@ -711,7 +737,14 @@ impl Contact {
                 if share == 0.0 {
                     continue;
                 }
-                let pen = dc - g;
+                let rp = reach[p as usize];
+                if rp < dc {
+                    gmin[p as usize] = gmin[p as usize].min(g);
+                }
+                let pen = rp - g;
+                if !(pen > 0.0) {
+                    continue;
+                }
                 let f_n = share * kp * pen;
                 let w = [1.0, -(1.0 - t), -t];
                 add_to(&mut f[p as usize], f_n, n);
@@ -748,13 +781,13 @@ impl Contact {
                     continue;
                 }
                 let (vertex_k, vertex_v) = (!surf.vertex_edges(k).is_empty(), !surf.vertex_edges(vk).is_empty());
-                let count = if vertex_k || vertex_v {
-                    u8::from(vertex_v && exterior(surf, x, vk, xv, d))
-                        + u8::from(vertex_k && exterior(surf, x, k, xp, [-d[0], -d[1]]))
+                // Which passes hold: p's (p in vn's region) and vn's (vn in p's).
+                let (pass_p, pass_v) = if vertex_k || vertex_v {
+                    (vertex_v && exterior(surf, x, vk, xv, d), vertex_k && exterior(surf, x, k, xp, [-d[0], -d[1]]))
                 } else {
-                    1
+                    (true, false)
                 };
-                if count == 0 {
+                if !(pass_p || pass_v) {
                     continue;
                 }
                 let g = g2.sqrt();
@@ -762,15 +795,35 @@ impl Contact {
                     step.skipped += 1;
                     continue;
                 }
+                // Each pass with its node's reach.
+                let mut pen_sum = 0.0;
+                let mut energy = 0.0;
+                let mut deepest = 0.0f64;
+                for (holds, node) in [(pass_p, p), (pass_v, vn)] {
+                    if !holds {
+                        continue;
+                    }
+                    let r = reach[node as usize];
+                    if r < dc {
+                        gmin[node as usize] = gmin[node as usize].min(g);
+                    }
+                    let pen = r - g;
+                    if pen > 0.0 {
+                        pen_sum += pen;
+                        energy += 0.5 * kp * pen * pen;
+                        deepest = deepest.max(pen);
+                    }
+                }
+                if !(pen_sum > 0.0) {
+                    continue;
+                }
                 let n = [d[0] / g, d[1] / g];
-                let pen = dc - g;
-                let c = f64::from(count);
-                let f_n = c * kp * pen;
+                let f_n = kp * pen_sum;
                 add_to(&mut f[p as usize], f_n, n);
                 add_to(&mut f[vn as usize], -f_n, n);
-                step.energy += c * 0.5 * kp * pen * pen;
+                step.energy += energy;
                 step.active += 1;
-                step.deepest_penetration = step.deepest_penetration.max(pen);
+                step.deepest_penetration = step.deepest_penetration.max(deepest);
                 if mu > 0.0 {
                     self.active.push(Active {
                         nodes: [p, vn, vn],
@@ -785,7 +838,71 @@ impl Contact {
         if mu > 0.0 && !self.active.is_empty() {
             step.friction_work = self.friction(v, dt, f);
         }
+        self.relax_reach();
         Ok(step)
+    }
+
+    /// After a partition change: a pair of nodes (or a node and an edge) that were in one
+    /// piece and now are not, closer than d_c, would be pushed apart by penalty energy that
+    /// nothing paid for (a crack face across a thin cell, a compressed region splitting). The
+    /// node's reach is clamped to its gap (at least -d_c, for a node already past the edge),
+    /// so that the pair starts at zero force; it grows back with the gap (`relax_reach`).
+    fn clamp_split_pairs(&mut self, x: &[[f64; 2]]) {
+        let dc = self.params.distance;
+        let prev = &self.prev_piece;
+        if prev.len() != self.n_nodes() {
+            return;
+        }
+        let was_one = |a: u32, b: u32| prev[a as usize] == prev[b as usize];
+        let surf = &self.surf;
+        for (k, &p) in surf.nodes.iter().enumerate() {
+            let xp = x[p as usize];
+            for &e in &self.ce[self.ce_start[k] as usize..self.ce_start[k + 1] as usize] {
+                let se = surf.edges[e as usize];
+                if !(was_one(p, se.a) || was_one(p, se.b)) {
+                    continue;
+                }
+                if let EdgeGap::Over { g, .. } = edge_gap(x, se, xp) {
+                    if g < self.reach[p as usize] {
+                        self.reach[p as usize] = g.max(-dc);
+                        self.reduced.push(p);
+                    }
+                }
+            }
+            for &vk in &self.cv[self.cv_start[k] as usize..self.cv_start[k + 1] as usize] {
+                let vn = surf.nodes[vk as usize];
+                if !was_one(p, vn) {
+                    continue;
+                }
+                let d = sub(xp, x[vn as usize]);
+                let g = dot(d, d).sqrt();
+                for node in [p, vn] {
+                    if g < self.reach[node as usize] {
+                        self.reach[node as usize] = g;
+                        self.reduced.push(node);
+                    }
+                }
+            }
+        }
+        self.reduced.sort_unstable();
+        self.reduced.dedup();
+    }
+
+    /// A clamped reach grows to the node's smallest gap of this evaluation (at most d_c):
+    /// where the gap exceeds the reach there is no force, so raising the reach to it adds no
+    /// energy, and the pair can never push harder than its gap at the split allows.
+    fn relax_reach(&mut self) {
+        if self.reduced.is_empty() {
+            return;
+        }
+        let dc = self.params.distance;
+        let (reach, gmin) = (&mut self.reach, &mut self.gmin);
+        self.reduced.retain(|&p| {
+            let p = p as usize;
+            reach[p] = reach[p].max(gmin[p].min(dc));
+            gmin[p] = f64::INFINITY;
+            reach[p] < dc
+        });
     }
 
     /// Regularised Coulomb friction over the active contacts; returns the work dissipated.
