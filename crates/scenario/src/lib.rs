@@ -480,8 +480,23 @@ fn check_polygon(key: &str, poly: &[Point]) -> Result<(), ScenarioError> {
     if area <= 0.0 {
         return Err(err(key, "the polygon is clockwise; outlines must be counter-clockwise"));
     }
+    // gmsh's CAD kernel (OpenCASCADE) merges points closer than 1e-7 m, and then cannot make
+    // the edge between them ("Could not create line"): refuse such edges here, with a margin.
+    for i in 0..poly.len() {
+        let (a, b) = (poly[i], poly[(i + 1) % poly.len()]);
+        let l = (b[0] - a[0]).hypot(b[1] - a[1]);
+        if l < MIN_EDGE {
+            return Err(err(
+                key,
+                format!("edge {i} is {l:.3e} m long, shorter than {MIN_EDGE:e} m (below the tolerance gmsh's CAD kernel meshes with)"),
+            ));
+        }
+    }
     Ok(())
 }
+
+/// The shortest polygon edge accepted (m): 10 x OpenCASCADE's confusion tolerance.
+pub const MIN_EDGE: f64 = 1e-6;
 
 /// Check every rule of DESIGN.md's scenario section that can be checked before meshing.
 pub fn validate(s: &Scenario) -> Result<(), ScenarioError> {

@@ -994,24 +994,34 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
 
     /// The watchdog: energies now; an error on a non-finite value or a runaway, else a
     /// snapshot as the last good state.
+    ///
+    /// The runaway test counts the contact (penalty) energy with kinetic and strain energy:
+    /// it is mechanical energy too, and the one that can appear from nothing, when nodes get
+    /// deep inside the contact distance of another piece at once (pieces split off from cells
+    /// thinner than d_c, a struck piece thinner than d_c). Regression (issue 6, a 0.01 degree
+    /// spike): with kinetic + strain alone, about 1e5 J of penalty energy, 200 times the
+    /// impact's, went unnoticed until it had become kinetic energy, and the message blamed
+    /// the bond laws.
     fn check(&mut self) -> Result<Energies, SolveError> {
         let e = self.energies();
-        let mechanical = e.kinetic + e.strain;
+        let mechanical = e.kinetic + e.strain + e.contact;
         let budget = self.initial_mechanical + e.external_work().abs() + self.floor;
         let what = if !(mechanical.is_finite()
             && e.load_work.is_finite()
             && e.reaction_work.is_finite())
         {
             Some(format!(
-                "non-finite energy (kinetic {:e} J, strain {:e} J, external work {:e} J)",
+                "non-finite energy (kinetic {:e} J, strain {:e} J, contact {:e} J, external work {:e} J)",
                 e.kinetic,
                 e.strain,
+                e.contact,
                 e.external_work()
             ))
         } else if mechanical > self.runaway_factor * budget {
             Some(format!(
-                "runaway energy: kinetic + strain = {mechanical:e} J exceeds {} x (initial {:e} J + \
-                 |external work| {:e} J + floor {:e} J)",
+                "runaway energy: kinetic + strain + contact = {mechanical:e} J (contact {:e} J) exceeds {} x \
+                 (initial {:e} J + |external work| {:e} J + floor {:e} J)",
+                e.contact,
                 self.runaway_factor,
                 self.initial_mechanical,
                 e.external_work().abs(),
@@ -1030,7 +1040,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
                     step: self.steps,
                     time: self.time(),
                     what,
-                    cause: self.likely_cause(),
+                    cause: self.likely_cause(Some((e.contact, budget))),
                     last_good_step: self.last_good.step,
                 };
                 self.failure = Some(err.clone());
@@ -1039,19 +1049,31 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         }
     }
 
-    fn likely_cause(&self) -> String {
-        match &self.bound {
-            StableDt::Bounded { dt, node } if self.dt > *dt => format!(
+    /// The likely cause of a failure; `contact` is (the contact energy, the run's energy
+    /// budget) (J) at a watchdog check.
+    fn likely_cause(&self, contact: Option<(f64, f64)>) -> String {
+        let distance = self.contact.as_ref().map(|c| c.contact.params().distance);
+        match (&self.bound, contact, distance) {
+            (StableDt::Bounded { dt, node }, _, _) if self.dt > *dt => format!(
                 "dt = {:e} s is above the stable bound {:e} s (set by node {node}); the run was \
                  forced with allow_unstable_dt",
                 self.dt, dt
             ),
-            StableDt::Unbounded { reason, .. } => format!(
+            // A conservative run never holds more penalty energy than it started with and
+            // received: this much appeared from nothing.
+            (_, Some((energy, budget)), Some(d)) if energy > budget => format!(
+                "the contact energy ({energy:e} J) exceeds all the energy the run started with and \
+                 received ({budget:e} J): nodes got deep inside the contact distance d_c = {d:e} m \
+                 of another piece at once, as when a piece splits off from cells thinner than d_c \
+                 or a piece thinner than d_c is struck (a mesh with very small angles); refine the \
+                 mesh there or give a smaller contact.distance"
+            ),
+            (StableDt::Unbounded { reason, .. }, _, _) => format!(
                 "a bond law stiffening: {reason}; dt = {:e} s is too large for the compression \
                  reached (cap the law or lower dt)",
                 self.dt
             ),
-            StableDt::Bounded { .. } => "dt is within the bound, so a bond law stiffening beyond \
+            (StableDt::Bounded { .. }, _, _) => "dt is within the bound, so a bond law stiffening beyond \
                  its max_tangent, an extra (contact) stiffness not declared through \
                  set_extra_stiffness, or loads far beyond the model's strength"
                 .into(),
@@ -1276,7 +1298,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
                 step: self.steps,
                 time: self.time(),
                 what: format!("contact: {e}"),
-                cause: self.likely_cause(),
+                cause: self.likely_cause(None),
                 last_good_step: self.last_good.step,
             })?;
         stage.energy = step.energy;

@@ -214,3 +214,41 @@ fn conserved_runs_do_not_trip_the_watchdog() {
     assert!(s.failure().is_none());
     assert_eq!(s.last_good().step, 2000);
 }
+
+/// Regression (issue 6, a 0.01 degree spike meshed by gmsh): when a piece splits off from
+/// cells thinner than the contact distance, its nodes start deep inside d_c of the other
+/// piece and a penalty energy far above the run's appears from nothing. The watchdog counts
+/// the contact energy, so it stops the run at the first check, and names contact as the
+/// likely cause (it used to wait until the energy had become kinetic, and blame the bond
+/// laws). Here: 4 x 4 cells of 1 mm x 1 cm (the median bond, about 1 cm, sets d_c = 5 mm),
+/// two blocks split at x = 2 mm whose inter bonds have failed, at rest.
+#[test]
+fn contact_energy_from_nothing_is_caught_and_named() {
+    let mut p = Plate::new(4, 4, 0.004, 0.04);
+    p.block_splits_x = vec![0.002];
+    let model = p.build();
+    let inter = model.bonds.iter().filter(|b| b.kind == dvib::BondKind::Inter).count();
+    assert!(inter > 0);
+    let state = model
+        .bonds
+        .iter()
+        .map(|b| if b.kind == dvib::BondKind::Inter { dvib::BondState::Failed } else { dvib::BondState::Intact })
+        .collect();
+    let l0: Vec<f64> = model.bonds.iter().map(|b| b.l0).collect();
+    let k: Vec<f64> = model.bonds.iter().map(|b| b.stiffness).collect();
+    let params = contact::ContactParams::from_bonds(&l0, &k, 1.0, 0.0).unwrap();
+    assert!(params.distance > 0.004, "d_c {} m exceeds the cell width", params.distance);
+    let opts = ExplicitOptions {
+        initial_state: state,
+        check_interval: 10,
+        contact: Some(params),
+        ..Default::default()
+    };
+    let mut s = ExplicitSolver::new(model, elastic(), opts).unwrap();
+    let err = s.run(1000).unwrap_err();
+    println!("{err}");
+    let SolveError::Unstable { step, ref what, ref cause, .. } = err else { panic!("{err:?}") };
+    assert_eq!(step, 10, "caught at the first check");
+    assert!(what.contains("contact"), "{what}");
+    assert!(cause.contains("contact energy") && cause.contains("contact distance"), "the cause names contact: {cause}");
+}
