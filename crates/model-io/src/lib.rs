@@ -107,21 +107,34 @@ pub fn field<'a>(mesh: &'a Mesh, section: DataSection, name: &str) -> Result<&'a
         .ok_or_else(|| bad(format!("no ${} field named \"{name}\"", section.name())))
 }
 
-/// Values of a scalar field by index of `tags`, erroring on a missing tag.
-fn by_tag(block: &DataBlock, index: &msh::TagIndex, n: usize) -> Result<Vec<f64>, ModelFileError> {
+/// Values of a scalar field by index of `tags` (the node or element tags, in file order),
+/// erroring on a missing tag or a value that is not a finite number. (NaN used to stand for a
+/// missing value here, so a NaN in the file was reported as missing, and inf was accepted.)
+fn by_tag(block: &DataBlock, index: &msh::TagIndex, tags: &[usize], what: &str) -> Result<Vec<f64>, ModelFileError> {
     if block.components != 1 {
         return Err(bad(format!("field \"{}\" has {} components, expected 1", block.name, block.components)));
     }
-    let mut out = vec![f64::NAN; n];
-    for (t, v) in block.iter() {
+    if block.values.len() != block.tags.len() {
+        return Err(bad(format!("field \"{}\" has {} tags and {} values", block.name, block.tags.len(), block.values.len())));
+    }
+    let mut out = vec![None; tags.len()];
+    for (&t, &v) in block.tags.iter().zip(&block.values) {
         if let Some(i) = index.get(t) {
-            out[i] = v[0];
+            if !v.is_finite() {
+                return Err(bad(format!("field \"{}\" has the value {v} for {what} {t}: not a finite number", block.name)));
+            }
+            out[i] = Some(v);
         }
     }
-    if let Some(i) = out.iter().position(|v| v.is_nan()) {
-        return Err(bad(format!("field \"{}\" has no value for entry {}", block.name, i + 1)));
+    match out.iter().position(Option::is_none) {
+        Some(i) => Err(bad(format!("field \"{}\" has no value for {what} {}", block.name, tags[i]))),
+        None => Ok(out.into_iter().flatten().collect()),
     }
-    Ok(out)
+}
+
+/// The first tag that two entries share, if any.
+fn shared_tag(tags: &[usize], index: &msh::TagIndex) -> Option<usize> {
+    tags.iter().enumerate().find(|&(i, &t)| index.get(t) != Some(i)).map(|(_, &t)| t)
 }
 
 fn as_index(v: f64, what: &str) -> Result<usize, ModelFileError> {
@@ -137,18 +150,26 @@ fn as_index(v: f64, what: &str) -> Result<usize, ModelFileError> {
 pub fn from_msh(mesh: &Mesh, thickness: f64) -> Result<Model, ModelFileError> {
     let node_index = mesh.node_index();
     let element_index = mesh.element_index();
-    let n = mesh.nodes.len();
-    let ne = mesh.elements.len();
-    let mass = by_tag(field(mesh, DataSection::Node, "mass")?, &node_index, n)?;
-    let body = by_tag(field(mesh, DataSection::Node, "body")?, &node_index, n)?;
-    let block = by_tag(field(mesh, DataSection::Node, "block")?, &node_index, n)?;
-    let kind = by_tag(field(mesh, DataSection::Element, "kind")?, &element_index, ne)?;
-    let l0 = by_tag(field(mesh, DataSection::Element, "l0")?, &element_index, ne)?;
-    let stiffness = by_tag(field(mesh, DataSection::Element, "stiffness")?, &element_index, ne)?;
-    let cell = by_tag(field(mesh, DataSection::Element, "cell")?, &element_index, ne)?;
-    let material = by_tag(field(mesh, DataSection::Element, "material")?, &element_index, ne)?;
+    let node_tags: Vec<usize> = mesh.nodes.iter().map(|x| x.tag).collect();
+    let element_tags: Vec<usize> = mesh.elements.iter().map(|e| e.tag).collect();
+    if let Some(t) = shared_tag(&node_tags, &node_index) {
+        return Err(bad(format!("two nodes share the tag {t}")));
+    }
+    if let Some(t) = shared_tag(&element_tags, &element_index) {
+        return Err(bad(format!("two elements share the tag {t}")));
+    }
+    let node_field = |name| by_tag(field(mesh, DataSection::Node, name)?, &node_index, &node_tags, "node");
+    let element_field = |name| by_tag(field(mesh, DataSection::Element, name)?, &element_index, &element_tags, "element");
+    let mass = node_field("mass")?;
+    let body = node_field("body")?;
+    let block = node_field("block")?;
+    let kind = element_field("kind")?;
+    let l0 = element_field("l0")?;
+    let stiffness = element_field("stiffness")?;
+    let cell = element_field("cell")?;
+    let material = element_field("material")?;
     let mut model = Model {
-        node_tags: mesh.nodes.iter().map(|x| x.tag).collect(),
+        node_tags,
         nodes: mesh.nodes.iter().map(|x| [x.xyz[0], x.xyz[1]]).collect(),
         mass,
         body: body.iter().map(|v| as_index(*v, "body")).collect::<Result<_, _>>()?,
@@ -244,6 +265,46 @@ mod tests {
         for (x, y) in back.cells.iter().zip(&model.cells) {
             assert!((x.volume - y.volume).abs() <= 1e-15 * y.volume);
         }
+    }
+
+    /// A unit square of 4 nodes, 2 triangles and the bond 1-3, with `edit` applied.
+    fn tiny(edit: impl Fn(String) -> String) -> Result<Model, ModelFileError> {
+        let block = |sec: &str, name: &str, entries: &str| {
+            let n = entries.lines().count();
+            format!("${sec}\n1\n\"{name}\"\n1\n0.0\n3\n0\n1\n{n}\n{entries}\n$End{sec}\n")
+        };
+        let mut t = String::from("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n");
+        t += "$Nodes\n1 4 1 4\n2 1 0 4\n1\n2\n3\n4\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n$EndNodes\n";
+        t += "$Elements\n2 3 1 3\n2 1 2 2\n1 1 2 3\n2 1 3 4\n1 1 1 1\n3 1 3\n$EndElements\n";
+        for (name, entries) in [("mass", "1 0.001\n2 0.001\n3 0.001\n4 0.001"), ("body", "1 0\n2 0\n3 0\n4 0"), ("block", "1 -1\n2 -1\n3 -1\n4 -1")] {
+            t += &block("NodeData", name, entries);
+        }
+        for (name, entries) in [
+            ("kind", "1 -1\n2 -1\n3 0"),
+            ("l0", "1 0\n2 0\n3 1.4142135623730951"),
+            ("stiffness", "1 0\n2 0\n3 1e9"),
+            ("cell", "1 1\n2 2\n3 1"),
+            ("material", "1 0\n2 0\n3 0"),
+        ] {
+            t += &block("ElementData", name, entries);
+        }
+        from_msh(&msh::read(&edit(t)).unwrap(), 1.0)
+    }
+
+    #[test]
+    fn non_finite_values_missing_values_and_shared_tags_are_named() {
+        let model = tiny(|t| t).unwrap();
+        assert_eq!((model.cells.len(), model.bonds.len()), (2, 1));
+        let e = tiny(|t| t.replace("3 1.4142135623730951", "3 NaN")).unwrap_err();
+        assert_eq!(e.0, "field \"l0\" has the value NaN for element 3: not a finite number");
+        let e = tiny(|t| t.replace("4 0.001", "4 inf")).unwrap_err();
+        assert_eq!(e.0, "field \"mass\" has the value inf for node 4: not a finite number");
+        let e = tiny(|t| t.replace("4 0.001", "5 0.001")).unwrap_err();
+        assert_eq!(e.0, "field \"mass\" has no value for node 4");
+        let e = tiny(|t| t.replace("1\n2\n3\n4\n0 0 0", "1\n2\n3\n3\n0 0 0")).unwrap_err();
+        assert_eq!(e.0, "two nodes share the tag 3");
+        let e = tiny(|t| t.replace("1 1 1 1\n3 1 3", "1 1 1 1\n2 1 3")).unwrap_err();
+        assert_eq!(e.0, "two elements share the tag 2");
     }
 
     #[test]

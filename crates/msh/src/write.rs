@@ -208,6 +208,18 @@ impl<W: Write> Out<W> {
         self.newline()
     }
 
+    /// A line of space-separated unsigned integers (counts and tags, which may exceed
+    /// `i64::MAX`: the reader reads them as `usize`).
+    fn uints(&mut self, xs: &[u64]) -> io::Result<()> {
+        for (i, &x) in xs.iter().enumerate() {
+            if i > 0 {
+                self.space();
+            }
+            self.uint(x);
+        }
+        self.newline()
+    }
+
     fn finish(mut self) -> io::Result<()> {
         self.w.write_all(&self.buf)?;
         self.w.flush()
@@ -334,11 +346,11 @@ impl<W: Write> Out<W> {
         let min = nodes.iter().map(|n| n.tag).min().unwrap_or(0);
         let max = nodes.iter().map(|n| n.tag).max().unwrap_or(0);
         self.str("$Nodes\n");
-        self.ints(&[
-            blocks.len() as i64,
-            nodes.len() as i64,
-            min as i64,
-            max as i64,
+        self.uints(&[
+            blocks.len() as u64,
+            nodes.len() as u64,
+            min as u64,
+            max as u64,
         ])?;
         for block in blocks {
             let nodes = &nodes[block];
@@ -377,11 +389,11 @@ impl<W: Write> Out<W> {
         let min = elements.iter().map(|e| e.tag).min().unwrap_or(0);
         let max = elements.iter().map(|e| e.tag).max().unwrap_or(0);
         self.str("$Elements\n");
-        self.ints(&[
-            blocks.len() as i64,
-            elements.len() as i64,
-            min as i64,
-            max as i64,
+        self.uints(&[
+            blocks.len() as u64,
+            elements.len() as u64,
+            min as u64,
+            max as u64,
         ])?;
         for block in blocks {
             let elements = &elements[block];

@@ -253,3 +253,18 @@ fn empty_mesh_round_trips() {
     let text = to_text(&Mesh::default());
     assert_eq!(msh::read(&text).unwrap(), Mesh::default());
 }
+
+#[test]
+fn tags_above_i64_max_round_trip() {
+    // The $Nodes and $Elements headers once wrote tags as i64, so a node or element tag of
+    // 2^64 - 1 (which the reader accepts) came out as a minimum or maximum tag of -1, which
+    // it refuses. Found by tests/tests/proptest_readers.rs.
+    let text = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 1 1 1\n2 1 0 1\n18446744073709551615\n0 0 0\n$EndNodes\n\
+                $Elements\n1 1 1 1\n2 1 15 1\n18446744073709551615 18446744073709551615\n$EndElements\n";
+    let mesh = msh::read(text).unwrap();
+    assert_eq!(mesh.nodes[0].tag, usize::MAX);
+    let written = to_text(&mesh);
+    assert!(written.contains("\n1 1 18446744073709551615 18446744073709551615\n"), "{written}");
+    let back = msh::read(&written).unwrap();
+    assert_eq!((back.nodes, back.elements), (mesh.nodes, mesh.elements));
+}
