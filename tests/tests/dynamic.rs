@@ -272,3 +272,19 @@ fn a_fine_body_near_a_coarse_one_starts_at_rest() {
     }
 
 }
+
+#[test]
+fn a_model_of_another_scenario_is_refused() {
+    // layers.json has three materials, small-impact.json two: the model's material index 2
+    // names nothing in small-impact (found by review of the fuzzers' report: excavation
+    // indexed the materials with it and would have panicked).
+    let dir = scratch("dyn-other-model");
+    let layers = geometry_chain(&root().join("tests/scenes/layers.json"), &dir);
+    let out = dir.join("dynamic.msh");
+    for (stage, scene) in [("solve-dynamic", "small-impact.json"), ("solve-static", "static-patch-stress.json")] {
+        let r = run(stage, &[&root().join("tests/scenes").join(scene), &layers.model, Path::new("-o"), &out]);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{stage}: {err}");
+        assert!(err.contains("material index") && err.lines().count() == 1 && !out.exists(), "{stage}: {err}");
+    }
+}

@@ -13,6 +13,20 @@
 use dvib::{BondKind, BondLaw, Model};
 use scenario::{Axis, Scenario, Side};
 
+/// A model read from a file must be of this scenario: every cell's and bond's material index
+/// names one of its materials (sorted-name order). A model of another scenario is an input
+/// error, not an out-of-bounds index later.
+pub fn check_materials(s: &Scenario, model: &Model) -> Result<(), String> {
+    let n = s.materials.len();
+    if let Some(c) = model.cells.iter().find(|c| c.material >= n) {
+        return Err(format!("cell {} has material index {}, but the scenario defines {n} materials: a model of another scenario?", c.tag, c.material));
+    }
+    if let Some((i, b)) = model.bonds.iter().enumerate().find(|(_, b)| b.material >= n) {
+        return Err(format!("bond {i} has material index {}, but the scenario defines {n} materials: a model of another scenario?", b.material));
+    }
+    Ok(())
+}
+
 /// The index of a bond's law in [`laws`]: `2 * material + kind` (0 intra, 1 inter), as the
 /// solvers' `law_slot`.
 pub fn law_slot(material: usize, kind: BondKind) -> usize {

@@ -657,13 +657,13 @@ fn validate_body(s: &Scenario, bi: usize, b: &Body) -> Result<(), ScenarioError>
             if area / (h * h) > MAX_CELLS {
                 return Err(err(
                     &mk,
-                    format!("{h} m would give about {:.1e} cells (more than {MAX_CELLS:.0e})", 2.0 * area / (h * h)),
+                    format!("{h:e} m would give about {:.1e} cells (more than {MAX_CELLS:.0e})", 2.0 * area / (h * h)),
                 ));
             }
             if h > scale.max(area.sqrt()) {
-                return Err(err(&mk, format!("{h} m is larger than the body")));
+                return Err(err(&mk, format!("{h:e} m is larger than the body")));
             }
-            (area / (h * h), format!("mesh size {h} m"))
+            (area / (h * h), format!("mesh size {h:e} m"))
         }
         MeshSize::Field(f) => {
             let excavation = s.excavation.as_ref().map(|e| e.polygon.as_slice());

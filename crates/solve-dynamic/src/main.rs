@@ -64,6 +64,7 @@ fn run(args: Args) -> Result<(), StageError> {
     let mesh = msh::read(&text).map_err(|e| StageError::input(&args.model, e))?;
     drop(text);
     let model = model_io::from_msh(&mesh, s.thickness).map_err(|e| StageError::input(&args.model, e))?;
+    loads::check_materials(&s, &model).map_err(|e| StageError::input(&args.model, e))?;
     let bond_tags = frames::bond_tags(&mesh);
     let (model, bond_tags, initial) = match &args.initial {
         None => (model, bond_tags, None),

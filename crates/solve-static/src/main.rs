@@ -63,6 +63,7 @@ fn run(args: Args) -> Result<(), StageError> {
     let mesh = msh::read(&text).map_err(|e| StageError::input(&args.model, e))?;
     drop(text);
     let model = model_io::from_msh(&mesh, s.thickness).map_err(|e| StageError::input(&args.model, e))?;
+    loads::check_materials(&s, &model).map_err(|e| StageError::input(&args.model, e))?;
     if let Some(b) = model.body.iter().find(|&&b| b >= s.bodies.len()) {
         return Err(StageError::input(&args.model, format!("body index {b} is past the scenario's {} bodies", s.bodies.len())));
     }
