@@ -7,7 +7,7 @@ BUILD   := build
 QUIET   ?=
 STAGES  := voronoi-gen dvib-mesh classify-bonds plot-model solve-static solve-dynamic fragment-report
 
-.PHONY: all deps test goldens bench bench-static bench-peer clean FORCE
+.PHONY: all deps test goldens bench bench-static bench-peer study clean FORCE
 .DELETE_ON_ERROR:
 
 all: impact
@@ -42,6 +42,13 @@ bench-static: deps
 ## Our kernel against LAMMPS peri/pmb on the same bond count (installs Debian's lammps).
 bench-peer: deps $(BIN)/bench-kernel
 	scripts/bench_peer.sh
+
+## Speed against accuracy (issue 6): sweeps of mesh size, dt, compression cap, inter-block rule,
+## Voronoi seed and size fields over the real stages; build/study/report.md with tables and
+## PNG plots, results.json with every number. Runs are cached in build/study/runs/ (a run is
+## redone when its scenario or a stage binary changed).
+study: deps $(addprefix $(BIN)/,$(STAGES)) $(BIN)/dvib-study $(BIN)/bench-kernel
+	$(BIN)/dvib-study --out $(BUILD)/study --bins $(BIN) --root .
 
 # cargo decides whether a binary is stale; make re-reads its time stamp afterwards, so stages
 # rerun only when the binary really changed.

@@ -5,3 +5,4 @@ pub mod field_picture;
 pub mod figures;
 pub mod fragments;
 pub mod picture;
+pub mod trade;
