@@ -5,7 +5,7 @@
 //! - `report.json` (the `-o` path): `fragments` {`count`, `list` (by id: fragments are
 //!   numbered by their lowest node, so fragment 0 holds node 0): per fragment `mass` (kg),
 //!   `size` (m, equivalent diameter), `centroid` (m), `velocity` (m/s), `blocks`; and `id`,
-//!   `nodes`, `area` (m^2)}, `blocks` {`count`, `smashed`, `smashed_ids`}, `broken_bonds`
+//!   `nodes`, `area` (m^2)}, `blocks` {`count`, `smashed`, `smashed_ids`, `split_by_mesh`, `split_by_mesh_ids`: split with no intra bond broken, not smashed}, `broken_bonds`
 //!   {`intra`, `inter`}, `distribution` {`x50` (m), `rosin_rammler` {`xc` (m), `n`}}, and
 //!   `scenario`, `frame`, `time` (s), `smash_fraction`;
 //! - beside it, in the same directory: `fragments.csv` (a row per fragment),
@@ -77,6 +77,9 @@ pub struct Analysis {
     pub smash_fraction: f64,
     pub fragmentation: Fragmentation,
     pub blocks: Vec<BlockSplit>,
+    /// Blocks split with no intra-block bond broken (not smashed: the mesh does not resolve
+    /// them; `fragments::unflag_mesh_splits`).
+    pub split_by_mesh: Vec<usize>,
     pub broken: BrokenBonds,
     pub curve: PassingCurve,
     pub x50: Option<f64>,
@@ -150,8 +153,9 @@ fn run(args: Args) -> Result<(), StageError> {
     let frame = layout.frame(&state_mesh, report_frame).map_err(dyn_err)?;
     let bad_model = |e: fragments::FragmentError| StageError::input(&args.model, e);
     let fragmentation = fragments::fragments(&model, &frame.state, &frame.displacement, &frame.velocity).map_err(bad_model)?;
-    let splits = fragments::block_splits(&model, &fragmentation, block_count, args.smash_fraction)
+    let mut splits = fragments::block_splits(&model, &fragmentation, block_count, args.smash_fraction)
         .map_err(|e| StageError::input(&args.blocks, e))?;
+    let split_by_mesh = fragments::unflag_mesh_splits(&model, &frame.state, &mut splits).map_err(bad_model)?;
     let broken = fragments::broken_bonds(&model, &frame.state).map_err(bad_model)?;
     let pieces: Vec<(f64, f64)> = fragmentation.fragments.iter().map(|f| (f.size, f.mass)).collect();
     let curve = distribution::passing_curve(&pieces);
@@ -165,6 +169,7 @@ fn run(args: Args) -> Result<(), StageError> {
         curve,
         fragmentation,
         blocks: splits,
+        split_by_mesh,
         broken,
     };
 
@@ -180,13 +185,14 @@ fn run(args: Args) -> Result<(), StageError> {
         for (i, &l) in label.iter().enumerate() {
             lowest[l] = lowest[l].min(i);
         }
-        let split_k = fragments::block_splits(
+        let mut split_k = fragments::block_splits(
             &model,
             &Fragmentation { label: label.clone(), fragments: Vec::new() },
             block_count,
             args.smash_fraction,
         )
         .map_err(|e| StageError::input(&args.blocks, e))?;
+        fragments::unflag_mesh_splits(&model, &f.state, &mut split_k).map_err(bad_model)?;
         let colour = |l: usize| picture::palette(final_label[lowest[l]]);
         let mut scene = figures::fragment_scene(&model, &f.displacement, &label, &colour);
         let smashed = split_k.iter().filter(|b| b.smashed).count();

@@ -37,7 +37,7 @@ pub fn report_json(a: &Analysis, block_count: usize) -> Value {
         "time": num(a.time),
         "smash_fraction": a.smash_fraction,
         "fragments": { "count": list.len(), "list": list },
-        "blocks": { "count": block_count, "smashed": smashed.len(), "smashed_ids": smashed },
+        "blocks": { "count": block_count, "smashed": smashed.len(), "smashed_ids": smashed, "split_by_mesh": a.split_by_mesh.len(), "split_by_mesh_ids": a.split_by_mesh },
         "broken_bonds": { "intra": a.broken.intra, "inter": a.broken.inter },
         "distribution": {
             "x50": a.x50.map_or(Value::Null, num),

@@ -169,7 +169,7 @@ fn the_constructed_run_matches_its_goldens() {
     assert_eq!(keys(&r), ["blocks", "broken_bonds", "distribution", "fragments", "frame", "scenario", "smash_fraction", "time"]);
     assert_eq!(keys(&r["fragments"]), ["count", "list"]);
     assert_eq!(keys(&list[0]), ["area", "blocks", "centroid", "id", "mass", "nodes", "size", "velocity"]);
-    assert_eq!(keys(&r["blocks"]), ["count", "smashed", "smashed_ids"]);
+    assert_eq!(keys(&r["blocks"]), ["count", "smashed", "smashed_ids", "split_by_mesh", "split_by_mesh_ids"]);
     assert_eq!(keys(&r["broken_bonds"]), ["inter", "intra"]);
     assert_eq!(keys(&r["distribution"]), ["rosin_rammler", "x50"]);
     assert_eq!(keys(&r["distribution"]["rosin_rammler"]), ["n", "xc"]);

@@ -301,6 +301,30 @@ pub fn block_splits(
     Ok(splits)
 }
 
+/// Blocks that fall apart without an intra-block bond broken: the mesh does not resolve
+/// them (their nodes are joined only through inter-block bonds, a block smaller than a few
+/// cells), so the failure of their inter-block bonds alone splits them. Smashing is
+/// intra-block fracture: such a block is not smashed. Clears `smashed` on them and returns
+/// their ids.
+pub fn unflag_mesh_splits(model: &Model, state: &[u8], splits: &mut [BlockSplit]) -> Result<Vec<usize>, FragmentError> {
+    check_states(model, state)?;
+    let mut intra_broken = vec![false; splits.len()];
+    for (b, &st) in model.bonds.iter().zip(state) {
+        let block = model.block[b.nodes[0]];
+        if b.kind == BondKind::Intra && st != INTACT && block >= 0 && (block as usize) < splits.len() {
+            intra_broken[block as usize] = true;
+        }
+    }
+    let mut ids = Vec::new();
+    for s in splits.iter_mut() {
+        if s.smashed && !intra_broken[s.id] {
+            s.smashed = false;
+            ids.push(s.id);
+        }
+    }
+    Ok(ids)
+}
+
 /// Bonds that are not intact, by kind.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct BrokenBonds {
@@ -401,6 +425,32 @@ mod tests {
         assert_eq!(s[0].pieces, vec![(0, 1.0), (1, 2.0)]);
         assert!(s[0].smashed && !s[1].smashed);
         assert!(!block_splits(&m, &f, 2, 0.4).unwrap()[0].smashed);
+        // A broken intra bond smashed it: it stays smashed.
+        let mut s2 = s.clone();
+        assert!(unflag_mesh_splits(&m, &state, &mut s2).unwrap().is_empty() && s2[0].smashed);
+    }
+
+    #[test]
+    fn a_block_the_mesh_does_not_resolve_splits_without_being_smashed() {
+        // Block 0 holds nodes 0 and 1 joined only by an inter bond (the block is thinner than
+        // a cell): failing the inter bonds splits it, and no intra bond broke.
+        let mut m = square();
+        m.block = vec![0, 1, 1, 0];
+        m.bonds = vec![
+            Bond { nodes: [0, 1], kind: BondKind::Inter, l0: 1.0, stiffness: 1.0, cell: 1, material: 0 },
+            Bond { nodes: [1, 2], kind: BondKind::Intra, l0: 1.0, stiffness: 1.0, cell: 1, material: 0 },
+            Bond { nodes: [0, 2], kind: BondKind::Inter, l0: 1.0, stiffness: 1.0, cell: 1, material: 0 },
+            Bond { nodes: [2, 3], kind: BondKind::Inter, l0: 1.0, stiffness: 1.0, cell: 2, material: 0 },
+            Bond { nodes: [0, 3], kind: BondKind::Inter, l0: 1.0, stiffness: 1.0, cell: 2, material: 0 },
+        ];
+        // Every inter bond failed: fragments {0}, {1, 2}, {3}; block 0 = nodes 0 and 3, split.
+        let state = [2, 0, 2, 2, 2];
+        let zero = vec![[0.0; 2]; 4];
+        let f = fragments(&m, &state, &zero, &zero).unwrap();
+        let mut s = block_splits(&m, &f, 2, 0.05).unwrap();
+        assert!(s[0].smashed, "split by fragments");
+        assert_eq!(unflag_mesh_splits(&m, &state, &mut s).unwrap(), vec![0]);
+        assert!(!s[0].smashed && !s[1].smashed);
     }
 
     #[test]
