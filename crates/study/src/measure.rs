@@ -158,6 +158,48 @@ pub fn deepest_embedment(model: &dvib::Model, frames: &Mesh) -> Result<(f64, f64
     Ok((depth, stretch))
 }
 
+/// Blocks that the mesh does not resolve: blocks whose nodes are not all connected by the
+/// block's own (intra-block) bonds. Such a block falls apart when its inter-block bonds fail
+/// although no intra-block bond breaks, and counts as smashed: a mesh too coarse for its
+/// blocks.
+pub fn unresolved_blocks(model: &dvib::Model) -> usize {
+    let n = model.nodes.len();
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn find(p: &mut [usize], mut i: usize) -> usize {
+        while p[i] != i {
+            p[i] = p[p[i]];
+            i = p[i];
+        }
+        i
+    }
+    for b in model.bonds.iter().filter(|b| b.kind == dvib::BondKind::Intra) {
+        let [i, j] = b.nodes;
+        if model.block[i] >= 0 && model.block[i] == model.block[j] {
+            let (a, c) = (find(&mut parent, i), find(&mut parent, j));
+            parent[a] = c;
+        }
+    }
+    let mut root_of_block: std::collections::BTreeMap<i64, usize> = std::collections::BTreeMap::new();
+    let mut split: std::collections::BTreeSet<i64> = std::collections::BTreeSet::new();
+    for i in 0..n {
+        let b = model.block[i];
+        if b < 0 {
+            continue;
+        }
+        let r = find(&mut parent, i);
+        match root_of_block.get(&b) {
+            Some(&r0) if r0 != r => {
+                split.insert(b);
+            }
+            None => {
+                root_of_block.insert(b, r);
+            }
+            _ => {}
+        }
+    }
+    split.len()
+}
+
 /// The tunnel roof's sag during the collapse: over the nodes with x < x_max and
 /// y0 <= y < y1 (above the opening), the largest and the mean downward displacement between
 /// the first and the last frame of dynamic.msh (so the static state's settlement is not

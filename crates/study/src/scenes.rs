@@ -65,7 +65,7 @@ pub fn bar(h: f64) -> Value {
 }
 
 /// The cost scene of section 8: a 0.2 m x 0.1 m plate at 1 mm (about 7e4 bonds), elastic,
-/// no blocks, a 1 MPa step on xmax, 1e-4 s with two frames (so the stepping dominates the
+/// no blocks, a 1 MPa step on xmax, 5e-4 s with two frames (so the stepping dominates the
 /// stage's time); `far_body` adds a small second body 1 m away, which turns contact on.
 pub fn cost_plate(far_body: bool) -> Value {
     let h = 0.001;
@@ -80,7 +80,7 @@ pub fn cost_plate(far_body: bool) -> Value {
             { "body": "plate", "side": "xmax", "pressure": 1e6 }
         ],
         "gravity": [0.0, 0.0],
-        "dynamic": { "dt": "auto", "duration": 1e-4, "output_interval": 1e-4, "damping": { "mass": 0.0, "local": 0.0 } }
+        "dynamic": { "dt": "auto", "duration": 5e-4, "output_interval": 5e-4, "damping": { "mass": 0.0, "local": 0.0 } }
     });
     if far_body {
         v["bodies"].as_array_mut().expect("bodies").push(json!({

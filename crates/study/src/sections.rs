@@ -211,6 +211,8 @@ pub fn closed_forms(r: &Runner, plan: &Plan, rep: &mut Report) -> Result<()> {
 #[derive(Clone, Debug)]
 pub struct Outcome {
     pub bonds: f64,
+    /// Blocks whose nodes the block's intra bonds do not connect (measure::unresolved_blocks).
+    pub unresolved: usize,
     pub inter_bonds: f64,
     pub fragments: f64,
     pub smashed: f64,
@@ -232,7 +234,9 @@ pub fn outcome(run: &Run) -> Result<Outcome> {
     let dy = run.json("dynamic.json")?;
     let rp = run.json("report.json")?;
     let f = |v: &Value| v.as_f64().unwrap_or(f64::NAN);
+    let thickness = run.json("scenario.json")?["thickness"].as_f64().unwrap_or(1.0);
     Ok(Outcome {
+        unresolved: measure::unresolved_blocks(&run.model(thickness)?),
         bonds: f(&model["bonds"]["total"]),
         inter_bonds: f(&model["bonds"]["inter"]),
         fragments: f(&rp["fragments"]["count"]),
@@ -252,7 +256,7 @@ pub fn outcome(run: &Run) -> Result<Outcome> {
 }
 
 fn outcome_json(o: &Outcome) -> Value {
-    json!({"bonds": o.bonds, "inter_bonds": o.inter_bonds, "fragments": o.fragments, "smashed": o.smashed, "x50": o.x50,
+    json!({"bonds": o.bonds, "unresolved_blocks": o.unresolved, "inter_bonds": o.inter_bonds, "fragments": o.fragments, "smashed": o.smashed, "x50": o.x50,
            "broken_intra": o.broken_intra, "failed_inter": o.failed_inter, "energy_error": o.energy_error, "dt": o.dt,
            "dt_stable": o.dt_stable, "steps": o.steps, "solve_s": o.solve_s, "total_s": o.total_s, "peak_mb": o.peak_mb})
 }
@@ -317,7 +321,9 @@ pub fn impact_mesh_and_seeds(r: &Runner, root: &Path, plan: &Plan, rep: &mut Rep
          curve. Mean ± sample standard deviation over the seeds: the standard deviation is the scatter a user must expect \
          from the block pattern alone. 'Converged' compares each size's means with the finest size's: fragments and x50 \
          within 5 %, smashed blocks within 5 of 100, among the sizes where every seed ran with an energy balance error of \
-         at most 1 %.",
+         at most 1 %. 'Blocks the mesh splits': blocks whose nodes their own intra-block bonds do not connect (blocks \
+         smaller than a few cells); such a block falls apart when its inter-block bonds fail, with no intra-block bond \
+         broken, and fragment-report lists it as split by the mesh, not as smashed.",
         plan.impact_sizes.len(),
         plan.seeds.len()
     ));
@@ -327,7 +333,7 @@ pub fn impact_mesh_and_seeds(r: &Runner, root: &Path, plan: &Plan, rep: &mut Rep
         let default_h = scene_mesh_size(&base);
         let mut per_size: Vec<(f64, Vec<Outcome>)> = Vec::new();
         let mut rows = Vec::new();
-        let header = ["h (mm)", "bonds", "fragments", "smashed", "x50 (mm)", "intra broken", "energy error (max)", "solve (s)", "all stages (s)", "peak (MB)", "failed runs"];
+        let header = ["h (mm)", "bonds", "blocks the mesh splits", "fragments", "smashed", "x50 (mm)", "intra broken", "energy error (max)", "solve (s)", "all stages (s)", "peak (MB)", "failed runs"];
         let mut by_seed: Vec<Vec<(f64, f64)>> = vec![vec![]; plan.seeds.len()];
         let mut x50_seed: Vec<Vec<(f64, f64)>> = vec![vec![]; plan.seeds.len()];
         let mut jsn = Vec::new();
@@ -353,6 +359,7 @@ pub fn impact_mesh_and_seeds(r: &Runner, root: &Path, plan: &Plan, rep: &mut Rep
             rows.push(vec![
                 sig(Some(h * 1e3), 3),
                 col(&|o| o.bonds, 6),
+                col(&|o| o.unresolved as f64, 3),
                 col(&|o| o.fragments, 4),
                 col(&|o| o.smashed, 3),
                 col(&|o| o.x50.unwrap_or(f64::NAN) * 1e3, 3),
@@ -380,13 +387,18 @@ pub fn impact_mesh_and_seeds(r: &Runner, root: &Path, plan: &Plan, rep: &mut Rep
         if let Some(i) = cheapest_converged(&usable, |a, b| impact_within(&a.1, &b.1)) {
             let h = usable[i].0;
             let finest = usable[usable.len() - 1].0;
+            let converged = i + 1 < usable.len();
             choices.push(Choice {
                 scene: scene.into(),
                 knob: "mesh_size".into(),
                 default: format!("{} mm", sig(Some(default_h * 1e3), 3)),
-                chosen: format!("{} mm", sig(Some(h * 1e3), 3)),
-                same: (h - default_h).abs() < 1e-9,
-                why: format!("the coarsest size from which every finer one is within 5 % of the finest ({} mm)", sig(Some(finest * 1e3), 3)),
+                chosen: if converged { format!("{} mm", sig(Some(h * 1e3), 3)) } else { "none: not converged".into() },
+                same: converged && (h - default_h).abs() < 1e-9,
+                why: if converged {
+                    format!("the coarsest size from which every finer valid one is within 5 % of the finest valid ({} mm)", sig(Some(finest * 1e3), 3))
+                } else {
+                    format!("no coarser size is within 5 % of the finest valid one ({} mm); see section 2", sig(Some(finest * 1e3), 3))
+                },
             });
         }
         all.insert(scene.into(), Value::Array(jsn));
@@ -682,13 +694,19 @@ pub fn tunnel_mesh(r: &Runner, root: &Path, plan: &Plan, rep: &mut Report, choic
     let valid: Vec<(f64, TunnelOutcome)> = outs.iter().filter(|(_, o)| o.energy_error.abs() <= VALID_ENERGY_ERROR).cloned().collect();
     if let Some(i) = cheapest_converged(&valid, |a, b| tunnel_within(&a.1, &b.1)) {
         let outs = &valid;
+        let converged = i + 1 < outs.len();
+        let finest = outs[outs.len() - 1].0;
         choices.push(Choice {
             scene: "tunnel".into(),
             knob: "mesh_size".into(),
             default: format!("{} m", sig(Some(default_h), 3)),
-            chosen: format!("{} m", sig(Some(outs[i].0), 3)),
-            same: (outs[i].0 - default_h).abs() < 1e-9,
-            why: format!("the coarsest size from which every finer one has the largest and mean roof sag within 5 % of the finest ({} m)", sig(Some(outs[outs.len() - 1].0), 3)),
+            chosen: if converged { format!("{} m", sig(Some(outs[i].0), 3)) } else { "none: not converged".into() },
+            same: converged && (outs[i].0 - default_h).abs() < 1e-9,
+            why: if converged {
+                format!("the coarsest size from which every finer valid one has the largest and mean roof sag within 5 % of the finest ({} m)", sig(Some(finest), 3))
+            } else {
+                format!("no coarser size has both roof sags within 5 % of the finest valid one ({} m); see section 6", sig(Some(finest), 3))
+            },
         });
     }
     rep.data.insert("tunnel_mesh".into(), Value::Array(jsn));
@@ -713,7 +731,7 @@ pub fn size_fields(r: &Runner, root: &Path, plan: &Plan, tunnel: &[(f64, Option<
     ));
     let base = impact_base(root, "impact-fast", plan)?;
     let field = scenes::size_field(near, far, 0.01, 0.05, json!([{ "segment": [[0.03, 0.1], [0.07, 0.1]] }]));
-    let header = ["mesh", "bonds", "fragments", "smashed", "x50 (mm)", "intra broken", "solve (s)", "all stages (s)", "within 5 % of the uniform fine mesh"];
+    let header = ["mesh", "bonds", "fragments", "smashed", "x50 (mm)", "intra broken", "energy error (max)", "solve (s)", "all stages (s)", "within 5 % of the uniform fine mesh"];
     let mut rows = Vec::new();
     let mut groups: Vec<(String, Vec<Outcome>)> = Vec::new();
     for (label, mesh) in [
@@ -746,9 +764,18 @@ pub fn size_fields(r: &Runner, root: &Path, plan: &Plan, tunnel: &[(f64, Option<
             col(&|o| o.smashed, 3),
             col(&|o| o.x50.unwrap_or(f64::NAN) * 1e3, 3),
             col(&|o| o.broken_intra, 4),
+            pct(outs.iter().map(|o| o.energy_error).reduce(f64::max)),
             col(&|o| o.solve_s, 3),
             col(&|o| o.total_s, 3),
-            if outs.is_empty() { "-".into() } else if impact_within(outs, &fine) { "yes".into() } else { "no".into() },
+            if outs.is_empty() {
+                "-".into()
+            } else if outs.iter().any(|o| o.energy_error.abs() > VALID_ENERGY_ERROR) {
+                "invalid: energy balance error above 1 %".into()
+            } else if impact_within(outs, &fine) {
+                "yes".into()
+            } else {
+                "no".into()
+            },
         ]);
         jsn.push(json!({"mesh": label, "runs": outs.iter().map(outcome_json).collect::<Vec<_>>()}));
     }
@@ -854,7 +881,7 @@ pub fn unused_features(r: &Runner, root: &Path, plan: &Plan, bins: &Path, rep: &
         }
     }
     rep.para(
-        "Contact and inter-block bonds: a plate of about 7e4 bonds (one body, no blocks; a 1 MPa step load, 1e-4 s, two \
+        "Contact and inter-block bonds: a plate of about 7e4 bonds (one body, no blocks; a 1 MPa step load, 5e-4 s, two \
          frames) against the same plate with a small second body far away, which turns the contact stage on, and against \
          `bench-kernel` (the bond kernel alone) at the same bond count. Without blocks there is no inter-block bond; with \
          one body and no broken bond the contact stage does no search. The rate is solve-dynamic's bond updates per second \
