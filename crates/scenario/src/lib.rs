@@ -937,8 +937,8 @@ mod tests {
     #[test]
     fn mesh_size_is_a_number_or_a_field() {
         let s = parse(IMPACT).unwrap();
-        assert_eq!(s.bodies[0].mesh_size, MeshSize::Uniform(0.002));
-        assert_eq!(s.bodies[0].mesh_size.min(), 0.002);
+        assert_eq!(s.bodies[0].mesh_size, MeshSize::Uniform(0.004));
+        assert_eq!(s.bodies[0].mesh_size.min(), 0.004);
         // An integer is a number too.
         let s = with_size(serde_json::json!(1), false);
         assert!(s.unwrap_err().message.contains("larger than the body"), "1 m parses as a number");
