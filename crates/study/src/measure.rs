@@ -163,38 +163,23 @@ pub fn deepest_embedment(model: &dvib::Model, frames: &Mesh) -> Result<(f64, f64
 /// although no intra-block bond breaks, and counts as smashed: a mesh too coarse for its
 /// blocks.
 pub fn unresolved_blocks(model: &dvib::Model) -> usize {
-    let n = model.nodes.len();
-    let mut parent: Vec<usize> = (0..n).collect();
-    fn find(p: &mut [usize], mut i: usize) -> usize {
-        while p[i] != i {
-            p[i] = p[p[i]];
-            i = p[i];
-        }
-        i
-    }
+    let mut uf = report::fragments::UnionFind::new(model.nodes.len());
     for b in model.bonds.iter().filter(|b| b.kind == dvib::BondKind::Intra) {
         let [i, j] = b.nodes;
         if model.block[i] >= 0 && model.block[i] == model.block[j] {
-            let (a, c) = (find(&mut parent, i), find(&mut parent, j));
-            parent[a] = c;
+            uf.union(i, j);
         }
     }
-    let mut root_of_block: std::collections::BTreeMap<i64, usize> = std::collections::BTreeMap::new();
-    let mut split: std::collections::BTreeSet<i64> = std::collections::BTreeSet::new();
-    for i in 0..n {
-        let b = model.block[i];
+    // A block is unresolved when its nodes fall into more than one intra-bond component.
+    let mut first: std::collections::BTreeMap<i64, usize> = std::collections::BTreeMap::new();
+    let mut split = std::collections::BTreeSet::new();
+    for (i, &b) in model.block.iter().enumerate() {
         if b < 0 {
             continue;
         }
-        let r = find(&mut parent, i);
-        match root_of_block.get(&b) {
-            Some(&r0) if r0 != r => {
-                split.insert(b);
-            }
-            None => {
-                root_of_block.insert(b, r);
-            }
-            _ => {}
+        let r = uf.find(i);
+        if *first.entry(b).or_insert(r) != r {
+            split.insert(b);
         }
     }
     split.len()
@@ -278,6 +263,26 @@ mod tests {
         let (got, periods) = wave_speed(&m, l, p, e).unwrap();
         assert!(periods >= 2);
         assert!((got - c).abs() / c < 1e-9, "{got}");
+    }
+
+    #[test]
+    fn a_block_joined_only_by_inter_bonds_is_unresolved() {
+        use dvib::{Bond, BondKind, Model};
+        let bond = |i, j, kind| Bond { nodes: [i, j], kind, l0: 1.0, stiffness: 1.0, cell: 1, material: 0 };
+        // Block 0: nodes 0-1 (intra) and node 3 (only an inter bond to 0); block 1: node 2.
+        let m = Model {
+            node_tags: vec![1, 2, 3, 4],
+            nodes: vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]],
+            mass: vec![1.0; 4],
+            body: vec![0; 4],
+            block: vec![0, 0, 1, 0],
+            cells: Vec::new(),
+            bonds: vec![bond(0, 1, BondKind::Intra), bond(1, 2, BondKind::Inter), bond(0, 3, BondKind::Inter)],
+        };
+        assert_eq!(unresolved_blocks(&m), 1);
+        let mut joined = m.clone();
+        joined.bonds.push(bond(1, 3, BondKind::Intra));
+        assert_eq!(unresolved_blocks(&joined), 0);
     }
 
     #[test]
