@@ -87,3 +87,43 @@ pub fn python(code: &str, args: &[&Path]) -> String {
     assert!(out.status.success(), "python failed: {}", String::from_utf8_lossy(&out.stderr));
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
+
+/// PHYSICS.md sections 1-2 on a classified model: every bond's k l0^2 equals the sum, over the
+/// cells holding its node pair with its kind, of lambda E V_c / N_c (merged bonds add up;
+/// unmerged ones hold one cell's share), to 1e-12 (the same sums in another order: round-off
+/// only). `rule_cell`: the scene's inter_block_rule is `cell` (every bond of a cut cell is
+/// inter-block), else `bond` (nodes in different blocks).
+pub fn check_bond_calibration(s: &scenario::Scenario, m: &dvib::Model, rule_cell: bool) {
+    use dvib::BondKind;
+    use std::collections::HashMap;
+    let lambda = s.plane.lambda();
+    let materials = s.material_list();
+    let mut expected: HashMap<([usize; 2], BondKind), f64> = HashMap::new();
+    for cell in &m.cells {
+        let mat = materials[cell.material].1;
+        let n = cell.nodes.len();
+        let pairs = (n * (n - 1) / 2) as f64;
+        let cut = cell.nodes.iter().any(|&i| m.block[i] != m.block[cell.nodes[0]]);
+        for a in 0..n {
+            for b in a + 1..n {
+                let (i, j) = (cell.nodes[a].min(cell.nodes[b]), cell.nodes[a].max(cell.nodes[b]));
+                let inter = if rule_cell { cut } else { m.block[i] != m.block[j] };
+                let (kind, e) = if inter {
+                    (BondKind::Inter, mat.inter.as_ref().expect("inter law").e)
+                } else {
+                    (BondKind::Intra, mat.intra.e)
+                };
+                *expected.entry(([i, j], kind)).or_default() += lambda * e * cell.volume / pairs;
+            }
+        }
+    }
+    let mut got: HashMap<([usize; 2], BondKind), f64> = HashMap::new();
+    for b in &m.bonds {
+        *got.entry((b.nodes, b.kind)).or_default() += b.stiffness * b.l0 * b.l0;
+    }
+    assert_eq!(got.len(), expected.len(), "bond pairs");
+    for (key, e) in &expected {
+        let g = got[key];
+        assert!((g - e).abs() <= 1e-12 * e, "bond {key:?}: k l0^2 = {g}, expected {e}");
+    }
+}

@@ -2,7 +2,6 @@
 
 use chain_tests::*;
 use dvib::BondKind;
-use std::collections::HashMap;
 use std::path::Path;
 
 /// Check the model of a scene against PHYSICS.md sections 1-2, recomputing from the cells.
@@ -11,44 +10,16 @@ fn check_model(scene: &Path, dir_name: &str, rule_cell: bool) -> dvib::Model {
     let c = geometry_chain(scene, &dir);
     let s = chain_tests::scenario(scene);
     let m = model_io::from_msh(&mesh(&c.model), s.thickness).expect("model.msh reads back");
-    let lambda = s.plane.lambda();
     let materials = s.material_list();
-    // Every bond's k l0^2 is the sum, over the cells holding its node pair with its kind, of
-    // lambda E V_c / N_c (merged bonds add up; unmerged ones hold one cell's share).
-    let mut expected: HashMap<([usize; 2], BondKind), f64> = HashMap::new();
-    for cell in &m.cells {
-        let mat = materials[cell.material].1;
-        let n = cell.nodes.len();
-        let pairs = (n * (n - 1) / 2) as f64;
-        let cut = cell.nodes.iter().any(|&i| m.block[i] != m.block[cell.nodes[0]]);
-        for a in 0..n {
-            for b in a + 1..n {
-                let (i, j) = (cell.nodes[a].min(cell.nodes[b]), cell.nodes[a].max(cell.nodes[b]));
-                let inter = if rule_cell { cut } else { m.block[i] != m.block[j] };
-                let (kind, e) = if inter {
-                    (BondKind::Inter, mat.inter.as_ref().expect("inter law").e)
-                } else {
-                    (BondKind::Intra, mat.intra.e)
-                };
-                *expected.entry(([i, j], kind)).or_default() += lambda * e * cell.volume / pairs;
-            }
-        }
-    }
-    let mut got: HashMap<([usize; 2], BondKind), f64> = HashMap::new();
-    for b in &m.bonds {
-        *got.entry((b.nodes, b.kind)).or_default() += b.stiffness * b.l0 * b.l0;
-        let (bi, bj) = (m.block[b.nodes[0]], m.block[b.nodes[1]]);
-        if !rule_cell {
+    check_bond_calibration(&s, &m, rule_cell);
+    if !rule_cell {
+        for b in &m.bonds {
+            let (bi, bj) = (m.block[b.nodes[0]], m.block[b.nodes[1]]);
             match b.kind {
                 BondKind::Inter => assert_ne!(bi, bj, "inter bond inside one block"),
                 BondKind::Intra => assert_eq!(bi, bj, "intra bond across blocks"),
             }
         }
-    }
-    assert_eq!(got.len(), expected.len(), "bond pairs");
-    for (key, e) in &expected {
-        let g = got[key];
-        assert!((g - e).abs() <= 1e-12 * e, "bond {key:?}: k l0^2 = {g}, expected {e}");
     }
     // Total lumped mass per body: density * area * thickness over its cells' materials.
     for (b, body) in s.bodies.iter().enumerate() {

@@ -9,9 +9,7 @@
 //! with the wrong numbers: those are off by the far/near ratio, 4.
 
 use chain_tests::*;
-use dvib::BondKind;
 use scenario::{MeshSize, Scenario, SizeField};
-use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 /// Cells of a mesh.msh as (centroid, mean edge length), and its node count.
@@ -107,35 +105,7 @@ fn check_graded(scene_name: &str) {
 /// meshes), the bond lengths span the field's sizes, and the lumped mass is rho A t.
 fn check_calibration(s: &Scenario, model: &Path) {
     let m = model_io::from_msh(&mesh(model), s.thickness).expect("model.msh reads back");
-    let lambda = s.plane.lambda();
-    let materials = s.material_list();
-    let mut expected: HashMap<([usize; 2], BondKind), f64> = HashMap::new();
-    for cell in &m.cells {
-        let mat = materials[cell.material].1;
-        let n = cell.nodes.len();
-        let pairs = (n * (n - 1) / 2) as f64;
-        for a in 0..n {
-            for b in a + 1..n {
-                let (i, j) = (cell.nodes[a].min(cell.nodes[b]), cell.nodes[a].max(cell.nodes[b]));
-                let (kind, e) = if m.block[i] != m.block[j] {
-                    (BondKind::Inter, mat.inter.as_ref().expect("inter law").e)
-                } else {
-                    (BondKind::Intra, mat.intra.e)
-                };
-                *expected.entry(([i, j], kind)).or_default() += lambda * e * cell.volume / pairs;
-            }
-        }
-    }
-    let mut got: HashMap<([usize; 2], BondKind), f64> = HashMap::new();
-    for b in &m.bonds {
-        *got.entry((b.nodes, b.kind)).or_default() += b.stiffness * b.l0 * b.l0;
-    }
-    assert_eq!(got.len(), expected.len(), "bond pairs");
-    // 1e-12: the same sums in another order (round-off only).
-    for (key, e) in &expected {
-        let g = got[key];
-        assert!((g - e).abs() <= 1e-12 * e, "bond {key:?}: k l0^2 = {g}, expected {e}");
-    }
+    check_bond_calibration(s, &m, false);
     let field = s.bodies[0].mesh_size.field().unwrap();
     let (lo, hi) = m.bonds.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), b| (lo.min(b.l0), hi.max(b.l0)));
     assert!(lo < 1.25 * field.near && hi > 0.75 * field.far, "bond lengths {lo}..{hi} m for a field {}..{} m", field.near, field.far);
