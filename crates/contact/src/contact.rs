@@ -14,7 +14,7 @@ pub struct ContactStep {
     pub energy: f64,
     /// Work dissipated by friction in this step, sum of |f_t| |v_t| dt (J), >= 0.
     pub friction_work: f64,
-    /// Number of active contacts (node-edge and node-node).
+    /// Number of active contacts (node-edge, node-vertex and pairs of loose nodes).
     pub active: usize,
     /// Largest d_c - g over the active contacts (m); 0 when none is active. A value above
     /// d_c means a node went past a surface (g < 0).
@@ -24,6 +24,9 @@ pub struct ContactStep {
     pub rebuilt: bool,
     /// Number of candidate pairs in the current list.
     pub candidates: usize,
+    /// Passes cut in this call because they appeared deeper than motion allows (they start
+    /// at zero force; see the crate documentation, "No energy from nothing").
+    pub cut: usize,
     /// Candidate pairs skipped as degenerate in this call: a zero-length edge, or a node
     /// exactly on a two-sided edge or on another node (no normal direction).
     pub skipped: usize,
@@ -103,106 +106,191 @@ fn add_to(f: &mut [f64; 2], s: f64, v: [f64; 2]) {
     f[1] += s * v[1];
 }
 
-/// Whether direction `d` from surface node `k` (at `xk`) lies in its exterior region:
-/// strictly outside the closed slab of every surface edge at it (d . (w - v) < 0) and
-/// outside every full cell's closed corner at it. Then the closest point of its piece's
-/// surface is the node itself. (The slab boundaries belong to the edges, which share a
-/// junction by the nearest-edge rule, so that a junction of a flat face is never counted
-/// twice.)
+/// Whether direction `d` from surface node `k` (at `xk`) points into its piece's material:
+/// into one of the full cells' corners at it (closed).
 #[inline]
-fn exterior(surf: &Surface, x: &[[f64; 2]], k: usize, xk: [f64; 2], d: [f64; 2]) -> bool {
-    for &w in surf.vertex_edges(k) {
-        if dot(d, sub(x[w as usize], xk)) >= 0.0 {
-            return false;
-        }
-    }
-    for &[prev, next] in surf.vertex_corners(k) {
-        if cross(sub(x[next as usize], xk), d) >= 0.0 && cross(d, sub(x[prev as usize], xk)) >= 0.0 {
-            return false;
-        }
-    }
-    true
+fn into_material(surf: &Surface, x: &[[f64; 2]], k: usize, xk: [f64; 2], d: [f64; 2]) -> bool {
+    surf.vertex_corners(k).iter().any(|&[prev, next]| {
+        cross(sub(x[next as usize], xk), d) >= 0.0 && cross(d, sub(x[prev as usize], xk)) >= 0.0
+    })
 }
 
-/// Where a node at `xp` lies against a surface edge.
+/// The nearest point of one piece's surface to a node, and what the penalty needs of it.
 #[derive(Clone, Copy, Debug)]
-enum EdgeGap {
-    /// A zero-length edge, or the node exactly on a two-sided edge (no normal direction).
-    Degenerate,
-    /// The node does not project on the edge (t outside [0, 1]).
-    Outside,
-    /// Projection parameter t in [0, 1], gap g (signed for a one-sided edge: negative behind
-    /// it) and unit normal n (from the edge towards the node's side, or outward).
-    Over { t: f64, g: f64, n: [f64; 2] },
+struct Nearest {
+    /// Signed distance (m): positive outside the piece's material, negative inside it.
+    s: f64,
+    /// Unit direction in which `s` grows at the node (the outward normal).
+    n: [f64; 2],
+    /// The node, then the nearest feature's nodes (an edge's two ends, or one vertex), with
+    /// the weights that carry the reaction: 1, -(1 - t), -t or 1, -1.
+    nodes: [u32; 3],
+    w: [f64; 3],
+    len: usize,
 }
 
-/// The gap of a node at `xp` to the surface edge `se` (see [`EdgeGap`]). Every use of an
-/// edge goes through this one function, so that two evaluations of the same node against
-/// the same edge give the same bits (the nearest-edge rule compares them).
+/// Where the nearest point of the segment `se` to the node at `xp` lies.
+#[derive(Clone, Copy, Debug)]
+enum Foot {
+    /// Inside the edge (0 < t < 1), at height `h` along the right-hand unit normal `nr`.
+    Inside { t: f64, h: f64, nr: [f64; 2] },
+    /// At an end, the surface node `v`, with `d = xp - x[v]`.
+    End { v: u32, d: [f64; 2] },
+}
+
+/// The foot of the node at `xp` on the surface edge `se` and its distance (m); `None` for a
+/// zero-length edge. The distance to an end is computed from the end alone, so that the
+/// edges meeting at a vertex give it the same bits.
 #[inline]
-fn edge_gap(x: &[[f64; 2]], se: SurfEdge, xp: [f64; 2]) -> EdgeGap {
+fn foot(x: &[[f64; 2]], se: SurfEdge, xp: [f64; 2]) -> Option<(Foot, f64)> {
     let (xa, xb) = (x[se.a as usize], x[se.b as usize]);
     let u = sub(xb, xa);
     let l2 = dot(u, u);
     if !(l2 > 0.0) {
-        return EdgeGap::Degenerate;
+        return None;
     }
     let d = sub(xp, xa);
     let t = dot(d, u) / l2;
-    if !(0.0..=1.0).contains(&t) {
-        return EdgeGap::Outside;
-    }
-    if se.one_sided {
-        // Signed gap: negative behind the surface, so a node pushed past the face is still
-        // pushed back out.
-        let l = l2.sqrt();
-        let n = [u[1] / l, -u[0] / l];
-        EdgeGap::Over { t, g: dot(d, n), n }
+    let end = |v: u32| {
+        let d = sub(xp, x[v as usize]);
+        Some((Foot::End { v, d }, dot(d, d).sqrt()))
+    };
+    if !(t > 0.0) {
+        end(se.a)
+    } else if !(t < 1.0) {
+        end(se.b)
     } else {
-        let c = [d[0] - t * u[0], d[1] - t * u[1]];
-        let g = dot(c, c).sqrt();
-        if !(g > 0.0) {
-            return EdgeGap::Degenerate;
-        }
-        EdgeGap::Over {
-            t,
-            g,
-            n: [c[0] / g, c[1] / g],
-        }
+        let l = l2.sqrt();
+        let nr = [u[1] / l, -u[0] / l];
+        let h = dot(d, nr);
+        Some((Foot::Inside { t, h, nr }, h.abs()))
     }
 }
 
-/// The share (0, 1/2, 1/3, ...) of the contact of a node at `xp` with surface edge `e`, over
-/// which it lies with gap `g`: where it also lies over another surface edge that meets `e`
-/// at one of its ends (over a junction, or in the region where the slabs of the two edges
-/// of a concave corner overlap), only the nearer edge (smaller |gap|) counts, and edges at
-/// equal distance share it. So each pass sees the distance to the other piece's surface
-/// polyline, which is continuous: at the limit of the overlap of a concave corner the edge
-/// left behind is the farther one. (Counting both there, as an overlap of slabs would,
-/// doubles the contact inside the overlap and makes the energy jump by a whole contact
-/// where the node leaves it: at the junctions of two faces pressed together, where a tiny
-/// deformation makes each junction slightly concave or convex.)
-#[inline]
-fn edge_share(surf: &Surface, x: &[[f64; 2]], e: u32, xp: [f64; 2], g: f64) -> f64 {
-    let se = surf.edges[e as usize];
-    let mut ties = 0u32;
-    for v in [se.a, se.b] {
-        let kv = surf.local[v as usize] as usize;
-        for &e2 in surf.vertex_edge_indices(kv) {
-            if e2 == e {
-                continue;
-            }
-            if let EdgeGap::Over { g: g2, .. } = edge_gap(x, surf.edges[e2 as usize], xp) {
-                if g2.abs() < g.abs() {
-                    return 0.0;
-                }
-                if g2.abs() == g.abs() {
-                    ties += 1;
+/// The nearest point to the node `p` (at `xp`) of the surface made of `edges` (one piece's
+/// candidate edges), and the signed distance to it: the signed distance to that piece's
+/// material (its full cells) and its two-sided edges. The in/out sign comes from the
+/// nearest feature (the side of a one-sided edge, or whether the direction from a vertex
+/// points into one of its full corners), which is exact when the feature is the nearest:
+/// the segment from the node to it crosses no other part of the surface. So the distance is
+/// continuous everywhere, in front of a face, behind it, around its corners and across the
+/// slab limits of its edges. Returns `None` when no edge is usable (zero length, or the node
+/// exactly on a two-sided edge or on a vertex: no normal), counting those in `skipped`.
+fn nearest(surf: &Surface, x: &[[f64; 2]], edges: &[u32], p: u32, xp: [f64; 2], skipped: &mut usize) -> Option<Nearest> {
+    let mut best: Option<(Foot, f64, SurfEdge)> = None;
+    for &e in edges {
+        let se = surf.edges[e as usize];
+        match foot(x, se, xp) {
+            None => *skipped += 1,
+            Some((f, dist)) => {
+                if best.is_none_or(|(_, b, _)| dist < b) {
+                    best = Some((f, dist, se));
                 }
             }
         }
     }
-    1.0 / f64::from(1 + ties)
+    let (f, dist, se) = best?;
+    // On a one-sided edge (dist 0) the outward normal is still known; on a vertex or a
+    // two-sided edge there is no direction.
+    let on_face = dist == 0.0 && se.one_sided && matches!(f, Foot::Inside { .. });
+    if !(dist > 0.0 || on_face) {
+        *skipped += 1;
+        return None;
+    }
+    Some(match f {
+        Foot::Inside { t, h, nr } => {
+            // A one-sided edge's right-hand normal is outward; a two-sided edge pushes the
+            // node away on whichever side it is.
+            let (s, n) = if se.one_sided || h > 0.0 { (h, nr) } else { (-h, [-nr[0], -nr[1]]) };
+            Nearest {
+                s,
+                n,
+                nodes: [p, se.a, se.b],
+                w: [1.0, -(1.0 - t), -t],
+                len: 3,
+            }
+        }
+        Foot::End { v, d } => {
+            let k = surf.local[v as usize] as usize;
+            let out = [d[0] / dist, d[1] / dist];
+            let (s, n) = if into_material(surf, x, k, x[v as usize], d) {
+                (-dist, [-out[0], -out[1]])
+            } else {
+                (dist, out)
+            };
+            Nearest {
+                s,
+                n,
+                nodes: [p, v, v],
+                w: [1.0, -1.0, 0.0],
+                len: 2,
+            }
+        }
+    })
+}
+
+/// The runs of one node's candidate edges that belong to one piece (each row of the list is
+/// sorted by piece, then edge).
+fn piece_runs<'a>(surf: &'a Surface, row: &'a [u32]) -> impl Iterator<Item = &'a [u32]> + 'a {
+    row.chunk_by(move |&e1, &e2| surf.edges[e1 as usize].piece == surf.edges[e2 as usize].piece)
+}
+
+/// The smallest jump of a node's penetration (as a fraction of d_c) that [`Guard`] cuts: the
+/// energy it lets through, 0.5 k_p (0.05 d_c)^2, is 1/400 of a contact at full depth.
+const JUMP_FLOOR: f64 = 1e-3;
+
+/// No penalty energy from nothing: a pass whose penetration exceeds its node's deepest one
+/// at the last evaluation by more than the motion since then can explain did not get there
+/// continuously. The gap law is continuous for a valid surface, but not where the surface
+/// is not one (a piece folded onto itself, which self-contact would have prevented, or a
+/// cell turned inside out) nor where a node comes back from deeper than d_c; there a pass
+/// can appear at any depth, with up to 2 k_p d_c^2 of energy. Such a pass starts at zero
+/// force instead: the node's reach is clamped to its gap (as at a split) and grows back as
+/// the gap opens. The motion bound is twice (|v_p| + the largest |v| of the feature's nodes)
+/// dt, plus [`JUMP_FLOOR`] d_c: a pass entered at any speed is never cut.
+struct Guard<'a> {
+    on: bool,
+    dc: f64,
+    floor: f64,
+    v: &'a [[f64; 2]],
+    dt: f64,
+    last: &'a [f64],
+    now: &'a mut Vec<f64>,
+    now_nodes: &'a mut Vec<u32>,
+    reduced: &'a mut Vec<u32>,
+    cut: usize,
+}
+
+impl Guard<'_> {
+    /// Whether the pass of node `p` at penetration `pen` and gap `g` against `feature` is cut
+    /// (its reach is then clamped to `g`, and `g` counts in its smallest gap `gmin`, which the
+    /// reach relaxes to); otherwise records `pen` as the node's.
+    #[inline]
+    fn cuts(&mut self, p: u32, pen: f64, feature: &[u32], reach: &mut [f64], gmin: &mut [f64], g: f64) -> bool {
+        let i = p as usize;
+        if self.on && pen > self.last[i] + self.floor {
+            let speed = |j: u32| {
+                let w = self.v[j as usize];
+                (w[0] * w[0] + w[1] * w[1]).sqrt()
+            };
+            let reach_of_motion = 2.0 * (speed(p) + feature.iter().map(|&j| speed(j)).fold(0.0, f64::max)) * self.dt;
+            if pen > self.last[i] + self.floor + reach_of_motion {
+                // `reduced` holds the nodes whose reach is below d_c, once each.
+                if !(reach[i] < self.dc) {
+                    self.reduced.push(p);
+                }
+                reach[i] = g;
+                gmin[i] = gmin[i].min(g);
+                self.cut += 1;
+                return true;
+            }
+        }
+        if self.now[i] == 0.0 {
+            self.now_nodes.push(p);
+        }
+        self.now[i] = self.now[i].max(pen);
+        false
+    }
 }
 
 /// Fills a CSR (`start`, `out`) from `(row, value)` pairs by a stable counting sort: rows
@@ -264,6 +352,13 @@ pub struct Contact {
     /// must clamp the reach of the pairs that it separated.
     prev_piece: Vec<u32>,
     split: bool,
+    /// Per node, its deepest penetration over its passes at the last evaluation (`pen_last`,
+    /// nodes listed in `pen_last_nodes`) and at this one; and whether there was a last one.
+    pen_last: Vec<f64>,
+    pen_last_nodes: Vec<u32>,
+    pen_now: Vec<f64>,
+    pen_now_nodes: Vec<u32>,
+    evaluated: bool,
 }
 
 impl Contact {
@@ -352,6 +447,11 @@ impl Contact {
             gmin: vec![f64::INFINITY; n],
             prev_piece: Vec::new(),
             split: false,
+            pen_last: vec![0.0; n],
+            pen_last_nodes: Vec::new(),
+            pen_now: vec![0.0; n],
+            pen_now_nodes: Vec::new(),
+            evaluated: false,
         })
     }
 
@@ -444,7 +544,7 @@ impl Contact {
     }
 
     /// The node-edge candidates of the current list, as (node, index into
-    /// [`Contact::surface_edges`]), by node then edge.
+    /// [`Contact::surface_edges`]), by node, then the edge's piece, then edge.
     pub fn candidate_edges(&self) -> Vec<[usize; 2]> {
         let mut out = Vec::with_capacity(self.ce.len());
         if self.ce_start.is_empty() {
@@ -458,8 +558,8 @@ impl Contact {
         out
     }
 
-    /// The node-node candidates of the current list, as (node, other node) with node < other
-    /// node, by node then other node.
+    /// The node-node candidates of the current list (pairs of loose nodes of different
+    /// pieces), as (node, other node) with node < other node, by node then other node.
     pub fn candidate_node_pairs(&self) -> Vec<[usize; 2]> {
         let mut out = Vec::with_capacity(self.cv.len());
         if self.cv_start.is_empty() {
@@ -537,7 +637,7 @@ impl Contact {
     }
 
     /// Broad phase: every (surface node, surface edge of another piece) pair within
-    /// r = d_c + s, and every pair of surface nodes of different pieces within r (once,
+    /// r = d_c + s, and every pair of loose surface nodes of different pieces within r (once,
     /// under the lower node).
     fn build_list(&mut self, x: &[[f64; 2]]) {
         let r = self.search_radius();
@@ -580,14 +680,22 @@ impl Contact {
             }
         }
         csr(ns, pairs, ce_start, ce);
+        // Each node's edges by piece (then edge), so that a pass meets each piece once.
+        for k in 0..ns {
+            let row = &mut ce[ce_start[k] as usize..ce_start[k + 1] as usize];
+            row.sort_unstable_by_key(|&e| (surf.edges[e as usize].piece, e));
+        }
+        // Node pairs only between loose nodes (no surface edge): every other node is a
+        // vertex of its piece's edges, met through them.
         pairs.clear();
-        for v in 0..ns {
+        let loose = |k: usize| surf.vertex_edges(k).is_empty();
+        for v in (0..ns).filter(|&v| loose(v)) {
             let pv = pos(v);
             let lo = [pv[0] - infl, pv[1] - infl];
             let hi = [pv[0] + infl, pv[1] + infl];
             grid.query(lo, hi, |k, xk| {
                 let d = sub(xk, pv);
-                if k < v && surf.piece[k] != surf.piece[v] && dot(d, d) < r2 {
+                if k < v && loose(k) && surf.piece[k] != surf.piece[v] && dot(d, d) < r2 {
                     pairs.push((k as u32, v as u32));
                 }
             });
@@ -600,18 +708,17 @@ impl Contact {
 
     /// The penalty stiffness (N/m) each node can see until the next rebuild of the
     /// candidate list, written to `out` (one entry per node): k_p for every candidate pair
-    /// the node is part of (as the contacting node, an edge end, or either node of a
-    /// node-node pair). Every active
-    /// contact is a candidate, and a contact adds at most 2 k_p |w_i| <= 2 k_p to the
-    /// Gershgorin row sum of its node i (weights w = 1, 1 - t, t), so with these values the
-    /// solver's bound omega^2 <= max_i 2 (sum of k at i) / m_i counts contact exactly as it
-    /// counts bonds. (A node-node pair p, q that counts twice, p against the vertex q and q
-    /// against the vertex p, is still covered: q lies within d_c of an edge at p and
-    /// outside its slab, so that node-edge candidate of q, which also loads p, is inactive
-    /// and pays for the second half.) It over-counts (a node sees 2-3 times more candidates
-    /// than contacts); a smaller skin tightens it. The geometric part of the contact tangent, of relative
-    /// size (d_c - g) / g or (d_c - g) / (edge length), is not counted: it stays below about
-    /// a third while penetrations stay below d_c / 4. Re-read after every call whose
+    /// the node is part of (as the contacting node, an edge end, or either node of a pair of
+    /// loose nodes). Every active contact is the pass of one node against one piece, at its
+    /// nearest candidate edge of that piece (a vertex contact is at one of that edge's ends),
+    /// or a pair of loose nodes: each uses a candidate of its own, and adds at most
+    /// 2 k_p |w_i| <= 2 k_p to the Gershgorin row sum of its node i (weights w = 1, 1 - t, t),
+    /// so with these values the solver's bound omega^2 <= max_i 2 (sum of k at i) / m_i counts
+    /// contact exactly as it counts bonds. It over-counts (a node has 2-3 times more candidate
+    /// edges than pieces near it); a smaller skin tightens it. The geometric part of the
+    /// contact tangent, of relative size (d_c - s) / g (g the distance to a vertex) or
+    /// (d_c - s) / (edge length), is not counted: it stays below about a third while
+    /// penetrations stay below d_c / 4. Re-read after every call whose
     /// [`ContactStep::rebuilt`] is true. All zeros with one piece or before the first build.
     pub fn node_stiffness(&self, out: &mut [f64]) -> Result<(), ContactError> {
         self.check_len("node_stiffness", out.len())?;
@@ -670,7 +777,7 @@ impl Contact {
     /// at once (zero step, nothing added). Errors, before anything is added, on a wrong
     /// length, a bad dt, or a non-finite position or velocity of a surface node (only
     /// surface nodes are checked, to keep the cost proportional to them; a non-finite
-    /// interior node next to a surface can only switch a node-node contact on or off).
+    /// interior node next to a surface can only flip the in/out sign of a vertex contact).
     /// Deterministic: contacts are summed in a fixed order (by node, then its edges, then
     /// its node pairs), so the same inputs give bit-identical forces, and a stale candidate list gives
     /// the same bits as a fresh one.
@@ -713,81 +820,64 @@ impl Contact {
         }
         self.active.clear();
         let surf = &self.surf;
-        let reach = &self.reach;
+        let reach = &mut self.reach;
         let gmin = &mut self.gmin;
+        let mut guard = Guard {
+            on: self.evaluated,
+            dc,
+            floor: JUMP_FLOOR * dc,
+            v,
+            dt,
+            last: &self.pen_last,
+            now: &mut self.pen_now,
+            now_nodes: &mut self.pen_now_nodes,
+            reduced: &mut self.reduced,
+            cut: 0,
+        };
         let f = forces_out;
         for (k, &p) in surf.nodes.iter().enumerate() {
             let xp = x[p as usize];
-            // Node against edge: only when the projection falls on the edge, and only the
-            // nearest of the edges meeting there (see `edge_share`).
-            for &e in &self.ce[self.ce_start[k] as usize..self.ce_start[k + 1] as usize] {
-                let se = surf.edges[e as usize];
-                let (t, g, n) = match edge_gap(x, se, xp) {
-                    EdgeGap::Over { t, g, n } => (t, g, n),
-                    EdgeGap::Outside => continue,
-                    EdgeGap::Degenerate => {
-                        step.skipped += 1;
-                        continue;
-                    }
-                };
-                if !(g < dc && g > -dc) {
+            // One pass per other piece: p against the nearest point of that piece's surface.
+            let row = &self.ce[self.ce_start[k] as usize..self.ce_start[k + 1] as usize];
+            for edges in piece_runs(surf, row) {
+                let Some(c) = nearest(surf, x, edges, p, xp, &mut step.skipped) else {
                     continue;
-                }
-                let share = edge_share(surf, x, e, xp, g);
-                if share == 0.0 {
+                };
+                if !(c.s < dc && c.s > -dc) {
                     continue;
                 }
                 let rp = reach[p as usize];
                 if rp < dc {
-                    gmin[p as usize] = gmin[p as usize].min(g);
+                    gmin[p as usize] = gmin[p as usize].min(c.s);
                 }
-                let pen = rp - g;
-                if !(pen > 0.0) {
+                let pen = rp - c.s;
+                if !(pen > 0.0) || guard.cuts(p, pen, &c.nodes[1..c.len], reach, gmin, c.s) {
                     continue;
                 }
-                let f_n = share * kp * pen;
-                let w = [1.0, -(1.0 - t), -t];
-                add_to(&mut f[p as usize], f_n, n);
-                add_to(&mut f[se.a as usize], f_n * w[1], n);
-                add_to(&mut f[se.b as usize], f_n * w[2], n);
-                step.energy += share * 0.5 * kp * pen * pen;
+                let f_n = kp * pen;
+                for j in 0..c.len {
+                    add_to(&mut f[c.nodes[j] as usize], f_n * c.w[j], c.n);
+                }
+                step.energy += 0.5 * kp * pen * pen;
                 step.active += 1;
                 step.deepest_penetration = step.deepest_penetration.max(pen);
                 if mu > 0.0 {
                     self.active.push(Active {
-                        nodes: [p, se.a, se.b],
-                        w,
-                        len: 3,
-                        n,
+                        nodes: c.nodes,
+                        w: c.w,
+                        len: c.len,
+                        n: c.n,
                         f_n,
                     });
                 }
             }
-            // Node against vertex: p against the vertex vn of the other surface when p lies
-            // in vn's exterior region (its nearest point of that surface is vn), and vn
-            // against the vertex p when vn lies in p's; once for each that holds, so that each
-            // pass is the distance to the other surface polyline, continuous where a node
-            // crosses from an edge's slab into a vertex's exterior region. A loose node (no
-            // surface edge) is no vertex of a surface: the nodes of a face do not push a
-            // loose node lying over it (which would make the face rough), and two loose
-            // nodes count once. Each pair is held once, under its lower surface node.
+            // Two loose nodes (no surface edge, so neither is met through an edge): once per
+            // pair, with the lower node's reach.
             for &vk in &self.cv[self.cv_start[k] as usize..self.cv_start[k + 1] as usize] {
-                let vk = vk as usize;
-                let vn = surf.nodes[vk];
-                let xv = x[vn as usize];
-                let d = sub(xp, xv);
+                let vn = surf.nodes[vk as usize];
+                let d = sub(xp, x[vn as usize]);
                 let g2 = dot(d, d);
                 if !(g2 < dc * dc) {
-                    continue;
-                }
-                let (vertex_k, vertex_v) = (!surf.vertex_edges(k).is_empty(), !surf.vertex_edges(vk).is_empty());
-                // Which passes hold: p's (p in vn's region) and vn's (vn in p's).
-                let (pass_p, pass_v) = if vertex_k || vertex_v {
-                    (vertex_v && exterior(surf, x, vk, xv, d), vertex_k && exterior(surf, x, k, xp, [-d[0], -d[1]]))
-                } else {
-                    (true, false)
-                };
-                if !(pass_p || pass_v) {
                     continue;
                 }
                 let g = g2.sqrt();
@@ -795,35 +885,21 @@ impl Contact {
                     step.skipped += 1;
                     continue;
                 }
-                // Each pass with its node's reach.
-                let mut pen_sum = 0.0;
-                let mut energy = 0.0;
-                let mut deepest = 0.0f64;
-                for (holds, node) in [(pass_p, p), (pass_v, vn)] {
-                    if !holds {
-                        continue;
-                    }
-                    let r = reach[node as usize];
-                    if r < dc {
-                        gmin[node as usize] = gmin[node as usize].min(g);
-                    }
-                    let pen = r - g;
-                    if pen > 0.0 {
-                        pen_sum += pen;
-                        energy += 0.5 * kp * pen * pen;
-                        deepest = deepest.max(pen);
-                    }
+                let rp = reach[p as usize];
+                if rp < dc {
+                    gmin[p as usize] = gmin[p as usize].min(g);
                 }
-                if !(pen_sum > 0.0) {
+                let pen = rp - g;
+                if !(pen > 0.0) || guard.cuts(p, pen, &[vn], reach, gmin, g) {
                     continue;
                 }
                 let n = [d[0] / g, d[1] / g];
-                let f_n = kp * pen_sum;
+                let f_n = kp * pen;
                 add_to(&mut f[p as usize], f_n, n);
                 add_to(&mut f[vn as usize], -f_n, n);
-                step.energy += energy;
+                step.energy += 0.5 * kp * pen * pen;
                 step.active += 1;
-                step.deepest_penetration = step.deepest_penetration.max(deepest);
+                step.deepest_penetration = step.deepest_penetration.max(pen);
                 if mu > 0.0 {
                     self.active.push(Active {
                         nodes: [p, vn, vn],
@@ -835,10 +911,19 @@ impl Contact {
                 }
             }
         }
+        step.cut = guard.cut;
         if mu > 0.0 && !self.active.is_empty() {
             step.friction_work = self.friction(v, dt, f);
         }
         self.relax_reach();
+        // This evaluation's penetrations become the last ones.
+        for &i in &self.pen_last_nodes {
+            self.pen_last[i as usize] = 0.0;
+        }
+        std::mem::swap(&mut self.pen_last, &mut self.pen_now);
+        std::mem::swap(&mut self.pen_last_nodes, &mut self.pen_now_nodes);
+        self.pen_now_nodes.clear();
+        self.evaluated = true;
         Ok(step)
     }
 
@@ -855,32 +940,26 @@ impl Contact {
         }
         let was_one = |a: u32, b: u32| prev[a as usize] == prev[b as usize];
         let surf = &self.surf;
+        let mut skipped = 0;
         for (k, &p) in surf.nodes.iter().enumerate() {
             let xp = x[p as usize];
-            for &e in &self.ce[self.ce_start[k] as usize..self.ce_start[k + 1] as usize] {
-                let se = surf.edges[e as usize];
-                if !(was_one(p, se.a) || was_one(p, se.b)) {
+            let row = &self.ce[self.ce_start[k] as usize..self.ce_start[k + 1] as usize];
+            for edges in piece_runs(surf, row) {
+                let Some(c) = nearest(surf, x, edges, p, xp, &mut skipped) else {
                     continue;
-                }
-                if let EdgeGap::Over { g, .. } = edge_gap(x, se, xp) {
-                    if g < self.reach[p as usize] {
-                        self.reach[p as usize] = g.max(-dc);
-                        self.reduced.push(p);
-                    }
+                };
+                if c.nodes[1..c.len].iter().any(|&q| was_one(p, q)) && c.s < self.reach[p as usize] {
+                    self.reach[p as usize] = c.s.max(-dc);
+                    self.reduced.push(p);
                 }
             }
             for &vk in &self.cv[self.cv_start[k] as usize..self.cv_start[k + 1] as usize] {
                 let vn = surf.nodes[vk as usize];
-                if !was_one(p, vn) {
-                    continue;
-                }
                 let d = sub(xp, x[vn as usize]);
                 let g = dot(d, d).sqrt();
-                for node in [p, vn] {
-                    if g < self.reach[node as usize] {
-                        self.reach[node as usize] = g;
-                        self.reduced.push(node);
-                    }
+                if was_one(p, vn) && g < self.reach[p as usize] {
+                    self.reach[p as usize] = g;
+                    self.reduced.push(p);
                 }
             }
         }

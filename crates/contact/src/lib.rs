@@ -49,54 +49,70 @@
 //! a crack whose tip still holds) is not treated.
 //!
 //! # Law
-//! Two passes, nodes of A against the surface of B and nodes of B against the surface of A,
-//! each with the distance from a node to the other piece's surface polyline as the gap, so
-//! that the energy is continuous and the surface smooth. Two kinds of contact:
-//! - *node-edge*: a surface node p and a surface edge [a, b] of another piece, when p
-//!   projects on the edge (0 <= t <= 1, t the projection parameter) and the edge is the
-//!   nearest of the surface edges that meet it at its ends and over which p also lies: over
-//!   a junction, or where the slabs of the two edges of a concave corner overlap, only the
-//!   edge with the smaller |g| counts, and edges at equal |g| share (a node exactly over a
-//!   junction of a flat face takes half from each). The gap g is the distance to the edge
-//!   line, signed for a one-sided edge (negative behind it, so a node pushed past a face is
-//!   still pushed back out).
-//! - *node-vertex*: a surface node p and a *vertex* q of another piece's surface (a surface
-//!   node with a surface edge), when p lies in q's *exterior region*: it projects strictly
-//!   beyond q on every surface edge at q, and lies outside every full cell's corner there,
-//!   so that its nearest point of that surface is q; g = |p - q|. A pair p, q counts once
-//!   for each direction that holds (p in q's region, q in p's): twice for two corners facing
-//!   each other, once for a corner against a face node. A loose node (no surface edge) is
-//!   no vertex: it is pushed by the vertices whose region it is in, but the nodes of a face
-//!   never push a loose node lying over the face; two loose nodes count once.
+//! One *pass* for each surface node p and each other piece B within reach: the gap s is the
+//! signed distance from p to B, that is to B's material (the union of its full cells:
+//! negative inside) and to its two-sided edges (unsigned), measured to the nearest point of
+//! B's surface edges. That point is either inside an edge (0 < t < 1, t the projection
+//! parameter: a *node-edge* contact) or one of its ends, a vertex q (a *node-vertex*
+//! contact). The sign comes from that nearest feature: the side of a one-sided edge, or,
+//! at a vertex, whether the direction from q to p points into one of q's full cells'
+//! corners. For a valid surface this is the exact signed distance: the segment from p to its
+//! nearest point crosses no other part of B's surface, so p is on the side the feature says.
+//! So the gap is continuous everywhere: in front of a face, behind it, across the ends of
+//! its edges' slabs, around convex corners and behind concave ones. (The first laws worked
+//! edge by edge, with the gap to an edge only over its slab and vertices only from outside:
+//! a node behind a face that moved past the end of its edge's slab, or behind a concave
+//! corner, had no gap at all, then a deep one; at 100 m/s on fine meshes that put 3.4e4 J
+//! into one contact in one step, in a run that started with 2.4e3 J.)
 //!
-//! So each pass is continuous: where p crosses from an edge's slab into a vertex's exterior
-//! region, the edge gap is |p - q| with the same normal; at the limit of the overlap of a
-//! concave corner, the edge left behind is the farther one. On a flat face the regions meet
-//! with equal gaps and normals, so a node sliding over a face made of many edges feels
-//! exactly the normal force k_p (d_c - g), with no bump at the junctions. (The first law
-//! counted a node-node pair only when each node lay in the other's exterior region, and
-//! both edges of an overlap: the energy then jumped by a whole contact wherever one of the
-//! two regions was entered while the nodes were within d_c. At the faces of structured
-//! meshes pressed together, nodes over nodes, each junction is made slightly concave or
-//! convex by the deformation, and an elastic impact gained 3 % of its energy however small
-//! dt.) The price of continuity: the face nodes within d_c of a block's corner and in its
-//! exterior region push the corner, so a corner sliding over a face feels a small
-//! conservative ripple, about sqrt(delta / (2 d_c)) of its normal force at penetration
-//! delta (1e-4 of it for a block resting under gravity with the default penalty).
+//! While -d_c < s < d_c the normal force f_n = k_p (d_c - s) acts on p along n, the
+//! direction in which s grows (the outward normal), and on the feature's nodes with
+//! weights 1 - t and t (an edge) or 1 (a vertex), equal and opposite, so momentum and, for
+//! the normal force, angular momentum are conserved. It is the gradient of the penalty
+//! energy 0.5 k_p (d_c - s)^2, reported as [`ContactStep::energy`]. Two flat faces in
+//! contact see about twice the stiffness of one pass (each face's nodes push the other). A
+//! corner q of B against a face of A counts once (q's pass against A's face) and the face
+//! nodes within d_c of q push it too (their nearest point of B is q): a corner sliding over
+//! a face feels a small conservative ripple, about sqrt(delta / (2 d_c)) of its normal force
+//! at penetration delta (1e-4 of it for a block resting under gravity with the default
+//! penalty). Two corners facing each other count twice. A node over a junction of a flat
+//! face is equally near both edges and feels the vertex between them: one contact, no bump.
+//! Loose nodes (in no full cell and with no surface edge) are no vertices: a face does not
+//! push a loose node lying over it through its nodes (that would make the face rough), the
+//! node's own pass does; two loose nodes of different pieces count once.
 //!
-//! While |g| < d_c the normal force f_n = k_p (d_c - g) (times the share or count) acts on p
-//! along the normal n and on the edge ends with weights (1 - t) and t (or on the other
-//! node), equal and opposite, so momentum (and, for the normal force, angular momentum) is
-//! conserved. The force is the gradient of the penalty energy 0.5 k_p (d_c - g)^2, reported
-//! as [`ContactStep::energy`]. Two flat faces in contact see about twice the stiffness of
-//! one pass. The energy is continuous except where a node gets d_c behind a face, or passes
-//! behind a concave corner (in no edge's slab) or behind a corner sharper than 90 degrees
-//! (where the nearest edge can change between gaps of opposite signs); its gradient has a
-//! kink at g = d_c and where the nearest edge of an overlap changes. The kink at g = d_c is
-//! what is left of the energy error of an explicit step: a node that reaches d_c within a
-//! step of relative motion v dt costs up to k_p (v dt)^2 / 8, second order in dt (a whole
-//! flat face entering within one step at 0.9 of the stable bound, all its nodes at the same
-//! phase: up to 0.4 % of the impact energy for a flyer of 8 x 8 cells, 0.9 % for 8 x 4).
+//! The energy is continuous; its gradient has a kink at s = d_c and where the nearest
+//! feature changes between two of equal distance (a ridge of the distance, e.g. over a
+//! concave corner's bisector from outside). The kink at s = d_c is what is left of the
+//! energy error of an explicit step: a node that reaches d_c within a step of relative
+//! motion v dt costs up to k_p (v dt)^2 / 8, second order in dt (a whole flat face entering
+//! within one step at 0.9 of the stable bound, all its nodes at the same phase: up to 0.4 %
+//! of the impact energy for a flyer of 8 x 8 cells, 0.9 % for 8 x 4). Where p lies behind a
+//! vertex (the nearest point q, at distance g), the direction of the force turns with p
+//! around q: the geometric stiffness k_p (d_c - s) / g is not in the stable-step bound, and
+//! stays below k_p only while g exceeds the penetration; deep vertex contacts are left to
+//! the watchdog.
+//!
+//! # No energy from nothing
+//! Three things can still make a pass appear at depth, with up to 2 k_p d_c^2 of energy
+//! (several times a whole impact's energy with the default penalty):
+//! - a split: nodes that were one piece a moment ago can lie within d_c of each other
+//!   (a crack across a thin cell). Their reach (the d_c of their passes) is clamped to
+//!   their gap at the split, so the pair starts at zero force, and it grows back as the gap
+//!   opens.
+//! - a surface that is not a valid one: a piece folded onto itself (self-contact is not
+//!   treated), or a full cell turned inside out in a crushed zone. There the in/out sign of
+//!   a pass can flip between two evaluations with the same distance.
+//! - a node that comes back from deeper than d_c, where its pass ended.
+//!
+//! So every pass is checked against motion: one whose penetration exceeds its node's deepest
+//! at the last evaluation by more than 2 (|v_p| + the largest |v| of the feature's nodes)
+//! dt + 1e-3 d_c (the gap of a valid surface changes by at most the first sum over a step of
+//! velocity Verlet, so a real impact at any speed is never cut) is *cut*: the node's reach is
+//! clamped to its gap, as at a split, and it starts at zero force. Cut passes are counted
+//! ([`ContactStep::cut`]). The price: a node so cut stays embedded without resistance until
+//! it moves out. Measured on the study's 100 m/s impact: none at 4 mm or at any size at 25
+//! m/s, 7 to 121 in 1.7e4-2.2e4 steps at 1.4 and 1 mm, where every seed used to run away.
 //!
 //! # Friction: viscous regularisation capped at Coulomb
 //! With v_t the relative tangential velocity at the contact point (node minus edge point),
@@ -125,8 +141,8 @@
 //! The work f_t . v_t dt dissipated is reported as [`ContactStep::friction_work`] (>= 0).
 //!
 //! # Broad phase and cost
-//! Candidates are the (surface node, surface edge) and (surface node, surface node) pairs of
-//! different pieces within r = d_c + s (s the skin, default d_c / 2), found by a hashed
+//! Candidates are the (surface node, surface edge) pairs and the pairs of loose surface
+//! nodes of different pieces within r = d_c + s (s the skin, default d_c / 2), found by a hashed
 //! uniform grid of cell size r: linear in the number of surface nodes and edges. The list is
 //! rebuilt only when a surface node has moved more than s / 2 since the last build (the
 //! distance of a node to a segment changes by at most the node's displacement plus the
@@ -143,9 +159,9 @@
 //!
 //! # Determinism
 //! Single-threaded, with contacts summed in a fixed order (surface nodes ascending; for
-//! each, its candidate edges then its candidate node pairs, ascending). The candidate list
-//! is sorted, so the same inputs give bit-identical forces, and a stale list gives the same
-//! bits as a fresh one.
+//! each, its passes by piece, then its loose node pairs, ascending). The candidate list is
+//! sorted, so the same inputs and the same last evaluation give bit-identical forces, and
+//! a stale list gives the same bits as a fresh one.
 
 // `!(x > 0.0)` is meant: it is also true for NaN, which must be skipped too.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]

@@ -197,11 +197,9 @@ pub(crate) struct Surface {
     /// Per surface node, its piece.
     pub piece: Vec<u32>,
     pub edges: Vec<SurfEdge>,
-    /// Per surface node, the other endpoint of each incident surface edge (CSR, global),
-    /// and that edge's index in `edges` (same CSR).
+    /// Per surface node, the other endpoint of each incident surface edge (CSR, global).
     pub vedge_start: Vec<u32>,
     pub vedge_other: Vec<u32>,
-    pub vedge_index: Vec<u32>,
     /// Per surface node, the (prev, next) of each full cell's corner at it (CSR, global).
     pub vcorner_start: Vec<u32>,
     pub vcorners: Vec<[u32; 2]>,
@@ -291,13 +289,10 @@ impl Surface {
         self.vedge_start.clone_from(&count);
         self.vedge_other.clear();
         self.vedge_other.resize(count[ns] as usize, 0);
-        self.vedge_index.clear();
-        self.vedge_index.resize(count[ns] as usize, 0);
-        for (i, e) in self.edges.iter().enumerate() {
+        for e in &self.edges {
             for (v, w) in [(e.a, e.b), (e.b, e.a)] {
                 let k = self.local[v as usize] as usize;
                 self.vedge_other[count[k] as usize] = w;
-                self.vedge_index[count[k] as usize] = i as u32;
                 count[k] += 1;
             }
         }
@@ -321,12 +316,6 @@ impl Surface {
 
     pub fn vertex_edges(&self, k: usize) -> &[u32] {
         &self.vedge_other[self.vedge_start[k] as usize..self.vedge_start[k + 1] as usize]
-    }
-
-    /// The indices (into `edges`) of the surface edges at surface node `k`, in the order of
-    /// [`Surface::vertex_edges`].
-    pub fn vertex_edge_indices(&self, k: usize) -> &[u32] {
-        &self.vedge_index[self.vedge_start[k] as usize..self.vedge_start[k + 1] as usize]
     }
 
     pub fn vertex_corners(&self, k: usize) -> &[[u32; 2]] {

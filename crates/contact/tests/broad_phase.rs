@@ -12,9 +12,14 @@ use contact::{Contact, ContactParams, pieces, point_segment_distance_squared};
 
 /// A random scene: 3 to 12 patches of 1..4 x 1..4 squares (side 1, two triangles each,
 /// nodes jittered by up to 0.15), randomly rotated and placed in a box about as wide as
-/// three patches, so that they overlap and touch; a random fraction of the bonds broken.
-/// Returns positions, cells, bonds, pieces.
+/// three patches, so that they overlap and touch; a random fraction of the bonds broken, up
+/// to 0.4. Returns positions, cells, bonds, pieces.
 fn random_scene(rng: &mut Rng) -> (Vec<[f64; 2]>, Vec<[usize; 3]>, Vec<u32>) {
+    random_scene_broken(rng, 0.0, 0.4)
+}
+
+/// [`random_scene`] with a fraction of broken bonds drawn in [`lo`, `hi`).
+fn random_scene_broken(rng: &mut Rng, lo: f64, hi: f64) -> (Vec<[f64; 2]>, Vec<[usize; 3]>, Vec<u32>) {
     let mut s = Scene::default();
     let n_patches = 3 + rng.below(10);
     let boxw = 3.0 + rng.range(0.0, 6.0);
@@ -27,7 +32,7 @@ fn random_scene(rng: &mut Rng) -> (Vec<[f64; 2]>, Vec<[usize; 3]>, Vec<u32>) {
         p[0] += rng.range(-0.15, 0.15);
         p[1] += rng.range(-0.15, 0.15);
     }
-    let broken = rng.range(0.0, 0.4);
+    let broken = rng.range(lo, hi);
     let mut intact = Vec::new();
     for b in &s.bonds {
         if rng.f64() >= broken {
@@ -49,7 +54,12 @@ fn grid_finds_exactly_the_brute_force_pairs() {
     let mut total = (0, 0);
     for seed in 0..300 {
         let mut rng = Rng(seed);
-        let (x, cells, piece) = random_scene(&mut rng);
+        // Odd seeds mostly broken, for loose nodes (node pairs are only between those).
+        let (x, cells, piece) = if seed % 2 == 0 {
+            random_scene(&mut rng)
+        } else {
+            random_scene_broken(&mut rng, 0.7, 1.0)
+        };
         let p = params(&mut rng);
         let mass = vec![1.0; x.len()];
         let mut c = Contact::new(&x, &cells, &mass, p).unwrap();
@@ -58,29 +68,32 @@ fn grid_finds_exactly_the_brute_force_pairs() {
         let r2 = c.search_radius().powi(2);
         let edges = c.surface_edges();
         let nodes = c.surface_nodes();
+        // Node-edge pairs by node, then the edge's piece, then edge; node pairs only between
+        // loose nodes (no surface edge).
         let mut want_e = BTreeSet::new();
         let mut want_v = BTreeSet::new();
+        let loose = |i: usize| !edges.iter().any(|e| e.nodes.contains(&i));
         for &i in nodes {
             let i = i as usize;
             for (k, e) in edges.iter().enumerate() {
                 if e.piece != piece[i] && point_segment_distance_squared(x[i], x[e.nodes[0]], x[e.nodes[1]]) < r2 {
-                    want_e.insert([i, k]);
+                    want_e.insert((i, e.piece, k));
                 }
             }
             for &j in nodes {
                 let j = j as usize;
                 let d = [x[i][0] - x[j][0], x[i][1] - x[j][1]];
-                if i < j && piece[i] != piece[j] && d[0] * d[0] + d[1] * d[1] < r2 {
+                if i < j && loose(i) && loose(j) && piece[i] != piece[j] && d[0] * d[0] + d[1] * d[1] < r2 {
                     want_v.insert([i, j]);
                 }
             }
         }
         let got_e = c.candidate_edges();
         let got_v = c.candidate_node_pairs();
-        // Exactly the same sets, and already in (node, edge) order.
+        // Exactly the same sets, and already in that order.
         assert_eq!(
             got_e,
-            want_e.iter().copied().collect::<Vec<_>>(),
+            want_e.iter().map(|&(i, _, k)| [i, k]).collect::<Vec<_>>(),
             "seed {seed}: node-edge pairs differ"
         );
         assert_eq!(
@@ -155,27 +168,34 @@ fn stale_list_within_half_the_skin_gives_the_bits_of_a_fresh_one() {
         if !c.is_active() {
             continue;
         }
-        let v: Vec<[f64; 2]> = (0..x.len())
+        let v0: Vec<[f64; 2]> = (0..x.len())
             .map(|_| [rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)])
             .collect();
+        let dt = 1e-3;
         let mut f = vec![[0.0; 2]; x.len()];
-        assert!(c.forces(&x, &v, 1e-3, &mut f).unwrap().rebuilt);
-        // Move every node by up to 0.49 s (just inside the rebuild threshold s / 2).
-        let y: Vec<[f64; 2]> = x
-            .iter()
-            .map(|q| {
-                let (a, r) = (rng.range(0.0, 6.3), 0.49 * p.skin * rng.f64().sqrt());
-                [q[0] + r * a.cos(), q[1] + r * a.sin()]
+        assert!(c.forces(&x, &v0, dt, &mut f).unwrap().rebuilt);
+        // Move every node by up to 0.49 s (just inside the rebuild threshold s / 2), by one
+        // step of v dt.
+        let v: Vec<[f64; 2]> = (0..x.len())
+            .map(|_| {
+                let (a, r) = (rng.range(0.0, 6.3), 0.49 * p.skin * rng.f64().sqrt() / dt);
+                [r * a.cos(), r * a.sin()]
             })
             .collect();
+        let y: Vec<[f64; 2]> = x.iter().zip(&v).map(|(q, w)| [q[0] + w[0] * dt, q[1] + w[1] * dt]).collect();
         let mut f_stale = vec![[0.0; 2]; x.len()];
-        let st = c.forces(&y, &v, 1e-3, &mut f_stale).unwrap();
+        let st = c.forces(&y, &v, dt, &mut f_stale).unwrap();
         assert!(!st.rebuilt, "seed {seed}: rebuilt within half the skin");
+        // The same history (one evaluation at x, which the cut of passes that appear too
+        // deep looks back on), then a list built at y.
         let mut fresh = Contact::new(&x, &cells, &mass, p).unwrap();
         fresh.set_pieces(&piece).unwrap();
         let mut f_fresh = vec![[0.0; 2]; x.len()];
-        let sf = fresh.forces(&y, &v, 1e-3, &mut f_fresh).unwrap();
-        assert!(sf.rebuilt);
+        fresh.forces(&x, &v0, dt, &mut f_fresh).unwrap();
+        fresh.rebuild(&y).unwrap();
+        f_fresh.iter_mut().for_each(|f| *f = [0.0; 2]);
+        let sf = fresh.forces(&y, &v, dt, &mut f_fresh).unwrap();
+        assert!(!sf.rebuilt);
         assert_eq!(
             (st.active, st.energy.to_bits(), st.friction_work.to_bits()),
             (sf.active, sf.energy.to_bits(), sf.friction_work.to_bits()),

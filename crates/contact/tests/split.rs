@@ -21,15 +21,20 @@ fn stacked(gap: f64) -> (Scene, ContactParams, f64) {
     (s, p, dc)
 }
 
+const DT: f64 = 1e-7;
+
 fn evaluate(c: &mut Contact, s: &Scene) -> (f64, Vec<[f64; 2]>) {
     let mut f = vec![[0.0; 2]; s.x.len()];
-    let step = c.forces(&s.x, &s.v, 1e-7, &mut f).unwrap();
+    let step = c.forces(&s.x, &s.v, DT, &mut f).unwrap();
     (step.energy, f)
 }
 
+/// Moves a block by `dy` in one step: its velocity is dy / DT, as a solver would pass it
+/// (the contact cuts a pass that appears deeper than the motion explains).
 fn shift(s: &mut Scene, block: usize, dy: f64) {
     for i in s.blocks[block].clone() {
         s.x[i][1] += dy;
+        s.v[i] = [0.0, dy / DT];
     }
 }
 
@@ -37,7 +42,7 @@ fn shift(s: &mut Scene, block: usize, dy: f64) {
 fn a_split_starts_at_zero_force_and_the_reach_grows_back_with_the_gap() {
     let (mut s, p, dc) = stacked(0.5);
     // Never one piece: half of d_c inside the contact distance, so a force.
-    let mut apart = Contact::new(&s.x, &s.cells, &s.mass, p.clone()).unwrap();
+    let mut apart = Contact::new(&s.x, &s.cells, &s.mass, p).unwrap();
     apart.set_pieces(&s.pieces()).unwrap();
     let (e_apart, _) = evaluate(&mut apart, &s);
     assert!(e_apart > 0.0, "pieces 0.5 d_c apart must touch");

@@ -31,6 +31,8 @@ pub(crate) struct ContactStage {
     pub friction: f64,
     /// Deepest penetration seen (m).
     pub deepest: f64,
+    /// Contact passes cut so far because they appeared deeper than motion explains.
+    pub cut: u64,
     /// Broken + failed bonds when the pieces were last computed.
     pub broken_seen: u64,
     /// Step of the last piece computation.
@@ -63,6 +65,7 @@ impl ContactStage {
             energy: 0.0,
             friction: 0.0,
             deepest: 0.0,
+            cut: 0,
             broken_seen: u64::MAX,
             pieces_step: 0,
             active: false,

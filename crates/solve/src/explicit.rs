@@ -1257,6 +1257,13 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         self.contact.as_ref().map(|c| (c.active, c.deepest, c.friction))
     }
 
+    /// Contact passes cut so far because they appeared deeper than the motion since the
+    /// last evaluation explains (they start at zero force; see the contact crate, "No energy
+    /// from nothing"); `None` without contact.
+    pub fn contact_passes_cut(&self) -> Option<u64> {
+        self.contact.as_ref().map(|c| c.cut)
+    }
+
     /// For a fixed dt: how many rebuilds of the contact list put the bound (counting every
     /// candidate) below dt, and the lowest such bound (s); `None` without contact.
     pub fn contact_bound_exceeded(&self) -> Option<(u64, f64)> {
@@ -1305,6 +1312,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         stage.friction += step.friction_work;
         self.accounts.friction += step.friction_work;
         stage.deepest = stage.deepest.max(step.deepest_penetration);
+        stage.cut += step.cut as u64;
         for ((fe, fl), fc) in self.fext.iter_mut().zip(&self.fload).zip(&stage.fc) {
             fe[0] = fl[0] + fc[0];
             fe[1] = fl[1] + fc[1];
