@@ -292,3 +292,45 @@ fn a_model_of_another_scenario_is_refused() {
         assert!(err.contains("material index") && err.lines().count() == 1 && !out.exists(), "{stage}: {err}");
     }
 }
+
+/// The 100 m/s impact at 1.41 mm with Voronoi seed `seed`, run to 0.6 ms (past the old
+/// failures, at 0.44-0.47 ms): it must keep its energy to 1 % (the study's bound for a
+/// valid run), smash blocks and keep the flyer out of the target. Returns dynamic.json.
+fn fast_fine(seed: u64) -> serde_json::Value {
+    let dir = scratch(&format!("dyn-fast-fine-{seed}"));
+    let scene = edited("pipelines/impact/impact-fast.json", &dir, "fast-fine.json", |v| {
+        let h = 2e-3 / 2f64.sqrt();
+        v["bodies"][0]["mesh_size"] = h.into();
+        v["bodies"][1]["mesh_size"] = h.into();
+        v["bodies"][0]["blocks"]["seed"] = seed.into();
+        v["dynamic"]["duration"] = 6e-4.into();
+    });
+    let c = geometry_chain(&scene, &dir);
+    let (r, out) = dynamic(&c, &dir, &[]);
+    assert!(r.status.success(), "seed {seed}: {}", String::from_utf8_lossy(&r.stderr));
+    let s = json(&out.with_extension("json"));
+    let last = s["history"].as_array().unwrap().last().unwrap().clone();
+    assert!(last["broken_intra"].as_u64().unwrap() > 100, "seed {seed}: blocks are smashed at 100 m/s");
+    assert!(balance(&s) < 0.01, "seed {seed}: energy balance error {}", balance(&s));
+    no_overlap(&c, &out);
+    s
+}
+
+#[test]
+fn at_100_m_s_a_fine_mesh_keeps_its_energy() {
+    // The case traced in issue 6: seed 3 ran away at 0.44 ms (4.7e4 J against 2.4e3 J at
+    // the start: a node behind a face entered its edge's slab from the side, and a pass
+    // appeared 0.48 mm deep). The signed-distance gap alone fixes it: no pass is cut
+    // (measured: energy balance 0.55 %).
+    let s = fast_fine(3);
+    assert_eq!(s["contact"]["passes_cut"], 0);
+}
+
+#[test]
+fn at_100_m_s_passes_that_appear_too_deep_are_cut() {
+    // Seed 4 still ran away with the signed-distance gap alone, at 0.47 ms: a pass whose
+    // in/out sign flipped in the crushed zone appeared 2 d_c deep (4.5e4 J in one step).
+    // With the cut it runs (measured: 7 passes cut over the millisecond, 0.22 %).
+    let s = fast_fine(4);
+    assert!(s["contact"]["passes_cut"].as_u64().unwrap() > 0, "no pass was cut: {}", s["contact"]);
+}

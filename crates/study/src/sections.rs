@@ -45,9 +45,7 @@ impl Plan {
             seeds: vec![2020, 1, 2, 3, 4],
             tunnel_sizes: vec![0.4, 0.4 / R2, 0.2, 0.2 / R2, 0.1],
             impact_duration: None,
-            // The scene runs 0.04 s; past about 0.035 s the finer meshes' crushed coal rib
-            // goes wrong (no self-contact within a piece: README, known limits).
-            tunnel_duration: Some(0.03),
+            tunnel_duration: None,
             impact_field: (0.001, 0.004 / R2),
             tunnel_field: (0.1, 0.4 / R2),
             kernel_steps: 1000,
@@ -665,8 +663,7 @@ pub fn tunnel_mesh(r: &Runner, root: &Path, plan: &Plan, rep: &mut Report, choic
     rep.para(&format!(
         "The roadway scene (pipelines/tunnel/tunnel.json: static stage with in-situ stresses and gravity, excavation, collapse \
          at the paper's dt = 1e-6 s) at each mesh size, 400 blocks, seed 2020, over the first {duration} s of the collapse \
-         (the scene runs 0.04 s; past about 0.035 s the crushed coal rib of the meshes finer than 0.2 m gains energy: its \
-         fragments cross each other, as there is no self-contact within a piece). Roof sag: the downward motion during the \
+         (the whole scene in the full plan). Roof sag: the downward motion during the \
          collapse (last frame minus first) of the nodes above the opening (x < 4 m, 11 m <= y < 13 m). 'Within 5 %': both \
          the largest and the mean sag within 5 % of the finest size's, among the runs whose energy balance error is at \
          most 1 %."
