@@ -24,6 +24,8 @@ pub struct Plan {
     /// Shortened durations for the quick plan (None: the scene's own).
     pub impact_duration: Option<f64>,
     pub tunnel_duration: Option<f64>,
+    /// Voronoi seeds of the tunnel runs (the first is the scene's own).
+    pub tunnel_seeds: Vec<u64>,
     /// The impact target's graded mesh: (near, far) sizes; the tunnel's.
     pub impact_field: (f64, f64),
     pub tunnel_field: (f64, f64),
@@ -46,6 +48,7 @@ impl Plan {
             tunnel_sizes: vec![0.4, 0.4 / R2, 0.2, 0.2 / R2, 0.1],
             impact_duration: None,
             tunnel_duration: None,
+            tunnel_seeds: vec![2020, 1, 2],
             impact_field: (0.001, 0.004 / R2),
             tunnel_field: (0.1, 0.4 / R2),
             kernel_steps: 1000,
@@ -64,6 +67,7 @@ impl Plan {
             tunnel_sizes: vec![0.8, 0.8 / R2],
             impact_duration: Some(3e-4),
             tunnel_duration: Some(2e-3),
+            tunnel_seeds: vec![2020],
             impact_field: (0.005 / R2, 0.005),
             tunnel_field: (0.8 / R2, 0.8),
             kernel_steps: 100,
@@ -625,21 +629,61 @@ fn tunnel_within(a: &TunnelOutcome, b: &TunnelOutcome) -> bool {
     (a.sag_max - b.sag_max).abs() <= TOLERANCE * b.sag_max.abs() && (a.sag_mean - b.sag_mean).abs() <= TOLERANCE * b.sag_mean.abs()
 }
 
-fn tunnel_row(label: String, o: &TunnelOutcome) -> Vec<String> {
+/// The runs of one tunnel mesh over the plan's seeds: `name` for the scene's own seed (the
+/// first), `name-seedN` for the others. Returns the outcomes and a row per failed run.
+fn tunnel_group(r: &Runner, v: &Value, name: &str, plan: &Plan, label: &str, width: usize) -> Result<(Vec<TunnelOutcome>, Vec<Vec<String>>)> {
+    let (mut outs, mut failed) = (Vec::new(), Vec::new());
+    for (k, &seed) in plan.tunnel_seeds.iter().enumerate() {
+        let run_name = if k == 0 { name.to_string() } else { format!("{name}-seed{seed}") };
+        let run = r.run(&run_name, &scenes::with_seed(v.clone(), seed), Stages::TUNNEL)?;
+        if run.ok() {
+            outs.push(tunnel_outcome(&run)?);
+        } else {
+            failed.push(failed_row(&run, vec![format!("{label}, seed {seed}")], width));
+        }
+    }
+    Ok((outs, failed))
+}
+
+/// The mean of each number over a group of runs; the energy error is the largest in
+/// magnitude (a group is valid when every run is).
+fn tunnel_mean(outs: &[TunnelOutcome]) -> Option<TunnelOutcome> {
+    let n = outs.len() as f64;
+    let m = |f: &dyn Fn(&TunnelOutcome) -> f64| outs.iter().map(f).sum::<f64>() / n;
+    let first = outs.first()?;
+    Some(TunnelOutcome {
+        bonds: m(&|o| o.bonds),
+        energy_error: outs.iter().map(|o| o.energy_error).fold(first.energy_error, |a, b| if b.abs() > a.abs() { b } else { a }),
+        sag_max: m(&|o| o.sag_max),
+        sag_mean: m(&|o| o.sag_mean),
+        broken_intra: m(&|o| o.broken_intra),
+        failed_inter: m(&|o| o.failed_inter),
+        fragments: m(&|o| o.fragments),
+        smashed: m(&|o| o.smashed),
+        static_s: m(&|o| o.static_s),
+        dynamic_s: m(&|o| o.dynamic_s),
+        total_s: m(&|o| o.total_s),
+        peak_mb: outs.iter().filter_map(|o| o.peak_mb).reduce(f64::max),
+    })
+}
+
+/// A table row for a group of tunnel runs: mean ± sample standard deviation over the seeds.
+fn tunnel_group_row(label: String, outs: &[TunnelOutcome]) -> Vec<String> {
+    let col = |f: &dyn Fn(&TunnelOutcome) -> f64, d| mean_sd_text(&outs.iter().map(f).collect::<Vec<_>>(), d);
     vec![
         label,
-        sig(Some(o.bonds), 6),
-        sig(Some(o.sag_max * 1e3), 3),
-        sig(Some(o.sag_mean * 1e3), 3),
-        sig(Some(o.broken_intra), 4),
-        sig(Some(o.failed_inter), 4),
-        sig(Some(o.fragments), 3),
-        sig(Some(o.smashed), 3),
-        pct(Some(o.energy_error)),
-        sig(Some(o.static_s), 3),
-        sig(Some(o.dynamic_s), 3),
-        sig(Some(o.total_s), 3),
-        sig(o.peak_mb, 3),
+        col(&|o| o.bonds, 6),
+        col(&|o| o.sag_max * 1e3, 3),
+        col(&|o| o.sag_mean * 1e3, 3),
+        col(&|o| o.broken_intra, 4),
+        col(&|o| o.failed_inter, 4),
+        col(&|o| o.fragments, 3),
+        col(&|o| o.smashed, 3),
+        pct(tunnel_mean(outs).map(|o| o.energy_error)),
+        col(&|o| o.static_s, 3),
+        col(&|o| o.dynamic_s, 3),
+        col(&|o| o.total_s, 3),
+        sig(outs.iter().filter_map(|o| o.peak_mb).reduce(f64::max), 3),
     ]
 }
 
@@ -660,34 +704,38 @@ pub fn tunnel_mesh(r: &Runner, root: &Path, plan: &Plan, rep: &mut Report, choic
     let base = tunnel_base(root, plan)?;
     let default_h = scene_mesh_size(&base);
     let duration = base["dynamic"]["duration"].as_f64().unwrap_or(f64::NAN);
+    let seeds = plan.tunnel_seeds.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(", ");
     rep.para(&format!(
         "The roadway scene (pipelines/tunnel/tunnel.json: static stage with in-situ stresses and gravity, excavation, collapse \
-         at the paper's dt = 1e-6 s) at each mesh size, 400 blocks, seed 2020, over the first {duration} s of the collapse \
-         (the whole scene in the full plan). Roof sag: the downward motion during the \
-         collapse (last frame minus first) of the nodes above the opening (x < 4 m, 11 m <= y < 13 m). 'Within 5 %': both \
-         the largest and the mean sag within 5 % of the finest size's, among the runs whose energy balance error is at \
-         most 1 %."
+         at the paper's dt = 1e-6 s) at each mesh size, 400 blocks, Voronoi seeds {seeds}, over the first {duration} s of the \
+         collapse (the whole scene in the full plan). Roof sag: the downward motion during the collapse (last frame minus \
+         first) of the nodes above the opening (x < 4 m, 11 m <= y < 13 m); mean ± sample standard deviation over the seeds. \
+         'Within 5 %': the means of both the largest and the mean sag within 5 % of the finest size's, among the sizes where \
+         every seed's energy balance error is at most 1 %."
     ));
     let mut rows = Vec::new();
     let mut outs: Vec<(f64, TunnelOutcome)> = Vec::new();
+    let mut groups: Vec<Vec<TunnelOutcome>> = Vec::new();
     let mut jsn = Vec::new();
     let mut pts = (vec![], vec![]);
     for &h in &plan.tunnel_sizes {
         let v = scenes::with_mesh_size(base.clone(), h.into());
-        let run = r.run(&format!("tunnel-{}", tag(h)), &v, Stages::TUNNEL)?;
-        if !run.ok() {
-            rows.push(failed_row(&run, vec![format!("uniform {} m", sig(Some(h), 3))], TUNNEL_HEADER.len()));
-            continue;
-        }
-        let o = tunnel_outcome(&run)?;
+        let label = format!("uniform {} m", sig(Some(h), 3));
+        let (group, failed) = tunnel_group(r, &v, &format!("tunnel-{}", tag(h)), plan, &label, TUNNEL_HEADER.len())?;
+        rows.extend(failed);
+        let Some(o) = tunnel_mean(&group) else { continue };
         pts.0.push((o.total_s, o.sag_max * 1e3));
         pts.1.push((o.total_s, o.sag_mean * 1e3));
-        rows.push(tunnel_row(format!("uniform {} m", sig(Some(h), 3)), &o));
-        jsn.push(json!({"h": h, "bonds": o.bonds, "sag_max": o.sag_max, "sag_mean": o.sag_mean, "broken_intra": o.broken_intra, "failed_inter": o.failed_inter, "fragments": o.fragments, "smashed": o.smashed, "seconds": run.seconds, "peak_mb": run.peak_mb}));
-        outs.push((h, o));
+        rows.push(tunnel_group_row(label, &group));
+        let runs: Vec<Value> = group.iter().map(|o| json!({"bonds": o.bonds, "sag_max": o.sag_max, "sag_mean": o.sag_mean, "broken_intra": o.broken_intra, "failed_inter": o.failed_inter, "fragments": o.fragments, "smashed": o.smashed, "energy_error": o.energy_error, "total_s": o.total_s})).collect();
+        jsn.push(json!({"h": h, "seeds": plan.tunnel_seeds, "runs": runs}));
+        if group.len() == plan.tunnel_seeds.len() {
+            outs.push((h, o));
+            groups.push(group);
+        }
     }
     rep.table(&TUNNEL_HEADER, &rows);
-    rep.plot("tunnel-sag-vs-time.png", "Tunnel roof sag vs wall time (uniform mesh sizes)", ("wall time, all stages (s)", true), ("roof sag (mm)", false), vec![Series { label: "largest".into(), points: pts.0 }, Series { label: "mean".into(), points: pts.1 }]);
+    rep.plot("tunnel-sag-vs-time.png", "Tunnel roof sag (mean over seeds) vs wall time (uniform mesh sizes)", ("wall time, all stages (s)", true), ("roof sag (mm)", false), vec![Series { label: "largest".into(), points: pts.0 }, Series { label: "mean".into(), points: pts.1 }]);
     let valid: Vec<(f64, TunnelOutcome)> = outs.iter().filter(|(_, o)| o.energy_error.abs() <= VALID_ENERGY_ERROR).cloned().collect();
     if let Some(i) = cheapest_converged(&valid, |a, b| tunnel_within(&a.1, &b.1)) {
         let outs = &valid;
@@ -700,18 +748,18 @@ pub fn tunnel_mesh(r: &Runner, root: &Path, plan: &Plan, rep: &mut Report, choic
             chosen: if converged { format!("{} m", sig(Some(outs[i].0), 3)) } else { "none: not converged".into() },
             same: converged && (outs[i].0 - default_h).abs() < 1e-9,
             why: if converged {
-                format!("the coarsest size from which every finer valid one has the largest and mean roof sag within 5 % of the finest ({} m)", sig(Some(finest), 3))
+                format!("the coarsest size from which every finer valid one has the mean largest and mean roof sag within 5 % of the finest ({} m)", sig(Some(finest), 3))
             } else {
-                format!("no coarser size has both roof sags within 5 % of the finest valid one ({} m); see section 6", sig(Some(finest), 3))
+                format!("no coarser size has both mean roof sags within 5 % of the finest valid one ({} m); see section 6", sig(Some(finest), 3))
             },
         });
     }
     rep.data.insert("tunnel_mesh".into(), Value::Array(jsn));
-    Ok(outs.into_iter().map(|(h, o)| (h, Some(TunnelRef(o)))).collect())
+    Ok(outs.into_iter().zip(groups).map(|((h, o), g)| (h, Some(TunnelRef(o, g)))).collect())
 }
 
-/// A tunnel run's outcome, for the size-field comparison.
-pub struct TunnelRef(TunnelOutcome);
+/// A tunnel mesh's mean outcome over the seeds and its runs, for the size-field comparison.
+pub struct TunnelRef(TunnelOutcome, Vec<TunnelOutcome>);
 
 // ---------------------------------------------------------------- size fields
 
@@ -781,37 +829,36 @@ pub fn size_fields(r: &Runner, root: &Path, plan: &Plan, tunnel: &[(f64, Option<
     let (tn, tf) = plan.tunnel_field;
     rep.para(&format!(
         "Tunnel: graded from {} m within 1 m of the excavation's outline to {} m beyond 6 m; against the uniform meshes at both \
-         sizes (section 6).",
+         sizes (section 6), over the same seeds.",
         sig(Some(tn), 3),
         sig(Some(tf), 3)
     ));
     let tb = tunnel_base(root, plan)?;
     let tfield = scenes::size_field(tn, tf, 1.0, 6.0, json!(["excavation"]));
-    let run = r.run("tunnel-graded", &scenes::with_mesh_size(tb, tfield), Stages::TUNNEL)?;
-    let find = |h: f64| tunnel.iter().find(|(x, _)| (x - h).abs() < 1e-12 * h).and_then(|(_, o)| o.as_ref()).map(|t| t.0.clone());
-    let fine_t = find(tn);
-    let row = |label: String, o: &TunnelOutcome| {
-        let mut row = tunnel_row(label, o);
-        row.push(match &fine_t {
-            Some(f) if tunnel_within(o, f) => "yes".into(),
-            Some(_) => "no".into(),
-            None => "-".into(),
-        });
-        row
+    let glabel = format!("graded {}-{} m", sig(Some(tn), 3), sig(Some(tf), 3));
+    let (graded, failed) = tunnel_group(r, &scenes::with_mesh_size(tb, tfield), "tunnel-graded", plan, &glabel, TUNNEL_HEADER.len() + 1)?;
+    let find = |h: f64| tunnel.iter().find(|(x, _)| (x - h).abs() < 1e-12 * h).and_then(|(_, o)| o.as_ref());
+    let fine_t = find(tn).map(|t| t.0.clone());
+    let within = |o: &TunnelOutcome| match &fine_t {
+        Some(f) if tunnel_within(o, f) => "yes".to_string(),
+        Some(_) => "no".into(),
+        None => "-".into(),
     };
-    let mut trows = Vec::new();
-    if let Some(o) = find(tf) {
-        trows.push(row(format!("uniform {} m", sig(Some(tf), 3)), &o));
-    }
-    if run.ok() {
-        let o = tunnel_outcome(&run)?;
-        jsn.push(json!({"mesh": "tunnel graded", "bonds": o.bonds, "sag_max": o.sag_max, "sag_mean": o.sag_mean, "seconds": run.seconds}));
-        trows.push(row(format!("graded {}-{} m", sig(Some(tn), 3), sig(Some(tf), 3)), &o));
-    } else {
-        trows.push(failed_row(&run, vec!["graded".into()], TUNNEL_HEADER.len() + 1));
-    }
-    if let Some(o) = find(tn) {
-        trows.push(row(format!("uniform {} m", sig(Some(tn), 3)), &o));
+    let mut trows = failed;
+    for h in [tf, tn] {
+        if let Some(t) = find(h) {
+            let mut row = tunnel_group_row(format!("uniform {} m", sig(Some(h), 3)), &t.1);
+            row.push(within(&t.0));
+            trows.push(row);
+        }
+        if h == tf {
+            if let Some(o) = tunnel_mean(&graded) {
+                jsn.push(json!({"mesh": "tunnel graded", "bonds": o.bonds, "sag_max": o.sag_max, "sag_mean": o.sag_mean, "total_s": o.total_s, "runs": graded.len()}));
+                let mut row = tunnel_group_row(glabel.clone(), &graded);
+                row.push(within(&o));
+                trows.push(row);
+            }
+        }
     }
     let mut th: Vec<&str> = TUNNEL_HEADER.to_vec();
     th.push("within 5 % of the uniform fine mesh");
