@@ -28,8 +28,10 @@
 //!    `set_pieces(&pieces(n, intact_bonds))`. A scene of one body where nothing has broken
 //!    stays at one piece and pays nothing.
 //! 3. Every step: `let s = contact.forces(&x, &v, dt, &mut f)?` adds the contact forces to
-//!    `f`; pass the latest velocities (the half-step ones in velocity Verlet). When
-//!    `s.rebuilt`, re-read [`Contact::node_stiffness`] into the stable-step bound.
+//!    `f`; pass the latest velocities (the half-step ones in velocity Verlet): the ones
+//!    that moved the nodes since the last call, which also bound how much deeper a contact
+//!    may have got since then (see "No energy from nothing"). When `s.rebuilt`, re-read
+//!    [`Contact::node_stiffness`] into the stable-step bound.
 //! 4. Energies: `s.energy` is the `contact` term of the balance; add `s.friction_work` to
 //!    `dissipated`.
 //!
