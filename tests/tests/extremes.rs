@@ -34,6 +34,7 @@
 //! | one seed; count 1 | runs; one block, no inter bond | the whole body is one block |
 //! | a 1 degree sliver triangle; a 1 degree spike | runs; the mesh has a 1 degree angle; `dt_stable` below the square's (2.8e-9 and 9.3e-9 s against 2.3e-7 s) | gmsh meshes the small angle; small cells only lower the bound |
 //! | a 0.01 degree spike | runs; energy error below 1 % (1.6e-4) | a torn cell thinner than d_c leaves the piece it splits off deep inside d_c; the contact crate starts such pairs at their gap (without that, penalty energy from nothing, which the watchdog now stops naming contact) |
+//! | a flyer that is a 0.01 degree sliver | runs; energy error below 1e-3 (8.5e-6) | a body thinner than d_c is not refused, and needs not be |
 //! | a 1e-4 degree sliver | stops: exit 2 at the first stage naming `bodies[0].polygon` (an edge under 1e-6 m), nothing written | its 35 nm end is below OpenCASCADE's tolerance, so gmsh could not mesh it |
 
 use chain_tests::*;
@@ -654,6 +655,21 @@ fn a_mesh_with_very_small_angles() {
     hair.ran();
     assert!(hair.broken_intra() > 0, "the impact tears cells");
     assert!(hair.num("energy_balance_error") < 1e-2, "no penalty energy from nothing: error {}", hair.num("energy_balance_error"));
+
+    // A flyer that is a 0.01 degree sliver (1 cm long, 1.7 um at its thick end), far thinner
+    // than the contact distance, lying flat over the target at 100 m/s: it runs, and keeps
+    // its energy (measured 8.5e-6).
+    let t = 0.01f64.to_radians().tan();
+    let flat = case(
+        "angles-sliver-0.01-flyer",
+        |v| {
+            v["bodies"][1]["polygon"] = json!([[0.005, 0.0225], [0.015, 0.0225], [0.005, 0.0225 + 0.01 * t]]);
+            v["dynamic"]["duration"] = json!(1e-4);
+        },
+        &[],
+    );
+    flat.ran();
+    assert!(flat.num("energy_balance_error") < 1e-3, "energy error {}", flat.num("energy_balance_error"));
 
     // A 1e-4 degree sliver: its thick end (35 nm) is shorter than OpenCASCADE's tolerance
     // (1e-7 m), so gmsh could not make the outline ("Could not create line"). The scenario
