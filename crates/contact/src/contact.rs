@@ -275,11 +275,7 @@ impl Guard<'_> {
             };
             let reach_of_motion = 2.0 * (speed(p) + feature.iter().map(|&j| speed(j)).fold(0.0, f64::max)) * self.dt;
             if pen > self.last[i] + self.floor + reach_of_motion {
-                // `reduced` holds the nodes whose reach is below d_c, once each.
-                if !(reach[i] < self.dc) {
-                    self.reduced.push(p);
-                }
-                reach[i] = g;
+                lower_reach(reach, self.reduced, self.dc, p, g);
                 gmin[i] = gmin[i].min(g);
                 self.cut += 1;
                 return true;
@@ -291,6 +287,16 @@ impl Guard<'_> {
         self.now[i] = self.now[i].max(pen);
         false
     }
+}
+
+/// Lowers node `p`'s reach to `g` (below d_c), keeping `reduced` the list of the nodes whose
+/// reach is below d_c, each once (a second entry would reset the reach at the next relax).
+#[inline]
+fn lower_reach(reach: &mut [f64], reduced: &mut Vec<u32>, dc: f64, p: u32, g: f64) {
+    if !(reach[p as usize] < dc) {
+        reduced.push(p);
+    }
+    reach[p as usize] = g;
 }
 
 /// Fills a CSR (`start`, `out`) from `(row, value)` pairs by a stable counting sort: rows
@@ -949,8 +955,7 @@ impl Contact {
                     continue;
                 };
                 if c.nodes[1..c.len].iter().any(|&q| was_one(p, q)) && c.s < self.reach[p as usize] {
-                    self.reach[p as usize] = c.s.max(-dc);
-                    self.reduced.push(p);
+                    lower_reach(&mut self.reach, &mut self.reduced, dc, p, c.s.max(-dc));
                 }
             }
             for &vk in &self.cv[self.cv_start[k] as usize..self.cv_start[k + 1] as usize] {
@@ -958,13 +963,10 @@ impl Contact {
                 let d = sub(xp, x[vn as usize]);
                 let g = dot(d, d).sqrt();
                 if was_one(p, vn) && g < self.reach[p as usize] {
-                    self.reach[p as usize] = g;
-                    self.reduced.push(p);
+                    lower_reach(&mut self.reach, &mut self.reduced, dc, p, g);
                 }
             }
         }
-        self.reduced.sort_unstable();
-        self.reduced.dedup();
     }
 
     /// A clamped reach grows to the node's smallest gap of this evaluation (at most d_c):
