@@ -16,9 +16,11 @@ all: impact
 deps:
 	@scripts/install-deps.sh
 
-## The test suite: unit, property, golden and cross-stage tests (release: the numeric tests
-## are 15-25x slower in debug builds).
+## The test suite: formatting and lints first (CI holds them), then unit, property, golden and
+## cross-stage tests (release: the numeric tests are 15-25x slower in debug builds).
 test: deps
+	$(CARGO) fmt --all --check
+	$(CARGO) clippy --workspace --all-targets --quiet -- -D warnings
 	$(CARGO) build --release --workspace --bins
 	$(CARGO) test --workspace --release
 

@@ -213,24 +213,15 @@ pub struct ClippedCell {
 /// [`BridgeError::OutlineNotSimple`], [`BridgeError::OutlineClockwise`],
 /// [`BridgeError::CoincidentSeeds`], [`BridgeError::SeedOutside`] (checked in that order),
 /// and [`BridgeError::Cgal`] if CGAL throws.
-pub fn clipped_voronoi(
-    seeds: &[[f64; 2]],
-    outline: &[[f64; 2]],
-) -> Result<Vec<ClippedCell>, BridgeError> {
+pub fn clipped_voronoi(seeds: &[[f64; 2]], outline: &[[f64; 2]]) -> Result<Vec<ClippedCell>, BridgeError> {
     if seeds.is_empty() {
         return Err(BridgeError::NoSeeds);
     }
     if let Some(index) = seeds.iter().position(|&s| !finite(s)) {
-        return Err(BridgeError::NonFinite {
-            what: "seed",
-            index,
-        });
+        return Err(BridgeError::NonFinite { what: "seed", index });
     }
     if let Some(index) = outline.iter().position(|&v| !finite(v)) {
-        return Err(BridgeError::NonFinite {
-            what: "outline vertex",
-            index,
-        });
+        return Err(BridgeError::NonFinite { what: "outline vertex", index });
     }
     if outline.len() < 3 {
         return Err(BridgeError::OutlineTooShort { len: outline.len() });
@@ -244,10 +235,7 @@ pub fn clipped_voronoi(
     if let Some((first, second)) = first_coincident_pair(seeds) {
         return Err(BridgeError::CoincidentSeeds { first, second });
     }
-    if let Some(index) = locate_many(seeds, outline)
-        .iter()
-        .position(|&s| s == Side::Outside)
-    {
+    if let Some(index) = locate_many(seeds, outline).iter().position(|&s| s == Side::Outside) {
         return Err(BridgeError::SeedOutside { index });
     }
 
@@ -260,10 +248,7 @@ pub fn clipped_voronoi(
 fn unflatten(out: &raw::CellsOut) -> Result<Vec<ClippedCell>, BridgeError> {
     let count = out.seeds.len();
     let bad = || BridgeError::Cgal("inconsistent output arrays from the C++ side".to_string());
-    if out.vertex_offsets.len() != count + 1
-        || out.neighbour_offsets.len() != count + 1
-        || out.areas.len() != count
-    {
+    if out.vertex_offsets.len() != count + 1 || out.neighbour_offsets.len() != count + 1 || out.areas.len() != count {
         return Err(bad());
     }
     let mut cells = Vec::with_capacity(count);
@@ -286,16 +271,13 @@ fn unflatten(out: &raw::CellsOut) -> Result<Vec<ClippedCell>, BridgeError> {
 /// first. Coordinates are finite here; `0.0 == -0.0` counts as coincident.
 fn first_coincident_pair(seeds: &[[f64; 2]]) -> Option<(usize, usize)> {
     let cmp = |a: &[f64; 2], b: &[f64; 2]| {
-        a[0].partial_cmp(&b[0])
-            .unwrap_or(Ordering::Equal)
-            .then(a[1].partial_cmp(&b[1]).unwrap_or(Ordering::Equal))
+        a[0].partial_cmp(&b[0]).unwrap_or(Ordering::Equal).then(a[1].partial_cmp(&b[1]).unwrap_or(Ordering::Equal))
     };
     let mut order: Vec<usize> = (0..seeds.len()).collect();
     order.sort_by(|&i, &j| cmp(&seeds[i], &seeds[j]).then(i.cmp(&j)));
-    order.windows(2).find_map(|w| {
-        (cmp(&seeds[w[0]], &seeds[w[1]]) == Ordering::Equal)
-            .then(|| (w[0].min(w[1]), w[0].max(w[1])))
-    })
+    order
+        .windows(2)
+        .find_map(|w| (cmp(&seeds[w[0]], &seeds[w[1]]) == Ordering::Equal).then(|| (w[0].min(w[1]), w[0].max(w[1]))))
 }
 
 #[inline]

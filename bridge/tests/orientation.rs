@@ -8,11 +8,7 @@ use cgal_bridge::{Orientation, orientation};
 fn exact(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> Orientation {
     let s = |v: f64| -> i128 {
         let scaled = v * (1u64 << 53) as f64; // exact: a power-of-two scaling
-        assert_eq!(
-            scaled.fract(),
-            0.0,
-            "test coordinate is not on the 2^-53 grid"
-        );
+        assert_eq!(scaled.fract(), 0.0, "test coordinate is not on the 2^-53 grid");
         scaled as i128
     };
     let (ax, ay, bx, by, cx, cy) = (s(a[0]), s(a[1]), s(b[0]), s(b[1]), s(c[0]), s(c[1]));
@@ -68,14 +64,8 @@ fn near_collinear_grid_on_y_equals_x() {
         }
     }
     // The test only means something if plain doubles get it wrong here.
-    assert!(
-        naive_wrong > 100,
-        "naive determinant wrong only {naive_wrong} times"
-    );
-    assert!(
-        seen.iter().all(|&n| n > 0),
-        "not all three outcomes exercised: {seen:?}"
-    );
+    assert!(naive_wrong > 100, "naive determinant wrong only {naive_wrong} times");
+    assert!(seen.iter().all(|&n| n > 0), "not all three outcomes exercised: {seen:?}");
 }
 
 #[test]
@@ -88,23 +78,15 @@ fn exactly_collinear_points_with_large_coordinates() {
     let c = [a[0] + 3.0 * d[0], a[1] + 3.0 * d[1]];
     assert_eq!(orientation(a, b, c), Orientation::Collinear);
     // One unit off the line either way.
-    assert_eq!(
-        orientation(a, b, [c[0], c[1] + 1.0]),
-        Orientation::CounterClockwise
-    );
-    assert_eq!(
-        orientation(a, b, [c[0], c[1] - 1.0]),
-        Orientation::Clockwise
-    );
+    assert_eq!(orientation(a, b, [c[0], c[1] + 1.0]), Orientation::CounterClockwise);
+    assert_eq!(orientation(a, b, [c[0], c[1] - 1.0]), Orientation::Clockwise);
 }
 
 #[test]
 fn random_small_perturbations_match_i128_reference() {
     let mut state = 0x9E3779B97F4A7C15u64;
     let mut next = || {
-        state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
+        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         (state >> 33) as i64
     };
     let u = 1.0 / (1u64 << 53) as f64;
@@ -114,46 +96,22 @@ fn random_small_perturbations_match_i128_reference() {
         let t = |k: i64| 0.5 + ((k.rem_euclid(1 << 20)) as f64) * u;
         let base = next();
         let a = [t(base), t(base)];
-        let b = [
-            t(base + 4096 * 7),
-            t(base + 4096 * 7 + next().rem_euclid(3) - 1),
-        ];
-        let c = [
-            t(base + 4096 * 13),
-            t(base + 4096 * 13 + next().rem_euclid(3) - 1),
-        ];
+        let b = [t(base + 4096 * 7), t(base + 4096 * 7 + next().rem_euclid(3) - 1)];
+        let c = [t(base + 4096 * 13), t(base + 4096 * 13 + next().rem_euclid(3) - 1)];
         assert_eq!(orientation(a, b, c), exact(a, b, c), "{a:?} {b:?} {c:?}");
     }
 }
 
 #[test]
 fn non_finite_is_collinear_not_a_crash() {
-    assert_eq!(
-        orientation([f64::NAN, 0.0], [1.0, 0.0], [0.0, 1.0]),
-        Orientation::Collinear
-    );
-    assert_eq!(
-        orientation([0.0, 0.0], [f64::INFINITY, 0.0], [0.0, 1.0]),
-        Orientation::Collinear
-    );
+    assert_eq!(orientation([f64::NAN, 0.0], [1.0, 0.0], [0.0, 1.0]), Orientation::Collinear);
+    assert_eq!(orientation([0.0, 0.0], [f64::INFINITY, 0.0], [0.0, 1.0]), Orientation::Collinear);
 }
 
 #[test]
 fn simple_turns() {
-    assert_eq!(
-        orientation([0.0, 0.0], [1.0, 0.0], [0.0, 1.0]),
-        Orientation::CounterClockwise
-    );
-    assert_eq!(
-        orientation([0.0, 0.0], [0.0, 1.0], [1.0, 0.0]),
-        Orientation::Clockwise
-    );
-    assert_eq!(
-        orientation([0.0, 0.0], [1.0, 1.0], [2.0, 2.0]),
-        Orientation::Collinear
-    );
-    assert_eq!(
-        orientation([1.0, 1.0], [1.0, 1.0], [2.0, 5.0]),
-        Orientation::Collinear
-    );
+    assert_eq!(orientation([0.0, 0.0], [1.0, 0.0], [0.0, 1.0]), Orientation::CounterClockwise);
+    assert_eq!(orientation([0.0, 0.0], [0.0, 1.0], [1.0, 0.0]), Orientation::Clockwise);
+    assert_eq!(orientation([0.0, 0.0], [1.0, 1.0], [2.0, 2.0]), Orientation::Collinear);
+    assert_eq!(orientation([1.0, 1.0], [1.0, 1.0], [2.0, 5.0]), Orientation::Collinear);
 }

@@ -36,26 +36,8 @@ fn locate_exact_on_slanted_edge() {
 #[test]
 fn locate_non_convex_and_batched() {
     // U shape: the notch is outside.
-    let u = [
-        [0.0, 0.0],
-        [3.0, 0.0],
-        [3.0, 3.0],
-        [2.0, 3.0],
-        [2.0, 1.0],
-        [1.0, 1.0],
-        [1.0, 3.0],
-        [0.0, 3.0],
-    ];
-    let pts = [
-        [0.5, 2.5],
-        [1.5, 2.5],
-        [2.5, 2.5],
-        [1.5, 1.0],
-        [1.5, 0.5],
-        [2.0, 2.0],
-        [4.0, 0.0],
-        [f64::NAN, 1.0],
-    ];
+    let u = [[0.0, 0.0], [3.0, 0.0], [3.0, 3.0], [2.0, 3.0], [2.0, 1.0], [1.0, 1.0], [1.0, 3.0], [0.0, 3.0]];
+    let pts = [[0.5, 2.5], [1.5, 2.5], [2.5, 2.5], [1.5, 1.0], [1.5, 0.5], [2.0, 2.0], [4.0, 0.0], [f64::NAN, 1.0]];
     let want = [
         Side::Inside,
         Side::Outside,
@@ -72,9 +54,7 @@ fn locate_non_convex_and_batched() {
     }
     // Batched and single agree on many random points.
     let mut rng = Lcg(7);
-    let many: Vec<[f64; 2]> = (0..5000)
-        .map(|_| [rng.range(-0.5, 3.5), rng.range(-0.5, 3.5)])
-        .collect();
+    let many: Vec<[f64; 2]> = (0..5000).map(|_| [rng.range(-0.5, 3.5), rng.range(-0.5, 3.5)]).collect();
     let batched = locate_many(&many, &u);
     for (p, s) in many.iter().zip(&batched) {
         assert_eq!(locate(*p, &u), *s);
@@ -86,15 +66,9 @@ fn locate_non_convex_and_batched() {
 fn degenerate_polygons_do_not_crash() {
     assert_eq!(locate([0.0, 0.0], &[]), Side::Outside);
     assert_eq!(locate([0.0, 0.0], &[[0.0, 0.0]]), Side::Boundary);
-    assert_eq!(
-        locate([0.5, 0.5], &[[0.0, 0.0], [1.0, 1.0]]),
-        Side::Boundary
-    );
+    assert_eq!(locate([0.5, 0.5], &[[0.0, 0.0], [1.0, 1.0]]), Side::Boundary);
     assert_eq!(locate([0.5, 0.6], &[[0.0, 0.0], [1.0, 1.0]]), Side::Outside);
-    assert_eq!(
-        locate([0.5, 0.5], &[[0.0, 0.0], [f64::INFINITY, 0.0], [0.0, 1.0]]),
-        Side::Outside
-    );
+    assert_eq!(locate([0.5, 0.5], &[[0.0, 0.0], [f64::INFINITY, 0.0], [0.0, 1.0]]), Side::Outside);
     assert!(!is_simple(&[]));
     assert!(!is_simple(&[[0.0, 0.0], [1.0, 0.0]]));
     assert_eq!(signed_area(&[[0.0, 0.0], [1.0, 0.0]]), 0.0);
@@ -105,38 +79,16 @@ fn degenerate_polygons_do_not_crash() {
 fn simplicity() {
     assert!(is_simple(&unit_square()));
     // Bow tie.
-    assert!(!is_simple(&[
-        [0.0, 0.0],
-        [1.0, 1.0],
-        [1.0, 0.0],
-        [0.0, 1.0]
-    ]));
+    assert!(!is_simple(&[[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]]));
     // Repeated vertex.
-    assert!(!is_simple(&[
-        [0.0, 0.0],
-        [1.0, 0.0],
-        [1.0, 0.0],
-        [1.0, 1.0]
-    ]));
+    assert!(!is_simple(&[[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [1.0, 1.0]]));
     // All collinear.
     assert!(!is_simple(&[[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]]));
     // A vertex touching another edge.
-    assert!(!is_simple(&[
-        [0.0, 0.0],
-        [2.0, 0.0],
-        [2.0, 2.0],
-        [1.0, 0.0],
-        [0.0, 2.0]
-    ]));
+    assert!(!is_simple(&[[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [1.0, 0.0], [0.0, 2.0]]));
     // A notch one ulp away from touching is simple.
     let eps = f64::from_bits(1); // the smallest positive double
-    assert!(is_simple(&[
-        [0.0, 0.0],
-        [2.0, 0.0],
-        [2.0, 2.0],
-        [1.0, eps],
-        [0.0, 2.0]
-    ]));
+    assert!(is_simple(&[[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [1.0, eps], [0.0, 2.0]]));
     // Collinear vertex on an edge is fine; clockwise is still simple.
     assert!(is_simple(&[[0.0, 0.0], [0.5, 0.0], [1.0, 0.0], [1.0, 1.0]]));
     assert!(is_simple(&[[0.0, 0.0], [0.0, 1.0], [1.0, 1.0], [1.0, 0.0]]));

@@ -7,27 +7,11 @@ mod common;
 use common::{Lcg, check_tiling, random_seeds, same_bits, unit_square};
 
 fn l_shape() -> Vec<[f64; 2]> {
-    vec![
-        [0.0, 0.0],
-        [2.0, 0.0],
-        [2.0, 1.0],
-        [1.0, 1.0],
-        [1.0, 2.0],
-        [0.0, 2.0],
-    ]
+    vec![[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [1.0, 1.0], [1.0, 2.0], [0.0, 2.0]]
 }
 
 fn u_shape() -> Vec<[f64; 2]> {
-    vec![
-        [0.0, 0.0],
-        [3.0, 0.0],
-        [3.0, 3.0],
-        [2.0, 3.0],
-        [2.0, 1.0],
-        [1.0, 1.0],
-        [1.0, 3.0],
-        [0.0, 3.0],
-    ]
+    vec![[0.0, 0.0], [3.0, 0.0], [3.0, 3.0], [2.0, 3.0], [2.0, 1.0], [1.0, 1.0], [1.0, 3.0], [0.0, 3.0]]
 }
 
 fn pieces_of(cells: &[ClippedCell], seed: usize) -> Vec<&ClippedCell> {
@@ -44,10 +28,7 @@ fn unit_square_100_random_seeds() {
     for (k, c) in cells.iter().enumerate() {
         assert_eq!(c.seed, k);
         for v in &c.polygon {
-            assert!(
-                (0.0..=1.0).contains(&v[0]) && (0.0..=1.0).contains(&v[1]),
-                "{v:?}"
-            );
+            assert!((0.0..=1.0).contains(&v[0]) && (0.0..=1.0).contains(&v[1]), "{v:?}");
         }
     }
     check_tiling(&cells, &seeds, &sq, true);
@@ -107,15 +88,9 @@ fn u_shape_deep_notch_cuts_a_cell_in_two() {
     areas.sort_by(f64::total_cmp);
     assert_eq!(areas, vec![0.75, 1.75]);
     // Order: the left piece starts at (0, 1), below the right one's (2, 2).
-    assert_eq!(
-        b[0].polygon,
-        vec![[0.0, 1.0], [1.0, 1.5], [1.0, 3.0], [0.0, 3.0]]
-    );
+    assert_eq!(b[0].polygon, vec![[0.0, 1.0], [1.0, 1.5], [1.0, 3.0], [0.0, 3.0]]);
     assert_eq!(b[0].area, 1.75);
-    assert_eq!(
-        b[1].polygon,
-        vec![[2.0, 2.0], [3.0, 2.5], [3.0, 3.0], [2.0, 3.0]]
-    );
+    assert_eq!(b[1].polygon, vec![[2.0, 2.0], [3.0, 2.5], [3.0, 3.0], [2.0, 3.0]]);
     assert_eq!(cells[0].area, 7.0 - 2.5);
     let total: f64 = cells.iter().map(|c| c.area).sum();
     assert_eq!(total, 7.0);
@@ -223,22 +198,10 @@ fn collinear_seeds_give_strips() {
     let cells = clipped_voronoi(&seeds, &sq).expect("voronoi");
     assert_eq!(cells.len(), 3);
     check_tiling(&cells, &seeds, &sq, true);
-    assert_eq!(
-        cells[0].polygon,
-        vec![[0.375, 0.0], [0.625, 0.0], [0.625, 1.0], [0.375, 1.0]]
-    );
-    assert_eq!(
-        cells[1].polygon,
-        vec![[0.0, 0.0], [0.375, 0.0], [0.375, 1.0], [0.0, 1.0]]
-    );
-    assert_eq!(
-        cells[2].polygon,
-        vec![[0.625, 0.0], [1.0, 0.0], [1.0, 1.0], [0.625, 1.0]]
-    );
-    assert_eq!(
-        cells.iter().map(|c| c.area).collect::<Vec<_>>(),
-        vec![0.25, 0.375, 0.375]
-    );
+    assert_eq!(cells[0].polygon, vec![[0.375, 0.0], [0.625, 0.0], [0.625, 1.0], [0.375, 1.0]]);
+    assert_eq!(cells[1].polygon, vec![[0.0, 0.0], [0.375, 0.0], [0.375, 1.0], [0.0, 1.0]]);
+    assert_eq!(cells[2].polygon, vec![[0.625, 0.0], [1.0, 0.0], [1.0, 1.0], [0.625, 1.0]]);
+    assert_eq!(cells.iter().map(|c| c.area).collect::<Vec<_>>(), vec![0.25, 0.375, 0.375]);
     assert_eq!(cells[0].neighbours, vec![1, 2]);
     assert_eq!(cells[1].neighbours, vec![0]);
     assert_eq!(cells[2].neighbours, vec![0]);
@@ -320,17 +283,13 @@ fn property_random_seed_sets_in_several_outlines() {
         for round in 0..6 {
             let count = [1, 2, 3, 7, 20, 60][round];
             let seeds = random_seeds(&mut rng, outline, count);
-            let cells =
-                clipped_voronoi(&seeds, outline).unwrap_or_else(|e| panic!("{name} {round}: {e}"));
+            let cells = clipped_voronoi(&seeds, outline).unwrap_or_else(|e| panic!("{name} {round}: {e}"));
             check_tiling(&cells, &seeds, outline, *axis);
             if cells.len() > seeds.len() {
                 split_seen += 1;
             }
             let again = clipped_voronoi(&seeds, outline).expect("voronoi");
-            assert!(
-                same_bits(&cells, &again),
-                "{name} {round}: not deterministic"
-            );
+            assert!(same_bits(&cells, &again), "{name} {round}: not deterministic");
         }
     }
     // The star's slanted edges: only the area sum and structure are checked.
@@ -375,8 +334,7 @@ fn property_random_star_outlines_with_boundary_seeds() {
         if round % 3 == 2 && locate(m, &outline) != Side::Outside {
             seeds.push(m);
         }
-        let cells =
-            clipped_voronoi(&seeds, &outline).unwrap_or_else(|e| panic!("round {round}: {e}"));
+        let cells = clipped_voronoi(&seeds, &outline).unwrap_or_else(|e| panic!("round {round}: {e}"));
         check_tiling(&cells, &seeds, &outline, false);
         if cells.len() > seeds.len() {
             split_rounds += 1;

@@ -47,7 +47,11 @@ fn refuses(stage: &str, inputs: &[&Path], output: &Path, names: &[&str]) -> Stri
     }
     assert!(!output.exists(), "{stage} wrote {} although it failed", output.display());
     let dir = output.parent().unwrap();
-    let left: Vec<PathBuf> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()).filter(|p| p.to_string_lossy().contains(".tmp")).collect();
+    let left: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.to_string_lossy().contains(".tmp"))
+        .collect();
     assert!(left.is_empty(), "{stage} left temporary files: {left:?}");
     err
 }
@@ -84,7 +88,12 @@ fn a_truncated_or_wrong_mesh_is_refused_with_its_line() {
     let text = std::fs::read_to_string(&c.mesh).unwrap();
     let cut = dir.join("truncated.msh");
     std::fs::write(&cut, &text[..text.len() / 2]).unwrap();
-    let e = refuses("classify-bonds", &[&scene, &cut, &c.blocks], &dir.join("refused-model.msh"), &["truncated.msh", "line"]);
+    let e = refuses(
+        "classify-bonds",
+        &[&scene, &cut, &c.blocks],
+        &dir.join("refused-model.msh"),
+        &["truncated.msh", "line"],
+    );
     assert!(!e.is_empty());
     // A mesh whose groups name no body of the scenario.
     let renamed = dir.join("renamed.msh");
@@ -114,15 +123,26 @@ fn hand_edited_blocks_that_overlap_or_leave_a_gap_are_refused() {
     b.area = cgal_bridge::signed_area(&b.polygon);
     let path = dir.join("edited-blocks.json");
     std::fs::write(&path, serde_json::to_string_pretty(&edited).unwrap()).unwrap();
-    let e = refuses("classify-bonds", &[&scene, &c.mesh, &path], &dir.join("refused-model.msh"), &["edited-blocks.json", "bodies[0]"]);
+    let e = refuses(
+        "classify-bonds",
+        &[&scene, &c.mesh, &path],
+        &dir.join("refused-model.msh"),
+        &["edited-blocks.json", "bodies[0]"],
+    );
     assert!(e.contains("overlap") || e.contains("gap"), "{e}");
     // Drop a block: a gap.
     let mut edited = set.clone();
     edited.bodies[0].blocks.pop();
     std::fs::write(&path, serde_json::to_string_pretty(&edited).unwrap()).unwrap();
-    let e = refuses("classify-bonds", &[&scene, &c.mesh, &path], &dir.join("refused-model.msh"), &["edited-blocks.json"]);
+    let e =
+        refuses("classify-bonds", &[&scene, &c.mesh, &path], &dir.join("refused-model.msh"), &["edited-blocks.json"]);
     assert!(e.contains("gap"), "{e}");
     // Not JSON of the right shape.
     std::fs::write(&path, "{\"bodies\": [{\"name\": 3}]}").unwrap();
-    refuses("classify-bonds", &[&scene, &c.mesh, &path], &dir.join("refused-model.msh"), &["edited-blocks.json", "bodies[0].name"]);
+    refuses(
+        "classify-bonds",
+        &[&scene, &c.mesh, &path],
+        &dir.join("refused-model.msh"),
+        &["edited-blocks.json", "bodies[0].name"],
+    );
 }

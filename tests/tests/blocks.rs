@@ -37,7 +37,12 @@ fn check_tiling(scene: &str, expect_pieces: Option<bool>) {
             assert!(cgal_bridge::is_simple(&b.polygon), "{scene}: block {} is not simple", b.id);
             assert!(cgal_bridge::signed_area(&b.polygon) > 0.0, "block {} is counter-clockwise", b.id);
             for p in &b.polygon {
-                assert_ne!(cgal_bridge::locate(*p, &body.polygon), Side::Outside, "block {} vertex {p:?} outside", b.id);
+                assert_ne!(
+                    cgal_bridge::locate(*p, &body.polygon),
+                    Side::Outside,
+                    "block {} vertex {p:?} outside",
+                    b.id
+                );
             }
             for n in &b.neighbours {
                 let other = bb.blocks.iter().find(|x| x.id == *n).expect("neighbour in the body");
@@ -49,7 +54,10 @@ fn check_tiling(scene: &str, expect_pieces: Option<bool>) {
         seeds.dedup();
         for seed in seeds {
             assert!(
-                bb.blocks.iter().filter(|b| b.seed == seed).any(|b| cgal_bridge::locate(seed, &b.polygon) != Side::Outside),
+                bb.blocks
+                    .iter()
+                    .filter(|b| b.seed == seed)
+                    .any(|b| cgal_bridge::locate(seed, &b.polygon) != Side::Outside),
                 "{scene}: seed {seed:?} is in none of its blocks"
             );
         }

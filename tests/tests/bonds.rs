@@ -24,7 +24,8 @@ fn check_model(scene: &Path, dir_name: &str, rule_cell: bool) -> dvib::Model {
     // Total lumped mass per body: density * area * thickness over its cells' materials.
     for (b, body) in s.bodies.iter().enumerate() {
         let mass: f64 = m.mass.iter().zip(&m.body).filter(|(_, x)| **x == b).map(|(v, _)| v).sum();
-        let want: f64 = m.cells.iter().filter(|c| c.body == b).map(|c| materials[c.material].1.density * c.volume).sum();
+        let want: f64 =
+            m.cells.iter().filter(|c| c.body == b).map(|c| materials[c.material].1.density * c.volume).sum();
         assert!((mass - want).abs() <= 1e-12 * want, "body {b}: mass {mass} vs {want}");
         if body.zones.is_empty() {
             let rho = s.materials[&body.material].density;
@@ -66,7 +67,13 @@ fn zones_pick_materials_by_centroid_in_plane_strain() {
     let names: Vec<&str> = s.materials.keys().map(|k| k.as_str()).collect();
     for c in &m.cells {
         let g = c.nodes.iter().fold([0.0, 0.0], |a, &i| [a[0] + m.nodes[i][0] / 3.0, a[1] + m.nodes[i][1] / 3.0]);
-        let want = if g[1] < 0.8 { "floor" } else if g[1] < 1.1 { "coal" } else { "roof" };
+        let want = if g[1] < 0.8 {
+            "floor"
+        } else if g[1] < 1.1 {
+            "coal"
+        } else {
+            "roof"
+        };
         assert_eq!(names[c.material], want, "cell {} at {g:?}", c.tag);
     }
 }

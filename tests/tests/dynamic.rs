@@ -58,7 +58,7 @@ fn the_stable_bound_is_enforced_and_the_watchdog_keeps_the_last_good_state() {
     assert!(!out.exists(), "no dynamic.msh for make to take as up to date");
     let kept = dir.join("dynamic.last-good.msh");
     let m = mesh(&kept);
-    let last = m.node_data.iter().filter(|b| b.name == "displacement").last().expect("frames kept");
+    let last = m.node_data.iter().rfind(|b| b.name == "displacement").expect("frames kept");
     assert!(last.values.iter().all(|v| v.is_finite()), "the last good frame is finite");
 }
 
@@ -75,7 +75,7 @@ fn impact(scene: &str, name: &str) -> (u64, u64, Option<f64>, serde_json::Value,
     // Where did intra bonds break? The state of the last frame, over the model's bonds.
     let model = model_io::from_msh(&mesh(&c.model), 1.0).unwrap();
     let states = mesh(&out);
-    let state = states.element_data.iter().filter(|b| b.name == "state").last().unwrap();
+    let state = states.element_data.iter().rfind(|b| b.name == "state").unwrap();
     let index = states.element_index();
     let bond_tags: Vec<usize> = states.elements.iter().filter(|e| e.entity_dim == 1).map(|e| e.tag).collect();
     let mut ys = Vec::new();
@@ -109,7 +109,10 @@ fn at_100_m_s_blocks_break_near_the_impact_face() {
 
 #[test]
 fn elastic_twins_break_no_intra_block_bond() {
-    for (scene, name) in [("pipelines/impact/impact-elastic.json", "dyn-el"), ("pipelines/impact/impact-fast-elastic.json", "dyn-fast-el")] {
+    for (scene, name) in [
+        ("pipelines/impact/impact-elastic.json", "dyn-el"),
+        ("pipelines/impact/impact-fast-elastic.json", "dyn-fast-el"),
+    ] {
         let (bi, fi, _, _, _, _) = impact(scene, name);
         assert_eq!(bi, 0, "{scene}: beta null breaks nothing");
         assert!(fi > 0, "{scene}: blocks still separate");
@@ -185,7 +188,8 @@ fn with_breakage_the_balance_closes_and_improves_with_a_smaller_step() {
     // error is first order in dt; the issue asks 2 % at the auto step and a smaller error at
     // half of it.
     let dir = scratch("dyn-fracture-energy");
-    let scene = edited("pipelines/impact/impact-fast.json", &dir, "fast.json", |v| v["dynamic"]["duration"] = 3e-4.into());
+    let scene =
+        edited("pipelines/impact/impact-fast.json", &dir, "fast.json", |v| v["dynamic"]["duration"] = 3e-4.into());
     let c = geometry_chain(&scene, &dir);
     let (r, out) = dynamic(&c, &dir, &[]);
     assert!(r.status.success());
@@ -219,7 +223,8 @@ fn report_of(scene: &str, name: &str) -> (serde_json::Value, geometry::BlockSet)
 #[test]
 fn smashed_blocks_lie_near_the_impact_and_elastic_twins_smash_none() {
     let (r, set) = report_of("pipelines/impact/impact-fast.json", "report-fast");
-    let smashed: Vec<usize> = r["blocks"]["smashed_ids"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap() as usize).collect();
+    let smashed: Vec<usize> =
+        r["blocks"]["smashed_ids"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap() as usize).collect();
     assert!(!smashed.is_empty(), "blocks are smashed at 100 m/s");
     // The flyer strikes the middle of the top face, (0.05, 0.1).
     let dist = |id: usize| {
@@ -246,7 +251,8 @@ fn smashed_blocks_lie_near_the_impact_and_elastic_twins_smash_none() {
         assert_eq!(seen.len(), n, "{scene}: every block in a fragment");
         // Except the blocks the mesh does not resolve (nodes joined only by inter bonds),
         // which fragment-report lists as split by the mesh.
-        let by_mesh: Vec<u64> = r["blocks"]["split_by_mesh_ids"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap()).collect();
+        let by_mesh: Vec<u64> =
+            r["blocks"]["split_by_mesh_ids"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap()).collect();
         assert!(by_mesh.len() <= 3, "{scene}: {} blocks split by the mesh", by_mesh.len());
         assert!(seen.iter().all(|(b, &k)| k == 1 || by_mesh.contains(b)), "{scene}: a block split over fragments");
     }
@@ -274,7 +280,6 @@ fn a_fine_body_near_a_coarse_one_starts_at_rest() {
         let e = h["kinetic"].as_f64().unwrap() + h["strain"].as_f64().unwrap() + h["contact"].as_f64().unwrap();
         assert!(e < 1e-9, "energy {e} J appeared at t = {}", h["time"]);
     }
-
 }
 
 #[test]

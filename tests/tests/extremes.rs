@@ -38,7 +38,7 @@
 //! | a 1e-4 degree sliver | stops: exit 2 at the first stage naming `bodies[0].polygon` (an edge under 1e-6 m), nothing written | its 35 nm end is below OpenCASCADE's tolerance, so gmsh could not mesh it |
 
 use chain_tests::*;
-use serde_json::{json, Value};
+use serde_json::{Value, json};
 use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitStatus, Stdio};
@@ -227,7 +227,9 @@ impl Chain {
         self.dynamic()[key].as_f64().unwrap_or_else(|| panic!("dynamic.json {key}"))
     }
     fn bonds(&self, kind: &str) -> u64 {
-        self.model.as_ref().expect("model.json")["bonds"][kind].as_u64().unwrap_or_else(|| panic!("model.json bonds.{kind}"))
+        self.model.as_ref().expect("model.json")["bonds"][kind]
+            .as_u64()
+            .unwrap_or_else(|| panic!("model.json bonds.{kind}"))
     }
     /// One line of the measured numbers, shown with `--nocapture`.
     fn show(&self, case: &str) {
@@ -256,8 +258,13 @@ impl Chain {
 /// failed stage, its message and what it leaves behind.
 fn chain(dir: &Path, scenario: &Path, extra: &[&str]) -> Chain {
     let o = Path::new("-o");
-    let (blocks, mesh, model, dynamic, report) =
-        (dir.join("blocks.json"), dir.join("mesh.msh"), dir.join("model.msh"), dir.join("dynamic.msh"), dir.join("report.json"));
+    let (blocks, mesh, model, dynamic, report) = (
+        dir.join("blocks.json"),
+        dir.join("mesh.msh"),
+        dir.join("model.msh"),
+        dir.join("dynamic.msh"),
+        dir.join("report.json"),
+    );
     let mut c = Chain { dir: dir.to_path_buf(), stopped: None, model: None, dynamic: None, report: None };
     let input_error = |name: &'static str, r: Ran, out: &Path| {
         assert!(!out.exists(), "{name} failed but wrote {}", out.display());
@@ -298,11 +305,16 @@ fn chain(dir: &Path, scenario: &Path, extra: &[&str]) -> Chain {
             // The watchdog: a message that says why, the last good state kept aside (finite),
             // and no dynamic.msh for make to take as done.
             assert!(
-                r.stderr.contains("unstable at step") && r.stderr.contains("likely cause") && r.stderr.contains("last-good.msh"),
+                r.stderr.contains("unstable at step")
+                    && r.stderr.contains("likely cause")
+                    && r.stderr.contains("last-good.msh"),
                 "solve-dynamic exit 1 without the watchdog's message: {}",
                 r.stderr
             );
-            assert!(!dynamic.exists() && !dynamic.with_extension("json").exists(), "an unstable run wrote dynamic.msh/json");
+            assert!(
+                !dynamic.exists() && !dynamic.with_extension("json").exists(),
+                "an unstable run wrote dynamic.msh/json"
+            );
             let m = msh_finite(&kept_msh);
             assert!(m.node_data.iter().any(|b| b.name == "displacement"), "last-good.msh holds no frame");
             let j = json_finite(&kept_json);
@@ -343,7 +355,8 @@ fn case(name: &str, edit: impl FnOnce(&mut Value), extra: &[&str]) -> Chain {
 
 /// A clear input error: exit 2 from `stage`, its one line naming `key`.
 fn assert_refused(c: &Chain, stage: &str, key: &str) {
-    let (name, r) = c.stopped.as_ref().unwrap_or_else(|| panic!("{}: expected {stage} to refuse the input", c.dir.display()));
+    let (name, r) =
+        c.stopped.as_ref().unwrap_or_else(|| panic!("{}: expected {stage} to refuse the input", c.dir.display()));
     assert_eq!((*name, r.code), (stage, 2), "{}", r.stderr);
     assert!(r.stderr.contains(key), "{stage}'s message does not name {key}: {}", r.stderr);
 }
@@ -454,13 +467,16 @@ fn bound_from_model(model: &Path, cap: f64, stiffness_factor: f64) -> (f64, f64)
 fn inter_to_intra_stiffness_ratio_from_1e_3_to_1e3() {
     let mut runs = Vec::new();
     for ratio in [1e-3, 1.0, 1e3] {
-        let c = case(&format!("stiffness-{ratio:e}"), |v| v["materials"]["rock"]["inter"]["E"] = json!(ratio * 6e10), &[]);
+        let c =
+            case(&format!("stiffness-{ratio:e}"), |v| v["materials"]["rock"]["inter"]["E"] = json!(ratio * 6e10), &[]);
         c.ran();
         // The bound solve-dynamic reports is the one recomputed here (PHYSICS.md section 4).
         let (bound, share) = bound_from_model(&c.dir.join("model.msh"), 1.0, 1.0);
         let reported = c.num("dt_stable");
         assert!((reported / bound - 1.0).abs() < 1e-9, "ratio {ratio}: dt_stable {reported} vs recomputed {bound}");
-        eprintln!("extremes: stiffness ratio {ratio:e}: bound {bound:.4e} s, inter bonds' share at the critical node {share:.3}");
+        eprintln!(
+            "extremes: stiffness ratio {ratio:e}: bound {bound:.4e} s, inter bonds' share at the critical node {share:.3}"
+        );
         runs.push((ratio, c, share));
     }
     let dt = |i: usize| runs[i].1.num("dt_stable");
@@ -468,7 +484,11 @@ fn inter_to_intra_stiffness_ratio_from_1e_3_to_1e3() {
     // by nearly sqrt(1e3) from ratio 1, where intra bonds and the contact term still count.
     assert!(runs[2].2 > 0.99, "inter bonds dominate at 1e3: share {}", runs[2].2);
     let fall = dt(1) / dt(2);
-    assert!(fall > 0.5 * 1e3f64.sqrt() && fall < 1e3f64.sqrt(), "bound at 1 / bound at 1e3 = {fall}, sqrt(1e3) = {}", 1e3f64.sqrt());
+    assert!(
+        fall > 0.5 * 1e3f64.sqrt() && fall < 1e3f64.sqrt(),
+        "bound at 1 / bound at 1e3 = {fall}, sqrt(1e3) = {}",
+        1e3f64.sqrt()
+    );
     // 1e-3: the soft inter bonds no longer count; the bound rises (the intra bonds set it).
     assert!(dt(0) > dt(1), "softer inter bonds raise the bound: {} vs {}", dt(0), dt(1));
     assert!(runs[0].2 < 0.01, "inter share at 1e-3: {}", runs[0].2);
@@ -550,7 +570,10 @@ fn a_flyer_at_1000_m_s() {
     );
     c.ran();
     let (bi, fi) = (c.broken_intra(), c.failed_inter());
-    assert!(bi + fi > (c.bonds("intra") + c.bonds("inter")) / 10, "many bonds break at 1000 m/s: {bi} intra, {fi} inter");
+    assert!(
+        bi + fi > (c.bonds("intra") + c.bonds("inter")) / 10,
+        "many bonds break at 1000 m/s: {bi} intra, {fi} inter"
+    );
 }
 
 /// Explicit seeds for the target.
@@ -560,21 +583,31 @@ fn seeds(v: &mut Value, seeds: Value) {
 
 #[test]
 fn nearly_coincident_seeds() {
-    let c = case("seeds-coincident", |v| seeds(v, json!([[0.01, 0.01], [0.01 + 1e-12, 0.01], [0.005, 0.015], [0.015, 0.005]])), &[]);
+    let c = case(
+        "seeds-coincident",
+        |v| seeds(v, json!([[0.01, 0.01], [0.01 + 1e-12, 0.01], [0.005, 0.015], [0.015, 0.005]])),
+        &[],
+    );
     c.ran();
     assert_eq!(c.model.as_ref().unwrap()["blocks"], 4);
 }
 
 #[test]
 fn collinear_seeds() {
-    let c = case("seeds-collinear", |v| seeds(v, json!([[0.002, 0.01], [0.006, 0.01], [0.01, 0.01], [0.014, 0.01], [0.018, 0.01]])), &[]);
+    let c = case(
+        "seeds-collinear",
+        |v| seeds(v, json!([[0.002, 0.01], [0.006, 0.01], [0.01, 0.01], [0.014, 0.01], [0.018, 0.01]])),
+        &[],
+    );
     c.ran();
     assert_eq!(c.model.as_ref().unwrap()["blocks"], 5);
 }
 
 #[test]
 fn one_block() {
-    for (name, blocks) in [("seeds-one", json!({ "seeds": [[0.01, 0.01]] })), ("count-one", json!({ "count": 1, "seed": 7 }))] {
+    for (name, blocks) in
+        [("seeds-one", json!({ "seeds": [[0.01, 0.01]] })), ("count-one", json!({ "count": 1, "seed": 7 }))]
+    {
         let c = case(name, |v| v["bodies"][0]["blocks"] = blocks, &[]);
         c.ran();
         assert_eq!(c.model.as_ref().unwrap()["blocks"], 1, "{name}");
@@ -623,8 +656,15 @@ fn a_mesh_with_very_small_angles() {
     let spike = case(
         "angles-spike",
         |v| {
-            v["bodies"][0]["polygon"] =
-                json!([[0.0, 0.0], [0.02, 0.0], [0.02, 0.01 - w / 2.0], [0.03, 0.01], [0.02, 0.01 + w / 2.0], [0.02, 0.02], [0.0, 0.02]]);
+            v["bodies"][0]["polygon"] = json!([
+                [0.0, 0.0],
+                [0.02, 0.0],
+                [0.02, 0.01 - w / 2.0],
+                [0.03, 0.01],
+                [0.02, 0.01 + w / 2.0],
+                [0.02, 0.02],
+                [0.0, 0.02]
+            ]);
         },
         &[],
     );
@@ -647,14 +687,25 @@ fn a_mesh_with_very_small_angles() {
     let hair = case(
         "angles-spike-0.01",
         |v| {
-            v["bodies"][0]["polygon"] =
-                json!([[0.0, 0.0], [0.02, 0.0], [0.02, 0.01 - w / 2.0], [0.03, 0.01], [0.02, 0.01 + w / 2.0], [0.02, 0.02], [0.0, 0.02]]);
+            v["bodies"][0]["polygon"] = json!([
+                [0.0, 0.0],
+                [0.02, 0.0],
+                [0.02, 0.01 - w / 2.0],
+                [0.03, 0.01],
+                [0.02, 0.01 + w / 2.0],
+                [0.02, 0.02],
+                [0.0, 0.02]
+            ]);
         },
         &[],
     );
     hair.ran();
     assert!(hair.broken_intra() > 0, "the impact tears cells");
-    assert!(hair.num("energy_balance_error") < 1e-2, "no penalty energy from nothing: error {}", hair.num("energy_balance_error"));
+    assert!(
+        hair.num("energy_balance_error") < 1e-2,
+        "no penalty energy from nothing: error {}",
+        hair.num("energy_balance_error")
+    );
 
     // A flyer that is a 0.01 degree sliver (1 cm long, 1.7 um at its thick end), far thinner
     // than the contact distance, lying flat over the target at 100 m/s: it runs, and keeps

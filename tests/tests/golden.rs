@@ -14,7 +14,11 @@ fn compare(produced: &Path, golden: &Path) {
     let want = std::fs::read_to_string(golden)
         .unwrap_or_else(|_| panic!("{} is missing: run `make goldens`", golden.display()));
     if got != want {
-        let line = got.lines().zip(want.lines()).position(|(a, b)| a != b).unwrap_or(got.lines().count().min(want.lines().count()));
+        let line = got
+            .lines()
+            .zip(want.lines())
+            .position(|(a, b)| a != b)
+            .unwrap_or(got.lines().count().min(want.lines().count()));
         panic!(
             "{} differs from {} at line {}:\n  got:  {}\n  want: {}\n(if the change is intended: `make goldens`, then review `git diff data/golden`)",
             produced.display(),
@@ -49,7 +53,8 @@ fn solve_dynamic_matches_its_golden() {
     let golden = root().join("data/golden/small-impact");
     compare(&out, &golden.join("dynamic.msh"));
     // dynamic.json holds wall time and speed: compare everything else.
-    let mut summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.with_extension("json")).unwrap()).unwrap();
+    let mut summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.with_extension("json")).unwrap()).unwrap();
     for k in ["wall_seconds", "bond_updates_per_second", "threads"] {
         summary.as_object_mut().unwrap().remove(k);
     }

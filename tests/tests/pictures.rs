@@ -27,7 +27,10 @@ fn the_model_picture_shows_the_blocks() {
     let dir = scratch("pictures-model");
     let c = geometry_chain(&root().join("tests/scenes/small.json"), &dir);
     let png = dir.join("model.png");
-    run_ok("plot-model", &[&c.scenario, &c.model, &c.blocks, Path::new("-o"), &png, Path::new("--width"), Path::new("800")]);
+    run_ok(
+        "plot-model",
+        &[&c.scenario, &c.model, &c.blocks, Path::new("-o"), &png, Path::new("--width"), Path::new("800")],
+    );
     let (w, h, ink, colours) = inspect(&png);
     assert_eq!(w, 800);
     // The scene is 2 cm wide and 2.65 cm high, plus margins and two caption lines.

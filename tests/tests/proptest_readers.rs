@@ -124,10 +124,7 @@ fn no_panic<T>(test: &str, input: &str, f: impl FnOnce() -> T) -> Result<T, Test
             let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("fuzz-failures");
             let path = dir.join(format!("{test}.txt"));
             let saved = std::fs::create_dir_all(&dir).and_then(|_| std::fs::write(&path, input));
-            Err(TestCaseError::fail(format!(
-                "panicked: {message}; input saved to {} ({saved:?})",
-                path.display()
-            )))
+            Err(TestCaseError::fail(format!("panicked: {message}; input saved to {} ({saved:?})", path.display())))
         }
     }
 }
@@ -285,11 +282,44 @@ fn poly(points: impl IntoIterator<Item = [f64; 2]>) -> J {
 
 /// Extreme and malformed JSON numbers.
 const JSON_X: &[&str] = &[
-    "0", "-0", "0.0", "-0.0", "1", "-1", "2", "0.5", "1e308", "-1e308", "1.7976931348623157e308", "5e-324",
-    "-5e-324", "1e-310", "2.2250738585072014e-308", "1e309", "-1e309", "1e-400", "18446744073709551615",
-    "18446744073709551616", "-9223372036854775809", "4294967295", "4294967296", "1.0000000000000002",
-    "0.9999999999999999", "1e15", "1e-15", "123456789012345678901234567890", "1E2", "1e+2", "NaN",
-    "Infinity", "-", "01", ".5", "1.", "+1", "0x10",
+    "0",
+    "-0",
+    "0.0",
+    "-0.0",
+    "1",
+    "-1",
+    "2",
+    "0.5",
+    "1e308",
+    "-1e308",
+    "1.7976931348623157e308",
+    "5e-324",
+    "-5e-324",
+    "1e-310",
+    "2.2250738585072014e-308",
+    "1e309",
+    "-1e309",
+    "1e-400",
+    "18446744073709551615",
+    "18446744073709551616",
+    "-9223372036854775809",
+    "4294967295",
+    "4294967296",
+    "1.0000000000000002",
+    "0.9999999999999999",
+    "1e15",
+    "1e-15",
+    "123456789012345678901234567890",
+    "1E2",
+    "1e+2",
+    "NaN",
+    "Infinity",
+    "-",
+    "01",
+    ".5",
+    "1.",
+    "+1",
+    "0x10",
 ];
 
 /// Values of the wrong type.
@@ -530,13 +560,14 @@ fn body(rate: u32, i: usize) -> BoxedStrategy<J> {
 }
 
 fn material(rate: u32) -> BoxedStrategy<J> {
-    let intra = (num(1e6, 1e12), prop_oneof![1 => Just(raw("null")), 3 => num(1.0, 1.1)], faults(rate, 2))
-        .prop_map(|(e, beta, f)| {
+    let intra = (num(1e6, 1e12), prop_oneof![1 => Just(raw("null")), 3 => num(1.0, 1.1)], faults(rate, 2)).prop_map(
+        |(e, beta, f)| {
             let mut o = Obj::new(&f);
             o.put("E", e);
             o.put("beta", beta);
             o.done()
-        });
+        },
+    );
     let inter = (
         num(1e6, 1e12),
         num(1.00001, 1.01),
@@ -588,10 +619,14 @@ fn boundary(rate: u32) -> BoxedStrategy<J> {
 }
 
 fn scenario_with(rate: u32) -> BoxedStrategy<String> {
-    let materials = (material(rate), material(rate), material(rate), [prop::bool::weighted(0.85); 3]).prop_map(|(a, b, c, keep)| {
-        let names = ["rock", "flyer", "coal"];
-        J::Obj(names.iter().zip([a, b, c]).zip(keep).filter(|x| x.1).map(|((n, m), _)| (n.to_string(), m)).collect())
-    });
+    let materials = (material(rate), material(rate), material(rate), [prop::bool::weighted(0.85); 3]).prop_map(
+        |(a, b, c, keep)| {
+            let names = ["rock", "flyer", "coal"];
+            J::Obj(
+                names.iter().zip([a, b, c]).zip(keep).filter(|x| x.1).map(|((n, m), _)| (n.to_string(), m)).collect(),
+            )
+        },
+    );
     let bodies = (1..=3usize).prop_flat_map(move |n| (0..n).map(|i| body(rate, i)).collect::<Vec<_>>());
     let contact = (
         prop::option::of(num(0.0, 1.0)),
@@ -704,12 +739,43 @@ fn scenario_doc() -> impl Strategy<Value = String> {
 
 /// Extreme and malformed integers and numbers of the MSH format.
 const INT_X: &[&str] = &[
-    "0", "-1", "18446744073709551615", "18446744073709551616", "4294967296", "2147483648", "-2147483649",
-    "9223372036854775807", "1.5", "1e3", "x", "007", "+1", "99999999",
+    "0",
+    "-1",
+    "18446744073709551615",
+    "18446744073709551616",
+    "4294967296",
+    "2147483648",
+    "-2147483649",
+    "9223372036854775807",
+    "1.5",
+    "1e3",
+    "x",
+    "007",
+    "+1",
+    "99999999",
 ];
 const FLOAT_X: &[&str] = &[
-    "0", "-0", "1e308", "-1e308", "1e309", "inf", "-inf", "NaN", "nan", "5e-324", "1e-310",
-    "2.2250738585072014e-308", "1e15", "1e16", "-1", "0.5", "2", "x", "1,5", "1e", "1e-400",
+    "0",
+    "-0",
+    "1e308",
+    "-1e308",
+    "1e309",
+    "inf",
+    "-inf",
+    "NaN",
+    "nan",
+    "5e-324",
+    "1e-310",
+    "2.2250738585072014e-308",
+    "1e15",
+    "1e16",
+    "-1",
+    "0.5",
+    "2",
+    "x",
+    "1,5",
+    "1e",
+    "1e-400",
 ];
 
 fn tok_x(rate: u32, plausible: BoxedStrategy<String>, extremes: &'static [&'static str]) -> BoxedStrategy<String> {
@@ -792,7 +858,13 @@ fn elem(rate: u32, kind: BoxedStrategy<u8>) -> BoxedStrategy<Elem> {
         prop_oneof![100 => Just(None), rate => select(INT_X).prop_map(|t| Some(t.to_string()))].boxed()
     };
     (kind, select(&["1", "15", "4", "5", "99", "-1", "0", "2147483648", "x"][..]), vec(any::<Index>(), 5), fault, tag)
-        .prop_map(|(kind, other_type, nodes, extra_nodes, raw_tag)| Elem { kind, other_type, nodes, extra_nodes, raw_tag })
+        .prop_map(|(kind, other_type, nodes, extra_nodes, raw_tag)| Elem {
+            kind,
+            other_type,
+            nodes,
+            extra_nodes,
+            raw_tag,
+        })
         .boxed()
 }
 
@@ -817,7 +889,11 @@ fn field(rate: u32) -> BoxedStrategy<Field> {
         prop_oneof![100 => Just("1"), rate => select(&["0", "2", "3", "18446744073709551615", "-1"][..])].boxed()
     };
     (
-        (prop::bool::weighted(1.0 - f64::from(rate) / 200.0), r(1), [count(rate), count(rate), count(rate), count(rate)]),
+        (
+            prop::bool::weighted(1.0 - f64::from(rate) / 200.0),
+            r(1),
+            [count(rate), count(rate), count(rate), count(rate)],
+        ),
         (components, r(1), vals(rate)),
         (maybe(f64::from(rate) / 100.0, any::<Index>()), maybe(f64::from(rate) / 100.0, (any::<Index>(), 0..3usize))),
     )
@@ -905,25 +981,35 @@ fn msh_with(rate: u32) -> BoxedStrategy<String> {
         count(rate),
     );
     let node = (
-        if rate == 0 { Just(None).boxed() } else { prop_oneof![100 => Just(None), rate => select(INT_X).prop_map(|t| Some(t.to_string()))].boxed() },
+        if rate == 0 {
+            Just(None).boxed()
+        } else {
+            prop_oneof![100 => Just(None), rate => select(INT_X).prop_map(|t| Some(t.to_string()))].boxed()
+        },
         if rate == 0 {
             vec(tok_float(0, 0.0, 0.02), 3).boxed()
         } else {
-            prop_oneof![100 => vec(tok_float(rate, 0.0, 0.02), 3), rate => vec(tok_float(rate, 0.0, 0.02), 0..6)].boxed()
+            prop_oneof![100 => vec(tok_float(rate, 0.0, 0.02), 3), rate => vec(tok_float(rate, 0.0, 0.02), 0..6)]
+                .boxed()
         },
     );
     let base = |rate: u32| {
         if rate == 0 {
             Just(1u128).boxed()
         } else {
-            prop_oneof![100 => Just(1u128), rate => select(&[0u128, 2, 1000, 1 << 40, u64::MAX as u128 - 3][..])].boxed()
+            prop_oneof![100 => Just(1u128), rate => select(&[0u128, 2, 1000, 1 << 40, u64::MAX as u128 - 3][..])]
+                .boxed()
         }
     };
     let node_block = || {
         (
             tok_x(rate, Just("2".to_string()).boxed(), &["0", "1", "3", "4", "-1"]),
             tok_int(rate, 1, 3),
-            if rate == 0 { Just("0").boxed() } else { prop_oneof![100 => Just("0"), rate => select(&["1", "2", "x"][..])].boxed() },
+            if rate == 0 {
+                Just("0").boxed()
+            } else {
+                prop_oneof![100 => Just("0"), rate => select(&["1", "2", "x"][..])].boxed()
+            },
             count(rate),
         )
     };
@@ -977,7 +1063,16 @@ fn msh_with(rate: u32) -> BoxedStrategy<String> {
         (
             maybe(
                 (f64::from(rate) / 20.0).min(1.0),
-                select(&["$Comments\nhello $Nodes\n$EndComments", "$Periodic\n0\n$EndPeriodic", "$Foo", "$EndNodes", "garbage", "$Parametrizations\n$EndParametrizations"][..]),
+                select(
+                    &[
+                        "$Comments\nhello $Nodes\n$EndComments",
+                        "$Periodic\n0\n$EndPeriodic",
+                        "$Foo",
+                        "$EndNodes",
+                        "garbage",
+                        "$Parametrizations\n$EndParametrizations",
+                    ][..],
+                ),
             ),
             maybe((f64::from(rate) / 20.0).min(1.0), vec(any::<Index>(), 16)),
             vec(p(1), 16),
@@ -988,7 +1083,18 @@ fn msh_with(rate: u32) -> BoxedStrategy<String> {
     )
         .prop_map(
             |(
-                (format, names, names_count, entities, entities_header, node_base, nodes, split, node_blocks, node_header),
+                (
+                    format,
+                    names,
+                    names_count,
+                    entities,
+                    entities_header,
+                    node_base,
+                    nodes,
+                    split,
+                    node_blocks,
+                    node_header,
+                ),
                 (elem_base, elems, cell_block, bond_block, elem_block_counts, elem_header, fields, random_data),
                 (unknown, order, drop, repeat, crlf, blank_lines),
             )| {
@@ -1085,13 +1191,8 @@ impl MshSpec {
             if self.split.is_some() { vec![(0, 0..cut), (1, cut..n)] } else { vec![(0, 0..n)] };
         let (min, max) = (self.node_base, self.node_base + n.max(1) as u128 - 1);
         let h = &self.node_header;
-        let mut s = format!(
-            "$Nodes\n{} {} {} {}\n",
-            h[0].show(blocks.len()),
-            h[1].show(n),
-            h[2].show(min),
-            h[3].show(max)
-        );
+        let mut s =
+            format!("$Nodes\n{} {} {} {}\n", h[0].show(blocks.len()), h[1].show(n), h[2].show(min), h[3].show(max));
         for (b, range) in &blocks {
             let (d, t, p, c) = &self.node_blocks[*b];
             let _ = writeln!(s, "{d} {t} {p} {}", c.show(range.len()));
@@ -1251,12 +1352,60 @@ impl MshSpec {
 
 /// Tokens that a mutation splices in: the interesting values of both formats.
 const TOKENS: &[&str] = &[
-    "-1", "0", "1e309", "-0.0", "NaN", "null", "true", "\"\"", "[]", "{}", "1e-320", "18446744073709551616",
-    "18446744073709551615", "\n", " ", "\r\n", "$EndNodes", "$Nodes", "$Elements", "$EndElements", "$NodeData",
-    "$EndNodeData", "$ElementData", "$EndElementData", "$MeshFormat", "$EndMeshFormat", "$Entities",
-    "$PhysicalNames", "$Comments", "\"", ",", ":", "99999999", "4.1 0 8", "\"auto\"", "\"x\"", "1e308", "5e-324",
-    "inf", "-inf", "[[[[[[[[", "]", "}", "{", "\"E\"", "\"beta\"", "\"count\"", "\"seeds\"", "\"polygon\"",
-    "\u{feff}", "\u{0}", "é", "\\u0000", "\\ud800",
+    "-1",
+    "0",
+    "1e309",
+    "-0.0",
+    "NaN",
+    "null",
+    "true",
+    "\"\"",
+    "[]",
+    "{}",
+    "1e-320",
+    "18446744073709551616",
+    "18446744073709551615",
+    "\n",
+    " ",
+    "\r\n",
+    "$EndNodes",
+    "$Nodes",
+    "$Elements",
+    "$EndElements",
+    "$NodeData",
+    "$EndNodeData",
+    "$ElementData",
+    "$EndElementData",
+    "$MeshFormat",
+    "$EndMeshFormat",
+    "$Entities",
+    "$PhysicalNames",
+    "$Comments",
+    "\"",
+    ",",
+    ":",
+    "99999999",
+    "4.1 0 8",
+    "\"auto\"",
+    "\"x\"",
+    "1e308",
+    "5e-324",
+    "inf",
+    "-inf",
+    "[[[[[[[[",
+    "]",
+    "}",
+    "{",
+    "\"E\"",
+    "\"beta\"",
+    "\"count\"",
+    "\"seeds\"",
+    "\"polygon\"",
+    "\u{feff}",
+    "\u{0}",
+    "é",
+    "\\u0000",
+    "\\ud800",
 ];
 
 /// One edit; positions are fractions of the current length.
@@ -1439,7 +1588,8 @@ fn the_seed_files_are_accepted() {
     for s in scenario_seeds() {
         assert_eq!(check_scenario("seeds", std::str::from_utf8(s).unwrap()).unwrap(), 2);
     }
-    let msh: Vec<usize> = msh_seeds().iter().map(|s| check_msh("seeds", std::str::from_utf8(s).unwrap()).unwrap()).collect();
+    let msh: Vec<usize> =
+        msh_seeds().iter().map(|s| check_msh("seeds", std::str::from_utf8(s).unwrap()).unwrap()).collect();
     assert_eq!(msh, [1, 2], "mesh.msh reads (it is no model), model.msh is a model");
 }
 

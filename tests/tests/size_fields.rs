@@ -25,7 +25,8 @@ fn cells(s: &Scenario, mesh_path: &Path) -> (Vec<([f64; 2], f64)>, usize) {
         .map(|c| {
             let p: Vec<[f64; 2]> = c.nodes.iter().map(|&i| m.points[i]).collect();
             let n = p.len();
-            let edge = (0..n).map(|a| (p[a][0] - p[(a + 1) % n][0]).hypot(p[a][1] - p[(a + 1) % n][1])).sum::<f64>() / n as f64;
+            let edge = (0..n).map(|a| (p[a][0] - p[(a + 1) % n][0]).hypot(p[a][1] - p[(a + 1) % n][1])).sum::<f64>()
+                / n as f64;
             let g = p.iter().fold([0.0, 0.0], |g, q| [g[0] + q[0] / n as f64, g[1] + q[1] / n as f64]);
             (g, edge)
         })
@@ -58,7 +59,13 @@ fn bands(s: &Scenario, field: &SizeField, cells: &[([f64; 2], f64)]) -> Vec<(usi
     let mut out = vec![(0usize, 0.0, 0.0); 6];
     for (g, edge) in cells {
         let d = field.distance(*g, excavation);
-        let band = if d <= field.from { 0 } else if d >= field.to { 5 } else { edges.iter().rposition(|e| d > *e).unwrap() + 1 };
+        let band = if d <= field.from {
+            0
+        } else if d >= field.to {
+            5
+        } else {
+            edges.iter().rposition(|e| d > *e).unwrap() + 1
+        };
         out[band].0 += 1;
         out[band].1 += edge;
         out[band].2 += field.size_at_distance(d);
@@ -83,10 +90,23 @@ fn check_graded(scene_name: &str) {
     let b = bands(&s, &field, &graded);
     println!("{scene_name}: bands (cells, mean edge m, mean field size m): {b:?}");
     let (near, far) = (b[0].1, b[5].1);
-    assert!((near / field.near - 1.0).abs() <= 0.25, "{scene_name}: mean edge {near} within `from`, field near {}", field.near);
-    assert!((far / field.far - 1.0).abs() <= 0.25, "{scene_name}: mean edge {far} beyond `to`, field far {}", field.far);
+    assert!(
+        (near / field.near - 1.0).abs() <= 0.25,
+        "{scene_name}: mean edge {near} within `from`, field near {}",
+        field.near
+    );
+    assert!(
+        (far / field.far - 1.0).abs() <= 0.25,
+        "{scene_name}: mean edge {far} beyond `to`, field far {}",
+        field.far
+    );
     for (k, band) in b.iter().enumerate() {
-        assert!((band.1 / band.2 - 1.0).abs() <= 0.25, "{scene_name}: band {k}: mean edge {} vs field {}", band.1, band.2);
+        assert!(
+            (band.1 / band.2 - 1.0).abs() <= 0.25,
+            "{scene_name}: band {k}: mean edge {} vs field {}",
+            band.1,
+            band.2
+        );
     }
     for k in 1..b.len() {
         assert!(b[k].1 > b[k - 1].1, "{scene_name}: mean edge not increasing with distance at band {k}: {b:?}");
@@ -94,7 +114,10 @@ fn check_graded(scene_name: &str) {
     // Node counts: well below the uniform `near` mesh, above the uniform `far` one.
     let fine = node_count(&uniform_variant(&scene, &dir, field.near), &dir.join("uniform-near.msh"));
     let coarse = node_count(&uniform_variant(&scene, &dir, field.far), &dir.join("uniform-far.msh"));
-    println!("{scene_name}: nodes {nodes} (uniform near {fine}, uniform far {coarse}; {:.1} % of near)", 100.0 * nodes as f64 / fine as f64);
+    println!(
+        "{scene_name}: nodes {nodes} (uniform near {fine}, uniform far {coarse}; {:.1} % of near)",
+        100.0 * nodes as f64 / fine as f64
+    );
     assert!((nodes as f64) < 0.4 * fine as f64, "{scene_name}: {nodes} nodes vs {fine} for uniform near");
     assert!(nodes > coarse, "{scene_name}: {nodes} nodes vs {coarse} for uniform far");
     check_calibration(&s, &c.model);
@@ -108,7 +131,12 @@ fn check_calibration(s: &Scenario, model: &Path) {
     check_bond_calibration(s, &m, false);
     let field = s.bodies[0].mesh_size.field().unwrap();
     let (lo, hi) = m.bonds.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), b| (lo.min(b.l0), hi.max(b.l0)));
-    assert!(lo < 1.25 * field.near && hi > 0.75 * field.far, "bond lengths {lo}..{hi} m for a field {}..{} m", field.near, field.far);
+    assert!(
+        lo < 1.25 * field.near && hi > 0.75 * field.far,
+        "bond lengths {lo}..{hi} m for a field {}..{} m",
+        field.near,
+        field.far
+    );
     let mass: f64 = m.mass.iter().sum();
     let body = &s.bodies[0];
     let exact = s.materials[&body.material].density * scenario::polygon::signed_area(&body.polygon) * s.thickness;
@@ -160,7 +188,11 @@ fn a_uniform_body_beside_a_field_body_keeps_its_size() {
     // target's field would be at 1-1.6 mm (it lies within 0.0115 m of the segment).
     assert!((e_field / e_uniform - 1.0).abs() < 0.05, "flyer mean edge {e_field} vs {e_uniform} m");
     assert!((n_field as f64 / n_uniform as f64 - 1.0).abs() < 0.1, "flyer cells {n_field} vs {n_uniform}");
-    let b = bands(&s, s.bodies[0].mesh_size.field().unwrap(), &cells(&s, &out).0.into_iter().filter(|(g, _)| g[1] < 0.1).collect::<Vec<_>>());
+    let b = bands(
+        &s,
+        s.bodies[0].mesh_size.field().unwrap(),
+        &cells(&s, &out).0.into_iter().filter(|(g, _)| g[1] < 0.1).collect::<Vec<_>>(),
+    );
     assert!((b[0].1 / 0.001 - 1.0).abs() <= 0.25 && (b[5].1 / 0.004 - 1.0).abs() <= 0.25, "target bands {b:?}");
     assert!(matches!(s.bodies[1].mesh_size, MeshSize::Uniform(h) if h == 0.002));
 }

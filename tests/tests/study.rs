@@ -39,12 +39,19 @@ fn the_quick_study_writes_every_section_with_measured_numbers() {
     for line in md.lines().filter(|l| l.contains("failed:")) {
         assert!(line.starts_with("| none |") && line.contains("unbounded"), "a run failed: {line}");
     }
-    for png in ["closed-forms-vs-bonds.png", "closed-forms-vs-time.png", "dt-energy-vs-time.png", "impact-fast-fragments-vs-bonds.png", "tunnel-sag-vs-time.png"] {
+    for png in [
+        "closed-forms-vs-bonds.png",
+        "closed-forms-vs-time.png",
+        "dt-energy-vs-time.png",
+        "impact-fast-fragments-vs-bonds.png",
+        "tunnel-sag-vs-time.png",
+    ] {
         let bytes = std::fs::read(out.join(png)).unwrap_or_else(|_| panic!("{png} missing"));
         assert_eq!(&bytes[1..4], b"PNG", "{png}");
         assert!(md.contains(&format!("]({png})")), "{png} not linked");
     }
-    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
     // Coarse meshes (5 to 20 cells across): the lattice is within a few percent of the
     // continuum already; the full study shows the convergence.
     for c in v["closed_forms"].as_array().unwrap() {
@@ -54,7 +61,10 @@ fn the_quick_study_writes_every_section_with_measured_numbers() {
                 assert!((c["nu"].as_f64().unwrap() - 1.0 / 3.0).abs() < 0.05, "{c}");
             }
             "wave" => assert!((c["c"].as_f64().unwrap() / c["c0"].as_f64().unwrap() - 1.0).abs() < 0.03, "{c}"),
-            "kirsch" => assert!(c["crown"].as_f64().unwrap().abs() < 0.15 && c["springline"].as_f64().unwrap().abs() < 0.15, "{c}"),
+            "kirsch" => assert!(
+                c["crown"].as_f64().unwrap().abs() < 0.15 && c["springline"].as_f64().unwrap().abs() < 0.15,
+                "{c}"
+            ),
             other => panic!("unknown check {other}"),
         }
     }

@@ -7,7 +7,8 @@ use std::path::Path;
 /// Runs the whole path; returns (broken intra, failed inter, mean roof displacement y (m)).
 fn tunnel(elastic: bool, name: &str) -> (u64, u64, f64) {
     let dir = scratch(name);
-    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(root().join("tests/scenes/layers.json")).unwrap()).unwrap();
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(root().join("tests/scenes/layers.json")).unwrap()).unwrap();
     v["dynamic"]["duration"] = 0.02.into();
     v["dynamic"]["output_interval"] = 0.005.into();
     if elastic {
@@ -31,7 +32,8 @@ fn tunnel(elastic: bool, name: &str) -> (u64, u64, f64) {
     let model = model_io::from_msh(&mesh(&c.model), 1.0).unwrap();
     let whole: f64 = model.mass.iter().sum();
     assert!(total < whole && total > 0.8 * whole, "fragments hold the remaining mass: {total} of {whole} kg");
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dy.with_extension("json")).unwrap()).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dy.with_extension("json")).unwrap()).unwrap();
     let last = summary["history"].as_array().unwrap().last().unwrap();
     // The excavated model's nodes above the opening (x < 0.4, 1.1 <= y < 1.5): their mean
     // vertical displacement at the end, relative to the static state's.
@@ -75,7 +77,8 @@ fn the_dynamic_stage_starts_from_the_static_state() {
     // has the static stress (both stages share merged bonds between cells alike) and the
     // run stays at rest.
     let dir = scratch("static-to-dynamic");
-    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(root().join("tests/scenes/layers.json")).unwrap()).unwrap();
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(root().join("tests/scenes/layers.json")).unwrap()).unwrap();
     v.as_object_mut().unwrap().remove("excavation");
     v["dynamic"]["duration"] = 0.002.into();
     v["dynamic"]["output_interval"] = 0.001.into();
@@ -95,9 +98,13 @@ fn the_dynamic_stage_starts_from_the_static_state() {
     let worst = sa.values.iter().zip(&sb.values).map(|(x, y)| (x - y).abs()).fold(0.0f64, f64::max);
     // The static solve converged to 1e-8 of the load: the stresses agree far below that.
     assert!(worst <= 1e-6 * scale, "stress differs by {worst} Pa of {scale} Pa");
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dy.with_extension("json")).unwrap()).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dy.with_extension("json")).unwrap()).unwrap();
     let history = summary["history"].as_array().unwrap();
     let strain = history[0]["strain"].as_f64().unwrap();
     let kinetic = history.last().unwrap()["kinetic"].as_f64().unwrap();
-    assert!(kinetic < 1e-6 * strain, "the static state is at rest in the dynamic stage: kinetic {kinetic} J, strain {strain} J");
+    assert!(
+        kinetic < 1e-6 * strain,
+        "the static state is at rest in the dynamic stage: kinetic {kinetic} J, strain {strain} J"
+    );
 }

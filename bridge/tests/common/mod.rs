@@ -10,10 +10,7 @@ pub struct Lcg(pub u64);
 impl Lcg {
     /// The next raw state.
     pub fn next_u64(&mut self) -> u64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         self.0
     }
 
@@ -49,18 +46,10 @@ pub fn random_seeds(rng: &mut Lcg, outline: &[[f64; 2]], count: usize) -> Vec<[f
 
 /// Every structural property a clipped Voronoi tiling must have. `axis_aligned` outlines
 /// let vertices on the outline be checked exactly (a vertex on a slanted edge is rounded).
-pub fn check_tiling(
-    cells: &[ClippedCell],
-    seeds: &[[f64; 2]],
-    outline: &[[f64; 2]],
-    axis_aligned: bool,
-) {
+pub fn check_tiling(cells: &[ClippedCell], seeds: &[[f64; 2]], outline: &[[f64; 2]], axis_aligned: bool) {
     let total: f64 = cells.iter().map(|c| c.area).sum();
     let expected = signed_area(outline);
-    assert!(
-        ((total - expected) / expected).abs() <= 1e-12,
-        "areas sum to {total}, outline area {expected}"
-    );
+    assert!(((total - expected) / expected).abs() <= 1e-12, "areas sum to {total}, outline area {expected}");
 
     // Seeds in order, every seed has a piece, and the seed lies in (one of) its piece(s).
     for w in cells.windows(2) {
@@ -72,9 +61,8 @@ pub fn check_tiling(
         // On a slanted outline edge the rounded vertices may leave a seed that lies on (or
         // within rounding of) the edge a hair outside: allow that distance there.
         assert!(
-            mine.iter()
-                .any(|c| locate(seed, &c.polygon) != Side::Outside
-                    || (!axis_aligned && boundary_distance(seed, &c.polygon) < 1e-14)),
+            mine.iter().any(|c| locate(seed, &c.polygon) != Side::Outside
+                || (!axis_aligned && boundary_distance(seed, &c.polygon) < 1e-14)),
             "seed {s} at {seed:?} is in none of its pieces"
         );
     }
@@ -85,11 +73,7 @@ pub fn check_tiling(
         assert!(is_simple(p), "cell {k} is not simple: {p:?}");
         let a = signed_area(p);
         assert!(a > 0.0, "cell {k} is not counter-clockwise");
-        assert!(
-            (a - c.area).abs() <= 1e-12 * expected,
-            "cell {k}: area {} but its rounded polygon has {a}",
-            c.area
-        );
+        assert!((a - c.area).abs() <= 1e-12 * expected, "cell {k}: area {} but its rounded polygon has {a}", c.area);
         // Starts at its lowest-then-leftmost vertex; no repeats, no collinear triples.
         let start = p[0];
         for v in p.iter().skip(1) {
@@ -102,20 +86,12 @@ pub fn check_tiling(
         for i in 0..n {
             let (u, v, w) = (p[(i + n - 1) % n], p[i], p[(i + 1) % n]);
             assert_ne!(u, v, "cell {k} repeats a vertex");
-            assert_ne!(
-                orientation(u, v, w),
-                Orientation::Collinear,
-                "cell {k} has a collinear vertex"
-            );
+            assert_ne!(orientation(u, v, w), Orientation::Collinear, "cell {k} has a collinear vertex");
         }
         // Inside the outline.
         for v in p {
             if axis_aligned {
-                assert_ne!(
-                    locate(*v, outline),
-                    Side::Outside,
-                    "cell {k} vertex {v:?} outside"
-                );
+                assert_ne!(locate(*v, outline), Side::Outside, "cell {k} vertex {v:?} outside");
             }
         }
         // Voronoi property: each vertex is (to rounding) nearest to the cell's own seed.
@@ -137,24 +113,15 @@ pub fn check_tiling(
         for &j in &c.neighbours {
             assert_ne!(j, k, "cell {k} is its own neighbour");
             assert!(j < cells.len(), "cell {k}: neighbour {j} out of range");
-            assert!(
-                cells[j].neighbours.contains(&k),
-                "neighbours not symmetric: {k} -> {j}"
-            );
-            assert!(
-                shares_edge(c, &cells[j]),
-                "neighbours {k}, {j} share no edge"
-            );
+            assert!(cells[j].neighbours.contains(&k), "neighbours not symmetric: {k} -> {j}");
+            assert!(shares_edge(c, &cells[j]), "neighbours {k}, {j} share no edge");
         }
     }
     // Pieces with a common edge are neighbours.
     for a in 0..cells.len() {
         for b in a + 1..cells.len() {
             if shares_edge(&cells[a], &cells[b]) {
-                assert!(
-                    cells[a].neighbours.contains(&b),
-                    "cells {a}, {b} share an edge but are not neighbours"
-                );
+                assert!(cells[a].neighbours.contains(&b), "cells {a}, {b} share an edge but are not neighbours");
             }
         }
     }
@@ -168,11 +135,7 @@ pub fn boundary_distance(p: [f64; 2], polygon: &[[f64; 2]]) -> f64 {
             let (a, b) = (polygon[i], polygon[(i + 1) % n]);
             let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
             let len2 = dx * dx + dy * dy;
-            let t = if len2 > 0.0 {
-                (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
+            let t = if len2 > 0.0 { (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
             dist2(p, [a[0] + t * dx, a[1] + t * dy]).sqrt()
         })
         .fold(f64::INFINITY, f64::min)
@@ -186,22 +149,15 @@ pub fn dist2(a: [f64; 2], b: [f64; 2]) -> f64 {
 /// Whether some edge of `a` and some edge of `b` overlap in a segment of positive length
 /// (collinear by the exact predicate, overlapping projections on the dominant axis).
 pub fn shares_edge(a: &ClippedCell, b: &ClippedCell) -> bool {
-    let edges = |p: &[[f64; 2]]| -> Vec<([f64; 2], [f64; 2])> {
-        (0..p.len()).map(|i| (p[i], p[(i + 1) % p.len()])).collect()
-    };
+    let edges =
+        |p: &[[f64; 2]]| -> Vec<([f64; 2], [f64; 2])> { (0..p.len()).map(|i| (p[i], p[(i + 1) % p.len()])).collect() };
     let eb = edges(&b.polygon);
     edges(&a.polygon).iter().any(|&(u, v)| {
         eb.iter().any(|&(s, t)| {
-            if orientation(u, v, s) != Orientation::Collinear
-                || orientation(u, v, t) != Orientation::Collinear
-            {
+            if orientation(u, v, s) != Orientation::Collinear || orientation(u, v, t) != Orientation::Collinear {
                 return false;
             }
-            let axis = if (v[0] - u[0]).abs() >= (v[1] - u[1]).abs() {
-                0
-            } else {
-                1
-            };
+            let axis = if (v[0] - u[0]).abs() >= (v[1] - u[1]).abs() { 0 } else { 1 };
             let (lo1, hi1) = (u[axis].min(v[axis]), u[axis].max(v[axis]));
             let (lo2, hi2) = (s[axis].min(t[axis]), s[axis].max(t[axis]));
             lo1.max(lo2) < hi1.min(hi2)
@@ -222,8 +178,9 @@ pub fn same_bits(a: &[ClippedCell], b: &[ClippedCell]) -> bool {
                 && x.neighbours == y.neighbours
                 && x.area.to_bits() == y.area.to_bits()
                 && x.polygon.len() == y.polygon.len()
-                && x.polygon.iter().zip(&y.polygon).all(|(u, v)| {
-                    u[0].to_bits() == v[0].to_bits() && u[1].to_bits() == v[1].to_bits()
-                })
+                && x.polygon
+                    .iter()
+                    .zip(&y.polygon)
+                    .all(|(u, v)| u[0].to_bits() == v[0].to_bits() && u[1].to_bits() == v[1].to_bits())
         })
 }

@@ -37,7 +37,10 @@ struct Args {
 
 fn run(args: Args) -> Result<(), StageError> {
     let started = Instant::now();
-    stage::check_outputs(&[&args.scenario, &args.mesh, &args.blocks], &[args.output.clone(), stage::beside(&args.output, "json")])?;
+    stage::check_outputs(
+        &[&args.scenario, &args.mesh, &args.blocks],
+        &[args.output.clone(), stage::beside(&args.output, "json")],
+    )?;
     let s = stage::read_scenario(&args.scenario)?;
     let mesh_text = stage::read_text(&args.mesh)?;
     let mesh = msh::read(&mesh_text).map_err(|e| StageError::input(&args.mesh, e))?;

@@ -2,8 +2,8 @@
 
 use dvib::calibrate::{self, CalibrationSummary, CellSpec, MaterialConstants, Rule};
 use dvib::{BondKind, Model};
-use geometry::mesh::SceneMesh;
 use geometry::BlockSet;
+use geometry::mesh::SceneMesh;
 use scenario::{InterBlockRule, Scenario};
 
 /// Calibration constants per material (sorted names), with law keys that tell identical laws.

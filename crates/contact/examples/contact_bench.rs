@@ -39,10 +39,7 @@ fn best_of<T>(reps: usize, mut f: impl FnMut() -> T) -> (f64, T) {
 }
 
 fn main() {
-    let max: usize = std::env::args()
-        .nth(1)
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(1_000_000);
+    let max: usize = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(1_000_000);
     println!(
         "{:>9} {:>9} {:>10} {:>10} {:>10} {:>10}  (ns per surface node)",
         "nodes", "active", "surfaces", "rebuild", "forces", "friction"
@@ -52,9 +49,7 @@ fn main() {
         let n = ((nodes / 4) as f64).sqrt().round() as usize;
         let (x, cells, piece) = lattice(n, 0.2 * 0.25);
         let m = vec![1.0; x.len()];
-        let v: Vec<[f64; 2]> = (0..x.len())
-            .map(|i| [(i % 7) as f64 * 0.1, (i % 5) as f64 * -0.1])
-            .collect();
+        let v: Vec<[f64; 2]> = (0..x.len()).map(|i| [(i % 7) as f64 * 0.1, (i % 5) as f64 * -0.1]).collect();
         let mut f = vec![[0.0; 2]; x.len()];
         let ns = x.len() as f64;
         let mut c = Contact::new(&x, &cells, &m, ContactParams::new(0.25, 1.0e6, 0.0)).unwrap();

@@ -76,11 +76,7 @@ pub fn point_segment_distance_squared(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> 
     let u = [b[0] - a[0], b[1] - a[1]];
     let d = [p[0] - a[0], p[1] - a[1]];
     let l2 = u[0] * u[0] + u[1] * u[1];
-    let t = if l2 > 0.0 {
-        ((d[0] * u[0] + d[1] * u[1]) / l2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
+    let t = if l2 > 0.0 { ((d[0] * u[0] + d[1] * u[1]) / l2).clamp(0.0, 1.0) } else { 0.0 };
     let c = [d[0] - t * u[0], d[1] - t * u[1]];
     c[0] * c[0] + c[1] * c[1]
 }
@@ -110,9 +106,9 @@ fn add_to(f: &mut [f64; 2], s: f64, v: [f64; 2]) {
 /// into one of the full cells' corners at it (closed).
 #[inline]
 fn into_material(surf: &Surface, x: &[[f64; 2]], k: usize, xk: [f64; 2], d: [f64; 2]) -> bool {
-    surf.vertex_corners(k).iter().any(|&[prev, next]| {
-        cross(sub(x[next as usize], xk), d) >= 0.0 && cross(d, sub(x[prev as usize], xk)) >= 0.0
-    })
+    surf.vertex_corners(k)
+        .iter()
+        .any(|&[prev, next]| cross(sub(x[next as usize], xk), d) >= 0.0 && cross(d, sub(x[prev as usize], xk)) >= 0.0)
 }
 
 /// The nearest point of one piece's surface to a node, and what the penalty needs of it.
@@ -176,7 +172,14 @@ fn foot(x: &[[f64; 2]], se: SurfEdge, xp: [f64; 2]) -> Option<(Foot, f64)> {
 /// continuous everywhere, in front of a face, behind it, around its corners and across the
 /// slab limits of its edges. Returns `None` when no edge is usable (zero length, or the node
 /// exactly on a two-sided edge or on a vertex: no normal), counting those in `skipped`.
-fn nearest(surf: &Surface, x: &[[f64; 2]], edges: &[u32], p: u32, xp: [f64; 2], skipped: &mut usize) -> Option<Nearest> {
+fn nearest(
+    surf: &Surface,
+    x: &[[f64; 2]],
+    edges: &[u32],
+    p: u32,
+    xp: [f64; 2],
+    skipped: &mut usize,
+) -> Option<Nearest> {
     let mut best: Option<(Foot, f64, SurfEdge)> = None;
     for &e in edges {
         let se = surf.edges[e as usize];
@@ -202,29 +205,14 @@ fn nearest(surf: &Surface, x: &[[f64; 2]], edges: &[u32], p: u32, xp: [f64; 2], 
             // A one-sided edge's right-hand normal is outward; a two-sided edge pushes the
             // node away on whichever side it is.
             let (s, n) = if se.one_sided || h > 0.0 { (h, nr) } else { (-h, [-nr[0], -nr[1]]) };
-            Nearest {
-                s,
-                n,
-                nodes: [p, se.a, se.b],
-                w: [1.0, -(1.0 - t), -t],
-                len: 3,
-            }
+            Nearest { s, n, nodes: [p, se.a, se.b], w: [1.0, -(1.0 - t), -t], len: 3 }
         }
         Foot::End { v, d } => {
             let k = surf.local[v as usize] as usize;
             let out = [d[0] / dist, d[1] / dist];
-            let (s, n) = if into_material(surf, x, k, x[v as usize], d) {
-                (-dist, [-out[0], -out[1]])
-            } else {
-                (dist, out)
-            };
-            Nearest {
-                s,
-                n,
-                nodes: [p, v, v],
-                w: [1.0, -1.0, 0.0],
-                len: 2,
-            }
+            let (s, n) =
+                if into_material(surf, x, k, x[v as usize], d) { (-dist, [-out[0], -out[1]]) } else { (dist, out) };
+            Nearest { s, n, nodes: [p, v, v], w: [1.0, -1.0, 0.0], len: 2 }
         }
     })
 }
@@ -383,17 +371,10 @@ impl Contact {
         params.validate()?;
         let n = reference.len();
         if n >= u32::MAX as usize {
-            return Err(ContactError::TooManyNodes {
-                n_nodes: n,
-                max: u32::MAX as usize - 1,
-            });
+            return Err(ContactError::TooManyNodes { n_nodes: n, max: u32::MAX as usize - 1 });
         }
         if mass.len() != n {
-            return Err(ContactError::Length {
-                what: "mass",
-                len: mass.len(),
-                expected: n,
-            });
+            return Err(ContactError::Length { what: "mass", len: mass.len(), expected: n });
         }
         if let Some(i) = mass.iter().position(|m| !(m.is_finite() && *m > 0.0)) {
             return Err(ContactError::Value {
@@ -404,11 +385,7 @@ impl Contact {
             });
         }
         if let Some(i) = reference.iter().position(|p| !(p[0].is_finite() && p[1].is_finite())) {
-            let v = if reference[i][0].is_finite() {
-                reference[i][1]
-            } else {
-                reference[i][0]
-            };
+            let v = if reference[i][0].is_finite() { reference[i][1] } else { reference[i][0] };
             return Err(ContactError::Value {
                 what: "reference position of node",
                 index: i,
@@ -417,17 +394,10 @@ impl Contact {
             });
         }
         if cells.len() >= u32::MAX as usize {
-            return Err(ContactError::Length {
-                what: "cells",
-                len: cells.len(),
-                expected: u32::MAX as usize - 1,
-            });
+            return Err(ContactError::Length { what: "cells", len: cells.len(), expected: u32::MAX as usize - 1 });
         }
         let topo = Topology::new(reference, cells)?;
-        let stats = ContactStats {
-            degenerate_cells: topo.degenerate_cells,
-            ..Default::default()
-        };
+        let stats = ContactStats { degenerate_cells: topo.degenerate_cells, ..Default::default() };
         let distance = params.distance;
         Ok(Contact {
             params,
@@ -495,11 +465,7 @@ impl Contact {
     pub fn set_pieces(&mut self, piece_of_node: &[u32]) -> Result<(), ContactError> {
         let n = self.n_nodes();
         if piece_of_node.len() != n {
-            return Err(ContactError::Length {
-                what: "piece_of_node",
-                len: piece_of_node.len(),
-                expected: n,
-            });
+            return Err(ContactError::Length { what: "piece_of_node", len: piece_of_node.len(), expected: n });
         }
         if self.piece == piece_of_node {
             return Ok(());
@@ -541,11 +507,7 @@ impl Contact {
         self.surf
             .edges
             .iter()
-            .map(|e| SurfaceEdge {
-                nodes: [e.a as usize, e.b as usize],
-                piece: e.piece,
-                one_sided: e.one_sided,
-            })
+            .map(|e| SurfaceEdge { nodes: [e.a as usize, e.b as usize], piece: e.piece, one_sided: e.one_sided })
             .collect()
     }
 
@@ -581,11 +543,7 @@ impl Contact {
 
     fn check_len(&self, what: &'static str, len: usize) -> Result<(), ContactError> {
         if len != self.n_nodes() {
-            return Err(ContactError::Length {
-                what,
-                len,
-                expected: self.n_nodes(),
-            });
+            return Err(ContactError::Length { what, len, expected: self.n_nodes() });
         }
         Ok(())
     }
@@ -594,12 +552,7 @@ impl Contact {
         for &i in &self.surf.nodes {
             let p = x[i as usize];
             if !(p[0].is_finite() && p[1].is_finite()) {
-                return Err(ContactError::NonFinite {
-                    what,
-                    node: i as usize,
-                    x: p[0],
-                    y: p[1],
-                });
+                return Err(ContactError::NonFinite { what, node: i as usize, x: p[0], y: p[1] });
             }
         }
         Ok(())
@@ -651,18 +604,7 @@ impl Contact {
         // Query boxes are inflated a little beyond r so that rounding in the box bounds
         // cannot drop a pair that the exact distance test accepts.
         let infl = r * (1.0 + 1e-9);
-        let Contact {
-            surf,
-            grid,
-            pairs,
-            ce_start,
-            ce,
-            cv_start,
-            cv,
-            x_build,
-            stats,
-            ..
-        } = self;
+        let Contact { surf, grid, pairs, ce_start, ce, cv_start, cv, x_build, stats, .. } = self;
         let ns = surf.nodes.len();
         let pos = |k: usize| x[surf.nodes[k] as usize];
         grid.build(r, (0..ns).map(pos));
@@ -757,17 +699,9 @@ impl Contact {
         forces_out: &mut [f64],
     ) -> Result<ContactStep, ContactError> {
         let n2 = 2 * self.n_nodes();
-        for (what, len) in [
-            ("positions", x.len()),
-            ("velocities", v.len()),
-            ("forces", forces_out.len()),
-        ] {
+        for (what, len) in [("positions", x.len()), ("velocities", v.len()), ("forces", forces_out.len())] {
             if len != n2 {
-                return Err(ContactError::Length {
-                    what,
-                    len,
-                    expected: n2,
-                });
+                return Err(ContactError::Length { what, len, expected: n2 });
             }
         }
         let (xc, _) = x.as_chunks::<2>();
@@ -801,11 +735,7 @@ impl Contact {
             return Ok(ContactStep::default());
         }
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(ContactError::Parameter {
-                name: "dt",
-                value: dt,
-                expected: "must be finite and > 0 (s)",
-            });
+            return Err(ContactError::Parameter { name: "dt", value: dt, expected: "must be finite and > 0 (s)" });
         }
         self.check_finite("position", x)?;
         let mu = self.params.friction;
@@ -814,11 +744,7 @@ impl Contact {
         }
         self.stats.evaluations += 1;
         let rebuilt = self.update_unchecked(x);
-        let mut step = ContactStep {
-            rebuilt,
-            candidates: self.ce.len() + self.cv.len(),
-            ..Default::default()
-        };
+        let mut step = ContactStep { rebuilt, candidates: self.ce.len() + self.cv.len(), ..Default::default() };
         let (dc, kp) = (self.params.distance, self.params.stiffness);
         if self.split {
             self.clamp_split_pairs(x);
@@ -868,13 +794,7 @@ impl Contact {
                 step.active += 1;
                 step.deepest_penetration = step.deepest_penetration.max(pen);
                 if mu > 0.0 {
-                    self.active.push(Active {
-                        nodes: c.nodes,
-                        w: c.w,
-                        len: c.len,
-                        n: c.n,
-                        f_n,
-                    });
+                    self.active.push(Active { nodes: c.nodes, w: c.w, len: c.len, n: c.n, f_n });
                 }
             }
             // Two loose nodes (no surface edge, so neither is met through an edge): once per
@@ -907,13 +827,7 @@ impl Contact {
                 step.active += 1;
                 step.deepest_penetration = step.deepest_penetration.max(pen);
                 if mu > 0.0 {
-                    self.active.push(Active {
-                        nodes: [p, vn, vn],
-                        w: [1.0, -1.0, 0.0],
-                        len: 2,
-                        n,
-                        f_n,
-                    });
+                    self.active.push(Active { nodes: [p, vn, vn], w: [1.0, -1.0, 0.0], len: 2, n, f_n });
                 }
             }
         }

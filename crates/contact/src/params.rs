@@ -100,21 +100,12 @@ fn median(values: &[f64], what: &'static str) -> Result<f64, ContactError> {
         return Err(ContactError::Empty { what });
     }
     if let Some(i) = values.iter().position(|v| !(v.is_finite() && *v > 0.0)) {
-        return Err(ContactError::Value {
-            what,
-            index: i,
-            value: values[i],
-            expected: "must be finite and > 0",
-        });
+        return Err(ContactError::Value { what, index: i, value: values[i], expected: "must be finite and > 0" });
     }
     let mut v = values.to_vec();
     v.sort_unstable_by(f64::total_cmp);
     let n = v.len();
-    Ok(if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    })
+    Ok(if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) })
 }
 
 /// Default contact distance d_c (m): half the median initial bond length `l0` (m) of the
@@ -148,14 +139,8 @@ mod tests {
         assert_eq!(default_distance(&[4.0, 1.0, 2.0, 3.0]).unwrap(), 1.25);
         assert_eq!(default_stiffness(&[5.0], 2.0).unwrap(), 10.0);
         assert!(matches!(default_distance(&[]), Err(ContactError::Empty { .. })));
-        assert!(matches!(
-            default_distance(&[1.0, f64::NAN]),
-            Err(ContactError::Value { index: 1, .. })
-        ));
-        assert!(matches!(
-            default_stiffness(&[1.0], 0.0),
-            Err(ContactError::Parameter { .. })
-        ));
+        assert!(matches!(default_distance(&[1.0, f64::NAN]), Err(ContactError::Value { index: 1, .. })));
+        assert!(matches!(default_stiffness(&[1.0], 0.0), Err(ContactError::Parameter { .. })));
     }
 
     #[test]

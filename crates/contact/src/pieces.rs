@@ -20,10 +20,7 @@ fn find(parent: &mut [u32], mut i: u32) -> u32 {
 /// or more than `u32::MAX - 1` nodes.
 pub fn pieces(n_nodes: usize, intact_bonds: impl IntoIterator<Item = [usize; 2]>) -> Result<Vec<u32>, ContactError> {
     if n_nodes >= u32::MAX as usize {
-        return Err(ContactError::TooManyNodes {
-            n_nodes,
-            max: u32::MAX as usize - 1,
-        });
+        return Err(ContactError::TooManyNodes { n_nodes, max: u32::MAX as usize - 1 });
     }
     let mut parent: Vec<u32> = (0..n_nodes as u32).collect();
     let mut size = vec![1u32; n_nodes];
@@ -37,11 +34,7 @@ pub fn pieces(n_nodes: usize, intact_bonds: impl IntoIterator<Item = [usize; 2]>
         if ra == rb {
             continue;
         }
-        let (big, small) = if size[ra as usize] >= size[rb as usize] {
-            (ra, rb)
-        } else {
-            (rb, ra)
-        };
+        let (big, small) = if size[ra as usize] >= size[rb as usize] { (ra, rb) } else { (rb, ra) };
         parent[small as usize] = big;
         size[big as usize] += size[small as usize];
     }
@@ -71,9 +64,6 @@ mod tests {
         let q = pieces(6, [[0, 3], [5, 4], [3, 1]]).unwrap();
         assert_eq!(p, q);
         assert_eq!(pieces(0, []).unwrap(), Vec::<u32>::new());
-        assert!(matches!(
-            pieces(2, [[0, 2]]),
-            Err(ContactError::BondIndex { bond: 0, node: 2, .. })
-        ));
+        assert!(matches!(pieces(2, [[0, 2]]), Err(ContactError::BondIndex { bond: 0, node: 2, .. })));
     }
 }

@@ -45,28 +45,18 @@ pub(crate) struct Topology {
 impl Topology {
     pub fn new<C: AsRef<[usize]>>(reference: &[[f64; 2]], cells: &[C]) -> Result<Self, ContactError> {
         let n = reference.len();
-        let mut t = Topology {
-            n_nodes: n,
-            ..Default::default()
-        };
+        let mut t = Topology { n_nodes: n, ..Default::default() };
         t.cell_start.push(0);
         let mut tmp: Vec<u32> = Vec::new();
         for (c, cell) in cells.iter().enumerate() {
             let nodes = cell.as_ref();
             if nodes.len() < 3 {
-                return Err(ContactError::CellSize {
-                    cell: c,
-                    len: nodes.len(),
-                });
+                return Err(ContactError::CellSize { cell: c, len: nodes.len() });
             }
             tmp.clear();
             for &i in nodes {
                 if i >= n {
-                    return Err(ContactError::NodeIndex {
-                        cell: c,
-                        node: i,
-                        n_nodes: n,
-                    });
+                    return Err(ContactError::NodeIndex { cell: c, node: i, n_nodes: n });
                 }
                 tmp.push(i as u32);
             }
@@ -110,10 +100,7 @@ impl Topology {
                 }
                 t.edges.push([u.0, u.1]);
             }
-            t.edge_uses.push(EdgeUse {
-                cell: u.2,
-                forward: u.3,
-            });
+            t.edge_uses.push(EdgeUse { cell: u.2, forward: u.3 });
         }
         if !t.edges.is_empty() {
             t.edge_use_start.push(t.edge_uses.len() as u32);
@@ -131,14 +118,7 @@ impl Topology {
             count[i + 1] += count[i];
         }
         t.corner_start = count.clone();
-        t.corners = vec![
-            Corner {
-                cell: 0,
-                prev: 0,
-                next: 0
-            };
-            count[n] as usize
-        ];
+        t.corners = vec![Corner { cell: 0, prev: 0, next: 0 }; count[n] as usize];
         for c in 0..cells.len() {
             if !t.cell_ok[c] {
                 continue;
@@ -147,11 +127,7 @@ impl Topology {
             let m = nodes.len();
             for k in 0..m {
                 let i = nodes[k] as usize;
-                let corner = Corner {
-                    cell: c as u32,
-                    prev: nodes[(k + m - 1) % m],
-                    next: nodes[(k + 1) % m],
-                };
+                let corner = Corner { cell: c as u32, prev: nodes[(k + m - 1) % m], next: nodes[(k + 1) % m] };
                 t.corners[count[i] as usize] = corner;
                 count[i] += 1;
             }
@@ -233,24 +209,9 @@ impl Surface {
                 }
             }
             match n_full {
-                0 => self.edges.push(SurfEdge {
-                    a,
-                    b,
-                    piece: p,
-                    one_sided: false,
-                }),
-                1 if forward => self.edges.push(SurfEdge {
-                    a,
-                    b,
-                    piece: p,
-                    one_sided: true,
-                }),
-                1 => self.edges.push(SurfEdge {
-                    a: b,
-                    b: a,
-                    piece: p,
-                    one_sided: true,
-                }),
+                0 => self.edges.push(SurfEdge { a, b, piece: p, one_sided: false }),
+                1 if forward => self.edges.push(SurfEdge { a, b, piece: p, one_sided: true }),
+                1 => self.edges.push(SurfEdge { a: b, b: a, piece: p, one_sided: true }),
                 _ => {}
             }
         }

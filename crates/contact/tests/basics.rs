@@ -24,18 +24,9 @@ fn pieces_at_rest_farther_than_the_contact_distance_feel_nothing() {
     c.set_pieces(&s.pieces()).unwrap();
     let mut f = vec![[0.0; 2]; s.x.len()];
     let step = c.forces(&s.x, &s.v, 1e-6, &mut f).unwrap();
-    assert!(
-        step.candidates > 0,
-        "the skin should make candidates of the facing nodes"
-    );
-    assert_eq!(
-        (step.active, step.energy, step.friction_work, step.deepest_penetration),
-        (0, 0.0, 0.0, 0.0)
-    );
-    assert!(
-        f.iter().all(|v| *v == [0.0, 0.0]),
-        "a force appeared between separated pieces"
-    );
+    assert!(step.candidates > 0, "the skin should make candidates of the facing nodes");
+    assert_eq!((step.active, step.energy, step.friction_work, step.deepest_penetration), (0, 0.0, 0.0, 0.0));
+    assert!(f.iter().all(|v| *v == [0.0, 0.0]), "a force appeared between separated pieces");
     // And at 0.999 d_c they do touch (so the test above can fail).
     let (s, p) = two_blocks(0.999);
     let mut c = Contact::new(&s.x, &s.cells, &s.mass, p).unwrap();
@@ -94,10 +85,7 @@ fn pair(rng: &mut Rng, friction: f64) -> Pair {
     let c = [0.5 * (a[0] + b[0]) - nrm[0], 0.5 * (a[1] + b[1]) - nrm[1]];
     let t = rng.range(0.05, 0.95);
     let g = rng.range(0.01, 0.099);
-    let p = [
-        a[0] + t * (b[0] - a[0]) + g * nrm[0],
-        a[1] + t * (b[1] - a[1]) + g * nrm[1],
-    ];
+    let p = [a[0] + t * (b[0] - a[0]) + g * nrm[0], a[1] + t * (b[1] - a[1]) + g * nrm[1]];
     let x = vec![a, b, c, p];
     let v: Vec<[f64; 2]> = (0..4).map(|_| [rng.range(-3.0, 3.0), rng.range(-3.0, 3.0)]).collect();
     let m: Vec<f64> = (0..4).map(|_| rng.range(0.5, 5.0)).collect();
@@ -126,9 +114,7 @@ fn node_edge_pair_conserves_momentum_to_round_off() {
             // The normal force acts along the line between the node and its contact point:
             // no net torque either (about the node's position, scale force x size).
             let o = x[3];
-            let torque: f64 = (0..4)
-                .map(|i| (x[i][0] - o[0]) * f[i][1] - (x[i][1] - o[1]) * f[i][0])
-                .sum();
+            let torque: f64 = (0..4).map(|i| (x[i][0] - o[0]) * f[i][1] - (x[i][1] - o[1]) * f[i][0]).sum();
             assert!(torque.abs() <= 1e-13 * scale * 2.0, "case {case}: net torque {torque}");
         } else {
             assert!(step.friction_work >= 0.0);
@@ -161,12 +147,7 @@ fn friction_opposes_sliding_and_is_capped_at_coulomb() {
     let mut f = vec![[0.0; 2]; 4];
     c.forces(&x, &v, dt, &mut f).unwrap();
     let c_t = 0.5 / ((1.0 + 0.36 + 0.16) * dt);
-    assert!(
-        (f[3][0] + c_t * 1e-3).abs() < 1e-9 * c_t * 1e-3,
-        "viscous {:?} vs {}",
-        f[3],
-        -c_t * 1e-3
-    );
+    assert!((f[3][0] + c_t * 1e-3).abs() < 1e-9 * c_t * 1e-3, "viscous {:?} vs {}", f[3], -c_t * 1e-3);
 }
 
 #[test]
@@ -195,10 +176,7 @@ fn surfaces_follow_the_pieces() {
         let mid = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])];
         let n = [b[1] - a[1], -(b[0] - a[0])];
         let centre = if e.piece == p[0] { [0.005, 0.01] } else { [0.03, 0.01] };
-        assert!(
-            (mid[0] - centre[0]) * n[0] + (mid[1] - centre[1]) * n[1] > 0.0,
-            "edge {e:?} points inwards"
-        );
+        assert!((mid[0] - centre[0]) * n[0] + (mid[1] - centre[1]) * n[1] > 0.0, "edge {e:?} points inwards");
     }
     // Every node is on a surface except the one interior node of the right piece, (3, 1).
     assert_eq!(c.surface_nodes().len(), s.x.len() - 1);
@@ -235,11 +213,7 @@ fn same_inputs_give_the_same_bits() {
     let (f2, s2) = run();
     assert!(s1.active > 0);
     assert_eq!(s1, s2);
-    assert!(
-        f1.iter()
-            .zip(&f2)
-            .all(|(a, b)| a[0].to_bits() == b[0].to_bits() && a[1].to_bits() == b[1].to_bits())
-    );
+    assert!(f1.iter().zip(&f2).all(|(a, b)| a[0].to_bits() == b[0].to_bits() && a[1].to_bits() == b[1].to_bits()));
     // The flat interface gives the same bits too.
     let mut c = Contact::new(&s.x, &s.cells, &s.mass, p).unwrap();
     c.set_pieces(&s.pieces()).unwrap();
@@ -259,14 +233,8 @@ fn bad_inputs_are_errors_not_panics() {
     assert_eq!(c.forces(&[], &[], 1e-3, &mut []).unwrap(), Default::default());
     // Shapes and values.
     let x = vec![[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.5, -0.05]];
-    assert!(matches!(
-        Contact::new(&x, &[[0usize, 1, 9]], &[1.0; 4], p),
-        Err(ContactError::NodeIndex { node: 9, .. })
-    ));
-    assert!(matches!(
-        Contact::new(&x, &[vec![0usize, 1]], &[1.0; 4], p),
-        Err(ContactError::CellSize { len: 2, .. })
-    ));
+    assert!(matches!(Contact::new(&x, &[[0usize, 1, 9]], &[1.0; 4], p), Err(ContactError::NodeIndex { node: 9, .. })));
+    assert!(matches!(Contact::new(&x, &[vec![0usize, 1]], &[1.0; 4], p), Err(ContactError::CellSize { len: 2, .. })));
     assert!(matches!(
         Contact::new(&x, &[[0usize, 1, 2]], &[1.0; 3], p),
         Err(ContactError::Length { what: "mass", .. })
@@ -277,10 +245,7 @@ fn bad_inputs_are_errors_not_panics() {
     ));
     let mut xn = x.clone();
     xn[2][1] = f64::NAN;
-    assert!(matches!(
-        Contact::new(&xn, &[[0usize, 1, 2]], &[1.0; 4], p),
-        Err(ContactError::Value { index: 2, .. })
-    ));
+    assert!(matches!(Contact::new(&xn, &[[0usize, 1, 2]], &[1.0; 4], p), Err(ContactError::Value { index: 2, .. })));
     assert!(matches!(
         Contact::new(&x, &[[0usize, 1, 2]], &[1.0; 4], ContactParams::new(-1.0, 1.0, 0.0)),
         Err(ContactError::Parameter { .. })
@@ -290,33 +255,13 @@ fn bad_inputs_are_errors_not_panics() {
     c.set_pieces(&[0, 0, 0, 1]).unwrap();
     let v = vec![[0.0; 2]; 4];
     let mut f = vec![[0.0; 2]; 4];
-    assert!(matches!(
-        c.forces(&x[..3], &v, 1e-3, &mut f),
-        Err(ContactError::Length { what: "positions", .. })
-    ));
-    assert!(matches!(
-        c.forces(&x, &v, 0.0, &mut f),
-        Err(ContactError::Parameter { name: "dt", .. })
-    ));
+    assert!(matches!(c.forces(&x[..3], &v, 1e-3, &mut f), Err(ContactError::Length { what: "positions", .. })));
+    assert!(matches!(c.forces(&x, &v, 0.0, &mut f), Err(ContactError::Parameter { name: "dt", .. })));
     // NaN position of a surface node: an error naming it, nothing added.
-    assert!(matches!(
-        c.forces(&xn, &v, 1e-3, &mut f),
-        Err(ContactError::NonFinite {
-            what: "position",
-            node: 2,
-            ..
-        })
-    ));
+    assert!(matches!(c.forces(&xn, &v, 1e-3, &mut f), Err(ContactError::NonFinite { what: "position", node: 2, .. })));
     let mut vn = v.clone();
     vn[3][0] = f64::INFINITY;
-    assert!(matches!(
-        c.forces(&x, &vn, 1e-3, &mut f),
-        Err(ContactError::NonFinite {
-            what: "velocity",
-            node: 3,
-            ..
-        })
-    ));
+    assert!(matches!(c.forces(&x, &vn, 1e-3, &mut f), Err(ContactError::NonFinite { what: "velocity", node: 3, .. })));
     assert!(f.iter().all(|v| *v == [0.0, 0.0]));
     // Zero-length edge (a and b on top of each other): skipped and counted, no NaN.
     let mut xz = x.clone();
@@ -407,10 +352,6 @@ fn a_loose_node_over_a_junction_feels_one_contact() {
     let mut f = vec![[0.0; 2]; 5];
     let step = c.forces(&x, &[[0.0; 2]; 5], 1e-3, &mut f).unwrap();
     let want = 1e5 * (0.1 - 0.06);
-    assert!(
-        (f[4][1] + want).abs() < 1e-9 * want && f[4][0].abs() < 1e-12,
-        "{:?} vs {want}",
-        f[4]
-    );
+    assert!((f[4][1] + want).abs() < 1e-9 * want && f[4][0].abs() < 1e-12, "{:?} vs {want}", f[4]);
     assert!((step.energy - 0.5 * 1e5 * 0.04 * 0.04).abs() < 1e-9);
 }

@@ -35,21 +35,14 @@ fn l_shape() -> (Scene, Vec<[f64; 2]>) {
     s.cells.retain(|c| !removed(centroid(c, &x0)));
     let in_cells = |i: usize, cells: &[[usize; 3]]| cells.iter().any(|c| c.contains(&i));
     let cells = s.cells.clone();
-    s.bonds
-        .retain(|b| cells.iter().any(|c| c.contains(&b.n[0]) && c.contains(&b.n[1])));
+    s.bonds.retain(|b| cells.iter().any(|c| c.contains(&b.n[0]) && c.contains(&b.n[1])));
     for i in 0..s.x.len() {
         if !in_cells(i, &cells) {
             s.x[i][0] += 10.0;
         }
     }
-    let outline = vec![
-        [0.0, 0.0],
-        [4.0 * H, 0.0],
-        [4.0 * H, 2.0 * H],
-        [2.0 * H, 2.0 * H],
-        [2.0 * H, 4.0 * H],
-        [0.0, 4.0 * H],
-    ];
+    let outline =
+        vec![[0.0, 0.0], [4.0 * H, 0.0], [4.0 * H, 2.0 * H], [2.0 * H, 2.0 * H], [2.0 * H, 4.0 * H], [0.0, 4.0 * H]];
     (s, outline)
 }
 
@@ -163,9 +156,7 @@ fn behind_a_face_across_the_end_of_its_slab_the_energy_is_continuous() {
     let dc = dc_of_l();
     let n = 10_000;
     let (x0, x1) = (3.0 * H, 2.0 * H - 0.8 * dc);
-    let path: Vec<[f64; 2]> = (0..=n)
-        .map(|i| [x0 + (x1 - x0) * i as f64 / n as f64, 2.0 * H - 0.3 * dc])
-        .collect();
+    let path: Vec<[f64; 2]> = (0..=n).map(|i| [x0 + (x1 - x0) * i as f64 / n as f64, 2.0 * H - 0.3 * dc]).collect();
     let (e_max, _, worst) = walk(&path);
     println!("behind the floor, past its slab: largest energy {e_max:.3} contacts, worst step {worst:.2e}");
     assert!(e_max > 1.0);

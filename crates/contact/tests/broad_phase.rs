@@ -55,11 +55,8 @@ fn grid_finds_exactly_the_brute_force_pairs() {
     for seed in 0..300 {
         let mut rng = Rng(seed);
         // Odd seeds mostly broken, for loose nodes (node pairs are only between those).
-        let (x, cells, piece) = if seed % 2 == 0 {
-            random_scene(&mut rng)
-        } else {
-            random_scene_broken(&mut rng, 0.7, 1.0)
-        };
+        let (x, cells, piece) =
+            if seed % 2 == 0 { random_scene(&mut rng) } else { random_scene_broken(&mut rng, 0.7, 1.0) };
         let p = params(&mut rng);
         let mass = vec![1.0; x.len()];
         let mut c = Contact::new(&x, &cells, &mass, p).unwrap();
@@ -96,22 +93,12 @@ fn grid_finds_exactly_the_brute_force_pairs() {
             want_e.iter().map(|&(i, _, k)| [i, k]).collect::<Vec<_>>(),
             "seed {seed}: node-edge pairs differ"
         );
-        assert_eq!(
-            got_v,
-            want_v.iter().copied().collect::<Vec<_>>(),
-            "seed {seed}: node-node pairs differ"
-        );
+        assert_eq!(got_v, want_v.iter().copied().collect::<Vec<_>>(), "seed {seed}: node-node pairs differ");
         total.0 += got_e.len();
         total.1 += got_v.len();
     }
-    println!(
-        "300 seeds: {} node-edge and {} node-node candidates, all equal to brute force",
-        total.0, total.1
-    );
-    assert!(
-        total.0 > 1000 && total.1 > 1000,
-        "the configurations were too sparse to test anything: {total:?}"
-    );
+    println!("300 seeds: {} node-edge and {} node-node candidates, all equal to brute force", total.0, total.1);
+    assert!(total.0 > 1000 && total.1 > 1000, "the configurations were too sparse to test anything: {total:?}");
 }
 
 #[test]
@@ -136,16 +123,10 @@ fn surfaces_match_their_definition() {
                 e.1 += full(t) as usize;
             }
         }
-        let want: BTreeSet<[usize; 2]> = uses
-            .iter()
-            .filter(|(e, u)| piece[e[0]] == piece[e[1]] && u.1 < 2)
-            .map(|(e, _)| *e)
-            .collect();
-        let got: BTreeSet<[usize; 2]> = c
-            .surface_edges()
-            .iter()
-            .map(|e| [e.nodes[0].min(e.nodes[1]), e.nodes[0].max(e.nodes[1])])
-            .collect();
+        let want: BTreeSet<[usize; 2]> =
+            uses.iter().filter(|(e, u)| piece[e[0]] == piece[e[1]] && u.1 < 2).map(|(e, _)| *e).collect();
+        let got: BTreeSet<[usize; 2]> =
+            c.surface_edges().iter().map(|e| [e.nodes[0].min(e.nodes[1]), e.nodes[0].max(e.nodes[1])]).collect();
         assert_eq!(got, want, "seed {seed}");
         for e in c.surface_edges() {
             let u = uses[&[e.nodes[0].min(e.nodes[1]), e.nodes[0].max(e.nodes[1])]];
@@ -168,9 +149,7 @@ fn stale_list_within_half_the_skin_gives_the_bits_of_a_fresh_one() {
         if !c.is_active() {
             continue;
         }
-        let v0: Vec<[f64; 2]> = (0..x.len())
-            .map(|_| [rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)])
-            .collect();
+        let v0: Vec<[f64; 2]> = (0..x.len()).map(|_| [rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)]).collect();
         let dt = 1e-3;
         let mut f = vec![[0.0; 2]; x.len()];
         assert!(c.forces(&x, &v0, dt, &mut f).unwrap().rebuilt);
@@ -214,13 +193,7 @@ fn stale_list_within_half_the_skin_gives_the_bits_of_a_fresh_one() {
         let z: Vec<[f64; 2]> = y
             .iter()
             .enumerate()
-            .map(|(i, q)| {
-                if i == cells[0][0] {
-                    [q[0] + 1.1 * p.skin, q[1]]
-                } else {
-                    *q
-                }
-            })
+            .map(|(i, q)| if i == cells[0][0] { [q[0] + 1.1 * p.skin, q[1]] } else { *q })
             .collect();
         if c.surface_nodes().contains(&(cells[0][0] as u32)) {
             assert!(c.forces(&z, &v, 1e-3, &mut f_stale).unwrap().rebuilt, "seed {seed}");
@@ -299,9 +272,7 @@ fn friction_never_adds_kinetic_energy_in_one_step() {
         p.friction = 1e6; // always in the viscous (stick) range: the hardest case
         p.friction_regularisation = if seed % 2 == 0 { 1.0 } else { 0.5 };
         let mass: Vec<f64> = (0..x.len()).map(|_| rng.range(0.1, 10.0)).collect();
-        let v: Vec<[f64; 2]> = (0..x.len())
-            .map(|_| [rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)])
-            .collect();
+        let v: Vec<[f64; 2]> = (0..x.len()).map(|_| [rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)]).collect();
         let dt = 1e-3;
         let mut with = Contact::new(&x, &cells, &mass, p).unwrap();
         with.set_pieces(&piece).unwrap();
@@ -315,24 +286,13 @@ fn friction_never_adds_kinetic_energy_in_one_step() {
         if step.active == 0 {
             continue;
         }
-        let ke = |v: &[[f64; 2]]| -> f64 {
-            (0..v.len())
-                .map(|i| 0.5 * mass[i] * (v[i][0].powi(2) + v[i][1].powi(2)))
-                .sum()
-        };
+        let ke =
+            |v: &[[f64; 2]]| -> f64 { (0..v.len()).map(|i| 0.5 * mass[i] * (v[i][0].powi(2) + v[i][1].powi(2))).sum() };
         let v1: Vec<[f64; 2]> = (0..x.len())
-            .map(|i| {
-                [
-                    v[i][0] + dt * (f1[i][0] - f0[i][0]) / mass[i],
-                    v[i][1] + dt * (f1[i][1] - f0[i][1]) / mass[i],
-                ]
-            })
+            .map(|i| [v[i][0] + dt * (f1[i][0] - f0[i][0]) / mass[i], v[i][1] + dt * (f1[i][1] - f0[i][1]) / mass[i]])
             .collect();
         let (k0, k1) = (ke(&v), ke(&v1));
-        assert!(
-            k1 <= k0 * (1.0 + 1e-12),
-            "seed {seed}: friction raised the kinetic energy from {k0} to {k1}"
-        );
+        assert!(k1 <= k0 * (1.0 + 1e-12), "seed {seed}: friction raised the kinetic energy from {k0} to {k1}");
         assert!(step.friction_work >= 0.0);
         assert!(k1 < k0, "seed {seed}: friction did nothing");
         checked += 1;

@@ -56,8 +56,5 @@ fn cost_per_node_is_flat_from_1e4_to_1e5_nodes() {
     // The work per node is the same at both sizes (up to the lattice's border, 3 %): the
     // grid adds no per-pair search cost that grows with n.
     let (a, b) = (per_node[0], per_node[1]);
-    assert!(
-        (a.0 - b.0).abs() < 0.05 * b.0 && (a.1 - b.1).abs() < 0.05 * b.1,
-        "{per_node:?}"
-    );
+    assert!((a.0 - b.0).abs() < 0.05 * b.0 && (a.1 - b.1).abs() < 0.05 * b.1, "{per_node:?}");
 }

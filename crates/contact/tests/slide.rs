@@ -56,10 +56,7 @@ fn frictionless_block_keeps_its_speed_over_a_long_slide() {
     );
     assert!(x_end - 0.1 > 1.95, "the block did not slide far: {}", x_end - 0.1);
     // It rested on the floor the whole time (gravity holds it; no bounce off a bump).
-    assert!(
-        in_contact as f64 > 0.99 * steps as f64,
-        "in contact {in_contact} of {steps} steps"
-    );
+    assert!(in_contact as f64 > 0.99 * steps as f64, "in contact {in_contact} of {steps} steps");
     // Tolerance 2 % (the brief): with normals exactly perpendicular to the face, only the
     // block's rocking (a tilt of its bottom face, 1e-7 rad here) couples normal to
     // tangential force; a bump at every junction would cost a fraction of the speed per
@@ -112,10 +109,7 @@ fn block_sliding_with_friction_decelerates_at_mu_g() {
     assert!(vend[0].abs() < 1e-3, "still moving at {}", vend[0]);
     // The friction work accounts for the kinetic energy lost, within 1 % of it (the work is
     // summed with the half-step velocities, first order in dt).
-    assert!(
-        balance.abs() < 0.01,
-        "energy balance off by {balance} of the initial kinetic energy"
-    );
+    assert!(balance.abs() < 0.01, "energy balance off by {balance} of the initial kinetic energy");
 }
 
 #[test]
@@ -145,11 +139,7 @@ fn point_masses_slide_over_edge_junctions_without_bumps() {
     let pts: Vec<usize> = (0..5)
         .map(|k| {
             let (u, w) = (0.05 + 0.013 * k as f64, dc - depth);
-            s.add_point(
-                [u * t[0] + w * nrm[0], u * t[1] + w * nrm[1]],
-                [v0 * t[0], v0 * t[1]],
-                m,
-            )
+            s.add_point([u * t[0] + w * nrm[0], u * t[1] + w * nrm[1]], [v0 * t[0], v0 * t[1]], m)
         })
         .collect();
     let mut params = s.default_params(0.0);

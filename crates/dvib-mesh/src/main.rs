@@ -41,9 +41,8 @@ fn run(args: Args) -> Result<(), StageError> {
         .arg(&raw_path)
         .output();
     let raw = (|| {
-        let out = result.map_err(|e| {
-            StageError::run(format!("cannot run {} ({e}); run `make deps`", args.gmsh.display()))
-        })?;
+        let out = result
+            .map_err(|e| StageError::run(format!("cannot run {} ({e}); run `make deps`", args.gmsh.display())))?;
         if !out.status.success() {
             let text = String::from_utf8_lossy(&out.stderr).to_string() + &String::from_utf8_lossy(&out.stdout);
             let first = text.lines().find(|l| l.contains("Error")).unwrap_or(text.trim());

@@ -60,6 +60,9 @@ pub struct CalibrationSummary {
     pub merged: usize,
 }
 
+/// One cell's bond before merging: nodes i < j, kind, law key, l0, k, cell tag, material.
+type RawBond = (usize, usize, BondKind, u64, f64, f64, usize, usize);
+
 /// Signed area (m^2) of a cell's polygon.
 pub fn polygon_area(points: &[[f64; 2]], nodes: &[usize]) -> f64 {
     let n = nodes.len();
@@ -91,7 +94,7 @@ pub fn calibrate(
     let mut model_cells = Vec::with_capacity(cells.len());
     // Every cell's bonds, then merged by sorting: identical bonds (same node pair, kind and
     // law) end up adjacent, in an order that does not depend on hashing.
-    let mut raw: Vec<(usize, usize, BondKind, u64, f64, f64, usize, usize)> = Vec::with_capacity(cells.len() * 3);
+    let mut raw: Vec<RawBond> = Vec::with_capacity(cells.len() * 3);
     let mut summary = CalibrationSummary::default();
     for c in cells {
         if let Some(&node) = c.nodes.iter().find(|&&i| i >= n) {
@@ -134,9 +137,9 @@ pub fn calibrate(
                 };
                 let e = match kind {
                     BondKind::Intra => m.e_intra,
-                    BondKind::Inter => m
-                        .e_inter
-                        .ok_or(CalibrationError::MissingInterLaw { tag: c.tag, material: c.material })?,
+                    BondKind::Inter => {
+                        m.e_inter.ok_or(CalibrationError::MissingInterLaw { tag: c.tag, material: c.material })?
+                    }
                 };
                 let l0 = (points[j][0] - points[i][0]).hypot(points[j][1] - points[i][1]);
                 if !(l0 > 0.0) {

@@ -92,7 +92,8 @@ impl Model {
         for b in &self.bonds {
             *per_pair.entry(b.nodes).or_default() += 1;
         }
-        let index: std::collections::HashMap<usize, usize> = self.cells.iter().enumerate().map(|(i, c)| (c.tag, i)).collect();
+        let index: std::collections::HashMap<usize, usize> =
+            self.cells.iter().enumerate().map(|(i, c)| (c.tag, i)).collect();
         self.bonds
             .iter()
             .map(|bond| {

@@ -153,11 +153,7 @@ impl BondPotential for Elastobrittle {
 
     #[inline]
     fn tangent_factor(&self, d: f64, state: BondState) -> f64 {
-        if state.is_intact() || d < 0.0 {
-            1.0
-        } else {
-            0.0
-        }
+        if state.is_intact() || d < 0.0 { 1.0 } else { 0.0 }
     }
 
     #[inline]
@@ -173,9 +169,9 @@ impl BondPotential for Elastobrittle {
 
     fn validate(&self) -> Result<(), String> {
         match self.beta {
-            Some(beta) if !(beta.is_finite() && beta >= 1.0) => Err(format!(
-                "beta must be a finite number >= 1 (or null), got {beta}"
-            )),
+            Some(beta) if !(beta.is_finite() && beta >= 1.0) => {
+                Err(format!("beta must be a finite number >= 1 (or null), got {beta}"))
+            }
             _ => Ok(()),
         }
     }
@@ -286,11 +282,7 @@ impl Exponential {
 impl BondPotential for Exponential {
     #[inline]
     fn update_state(&self, d: f64, state: BondState) -> BondState {
-        if state.is_intact() && d >= self.failure * self.dc {
-            BondState::Failed
-        } else {
-            state
-        }
+        if state.is_intact() && d >= self.failure * self.dc { BondState::Failed } else { state }
     }
 
     #[inline]
@@ -300,11 +292,7 @@ impl BondPotential for Exponential {
 
     #[inline]
     fn tangent_factor(&self, d: f64, state: BondState) -> f64 {
-        if !state.is_intact() && d >= 0.0 {
-            0.0
-        } else {
-            self.dg(d)
-        }
+        if !state.is_intact() && d >= 0.0 { 0.0 } else { self.dg(d) }
     }
 
     #[inline]
@@ -319,24 +307,16 @@ impl BondPotential for Exponential {
 
     fn validate(&self) -> Result<(), String> {
         if !(self.dc.is_finite() && self.dc > 0.0) {
-            return Err(format!(
-                "B - 1 (dc) must be a finite number > 0, got {}",
-                self.dc
-            ));
+            return Err(format!("B - 1 (dc) must be a finite number > 0, got {}", self.dc));
         }
         if let Some(m) = self.cap {
             // e^m overflows past m ~ 709; anything near that is not a cap.
             if !(m.is_finite() && (0.0..=700.0).contains(&m)) {
-                return Err(format!(
-                    "compression_cap must be in [0, 700] (or null), got {m}"
-                ));
+                return Err(format!("compression_cap must be in [0, 700] (or null), got {m}"));
             }
         }
         if !(self.failure.is_finite() && self.failure > 0.0) {
-            return Err(format!(
-                "failure_factor must be a finite number > 0, got {}",
-                self.failure
-            ));
+            return Err(format!("failure_factor must be a finite number > 0, got {}", self.failure));
         }
         Ok(())
     }

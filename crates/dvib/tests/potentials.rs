@@ -29,10 +29,7 @@ fn check_derivatives(law: &dyn BondPotential, d: f64, state: BondState, scale: f
     let tangent = law.tangent(K, L0, d, state);
     let fscale = K * L0 * d.abs().max(scale);
     let tol_f = 1e-7 * (force.abs() + fscale);
-    assert!(
-        (fd_force - force).abs() <= tol_f,
-        "force != dE/dl at D = {d} ({state:?}): {force} vs {fd_force}"
-    );
+    assert!((fd_force - force).abs() <= tol_f, "force != dE/dl at D = {d} ({state:?}): {force} vs {fd_force}");
     let tol_t = 1e-7 * (tangent.abs() + K);
     assert!(
         (fd_tangent - tangent).abs() <= tol_t,
@@ -50,15 +47,7 @@ fn exponential_derivatives_across_peak_cap_and_failure() {
     for cap in [Some(1.0), Some(0.0), Some(2.5), None] {
         let law = exp_law(dc, cap, 10.0);
         // Across the peak (D = dc), the cap (D = -m dc, when capped) and up to failure.
-        let mut points = vec![
-            -3.0 * dc,
-            -1.3 * dc,
-            -0.5 * dc,
-            1e-4,
-            0.5 * dc,
-            0.999 * dc,
-            dc,
-        ];
+        let mut points = vec![-3.0 * dc, -1.3 * dc, -0.5 * dc, 1e-4, 0.5 * dc, 0.999 * dc, dc];
         points.extend([1.001 * dc, 2.0 * dc, 5.0 * dc, 9.99 * dc]);
         if let Some(m) = cap {
             points.extend([-m * dc - 1e-4 * dc, -m * dc + 1e-4 * dc, -m * dc - 0.5 * dc]);
@@ -79,10 +68,7 @@ fn exponential_derivatives_across_peak_cap_and_failure() {
 #[test]
 fn elastobrittle_derivatives_near_breakage() {
     let beta = 1.001;
-    for law in [
-        BondLaw::Elastobrittle { beta: Some(beta) },
-        BondLaw::Elastobrittle { beta: None },
-    ] {
+    for law in [BondLaw::Elastobrittle { beta: Some(beta) }, BondLaw::Elastobrittle { beta: None }] {
         for d in [-0.01, -1e-4, 1e-4, 0.5e-3, 0.999e-3, 0.9999e-3] {
             check_derivatives(&law, d, BondState::Intact, 1e-3);
         }
@@ -118,16 +104,9 @@ fn exponential_peak_is_at_dc_with_fmax_k_l0_dc_over_e() {
         // The maximum of a smooth function is flat: f(d) = fmax (1 - O((d - dc)^2)), so a
         // golden search finds the location only to about sqrt(eps) ~ 1e-8 relative; the value
         // to round-off.
-        assert!(
-            (d_peak / dc - 1.0).abs() < 1e-6,
-            "peak at {d_peak}, expected {dc}"
-        );
+        assert!((d_peak / dc - 1.0).abs() < 1e-6, "peak at {d_peak}, expected {dc}");
         let fmax = K * L0 * dc / std::f64::consts::E;
-        assert!(
-            (f(d_peak) / fmax - 1.0).abs() < 1e-12,
-            "fmax {} vs {fmax}",
-            f(d_peak)
-        );
+        assert!((f(d_peak) / fmax - 1.0).abs() < 1e-12, "fmax {} vs {fmax}", f(d_peak));
         // The analytic maximum itself.
         assert!((f(dc) / fmax - 1.0).abs() < 1e-14);
     }
@@ -150,10 +129,7 @@ fn exponential_cohesive_energy_is_k_l0_squared_dc_squared() {
     }
     let integral = s * h / 3.0 * L0;
     let expected = K * L0 * L0 * dc * dc;
-    assert!(
-        (integral / expected - 1.0).abs() < 1e-9,
-        "{integral} vs {expected}"
-    );
+    assert!((integral / expected - 1.0).abs() < 1e-9, "{integral} vs {expected}");
     // The energy function agrees at the far end, and at the failure strain n = 10 it has
     // released 1 - 11 e^-10 = 99.95 % of it.
     let e60 = law.energy(K, L0, b, BondState::Intact);
@@ -166,11 +142,7 @@ fn exponential_cohesive_energy_is_k_l0_squared_dc_squared() {
 fn energy_has_no_cancellation_at_small_strain() {
     // G(D) = D^2 / 2 - D^3 / (3 dc) + ... : at D = 1e-8 dc the closed form would lose all
     // digits; the series keeps them.
-    let law = Exponential {
-        dc: 0.02,
-        cap: Some(1.0),
-        failure: 10.0,
-    };
+    let law = Exponential { dc: 0.02, cap: Some(1.0), failure: 10.0 };
     for x in [1e-8, 1e-4, -1e-4, 0.049, 0.051, -0.049, -0.051] {
         let d = x * 0.02;
         let g = law.energy_factor(d, BondState::Intact);
@@ -181,10 +153,7 @@ fn energy_has_no_cancellation_at_small_strain() {
         } else {
             0.02 * 0.02 * (-(-x).exp_m1() - x * (-x).exp())
         };
-        assert!(
-            (g / reference - 1.0).abs() < 1e-12,
-            "x = {x}: {g} vs {reference}"
-        );
+        assert!((g / reference - 1.0).abs() < 1e-12, "x = {x}: {g} vs {reference}");
     }
 }
 
@@ -195,20 +164,11 @@ fn cap_is_c1_and_bounds_the_tangent() {
         let law = exp_law(dc, Some(m), 10.0);
         let d = -m * dc;
         let eps = 1e-9 * dc;
-        let (fl, fr) = (
-            law.force(K, L0, d - eps, BondState::Intact),
-            law.force(K, L0, d + eps, BondState::Intact),
-        );
-        let (tl, tr) = (
-            law.tangent(K, L0, d - eps, BondState::Intact),
-            law.tangent(K, L0, d + eps, BondState::Intact),
-        );
+        let (fl, fr) = (law.force(K, L0, d - eps, BondState::Intact), law.force(K, L0, d + eps, BondState::Intact));
+        let (tl, tr) = (law.tangent(K, L0, d - eps, BondState::Intact), law.tangent(K, L0, d + eps, BondState::Intact));
         // Force jumps by at most tangent * 2 eps; tangent by at most |g''| * 2 eps ~ 1e-9.
         assert!((fl - fr).abs() <= 3.0 * eps * L0 * tl.abs().max(K));
-        assert!(
-            (tl - tr).abs() <= 1e-7 * tl.abs().max(K),
-            "tangent jump at the cap m = {m}: {tl} vs {tr}"
-        );
+        assert!((tl - tr).abs() <= 1e-7 * tl.abs().max(K), "tangent jump at the cap m = {m}: {tl} vs {tr}");
         let kmax = law.max_tangent(K).unwrap();
         assert!((kmax / (K * m.exp() * (1.0 + m)) - 1.0).abs() < 1e-15);
         // No reachable strain exceeds it (scan from deep compression to past failure).
@@ -220,24 +180,15 @@ fn cap_is_c1_and_bounds_the_tangent() {
         }
     }
     assert_eq!(exp_law(dc, None, 10.0).max_tangent(K), None);
-    assert_eq!(
-        BondLaw::Elastobrittle { beta: Some(1.01) }.max_tangent(K),
-        Some(K)
-    );
-    assert_eq!(
-        BondLaw::Elastobrittle { beta: None }.max_tangent(K),
-        Some(K)
-    );
+    assert_eq!(BondLaw::Elastobrittle { beta: Some(1.01) }.max_tangent(K), Some(K));
+    assert_eq!(BondLaw::Elastobrittle { beta: None }.max_tangent(K), Some(K));
 }
 
 /// Drives one bond through a strain history with `step` (the solvers' path) and returns the
 /// forces.
 fn drive(law: &dyn BondPotential, history: &[f64]) -> (Vec<f64>, BondState) {
     let mut state = BondState::Intact;
-    let f = history
-        .iter()
-        .map(|&d| K * L0 * law.step(d, &mut state))
-        .collect();
+    let f = history.iter().map(|&d| K * L0 * law.step(d, &mut state)).collect();
     (f, state)
 }
 
@@ -245,26 +196,12 @@ fn drive(law: &dyn BondPotential, history: &[f64]) -> (Vec<f64>, BondState) {
 fn broken_and_failed_bonds_never_carry_tension_again() {
     let dc = 0.01;
     let cases: [(BondLaw, f64, BondState); 2] = [
-        (
-            BondLaw::Elastobrittle { beta: Some(1.002) },
-            0.0021,
-            BondState::Broken,
-        ),
+        (BondLaw::Elastobrittle { beta: Some(1.002) }, 0.0021, BondState::Broken),
         (exp_law(dc, Some(1.0), 10.0), 10.0 * dc, BondState::Failed),
     ];
     for (law, past, expected) in cases {
         // Stretch past the limit, compress hard, re-stretch below and above the limit.
-        let history = [
-            0.0,
-            0.5 * past,
-            past,
-            -0.5 * past,
-            -3.0 * past,
-            0.1 * past,
-            0.5 * past,
-            2.0 * past,
-            -1e-3,
-        ];
+        let history = [0.0, 0.5 * past, past, -0.5 * past, -3.0 * past, 0.1 * past, 0.5 * past, 2.0 * past, -1e-3];
         let (f, state) = drive(&law, &history);
         assert_eq!(state, expected);
         assert!(f[1] > 0.0, "intact below the limit carries tension");
@@ -287,20 +224,10 @@ fn broken_and_failed_bonds_never_carry_tension_again() {
 fn elastobrittle_breaks_strictly_past_beta_minus_one_and_exponential_at_n_dc() {
     let law = Elastobrittle { beta: Some(1.5) };
     assert_eq!(law.update_state(0.5, BondState::Intact), BondState::Intact);
-    assert_eq!(
-        law.update_state(0.5 + 1e-12, BondState::Intact),
-        BondState::Broken
-    );
-    let law = Exponential {
-        dc: 0.1,
-        cap: Some(1.0),
-        failure: 10.0,
-    };
+    assert_eq!(law.update_state(0.5 + 1e-12, BondState::Intact), BondState::Broken);
+    let law = Exponential { dc: 0.1, cap: Some(1.0), failure: 10.0 };
     let nd = 10.0 * 0.1;
-    assert_eq!(
-        law.update_state(nd * (1.0 - 1e-12), BondState::Intact),
-        BondState::Intact
-    );
+    assert_eq!(law.update_state(nd * (1.0 - 1e-12), BondState::Intact), BondState::Intact);
     assert_eq!(law.update_state(nd, BondState::Intact), BondState::Failed);
     // Irreversible: never back to intact.
     for s in [BondState::Broken, BondState::Failed] {
@@ -315,11 +242,7 @@ fn beta_none_never_breaks_at_any_strain() {
     let mut state = BondState::Intact;
     for i in 0..=4000 {
         // -1 < D up to 1e6, log-spaced in tension.
-        let d = if i < 1000 {
-            -0.999 + i as f64 * 1e-3
-        } else {
-            10f64.powf((i - 2000) as f64 / 333.0)
-        };
+        let d = if i < 1000 { -0.999 + i as f64 * 1e-3 } else { 10f64.powf((i - 2000) as f64 / 333.0) };
         let g = law.step(d, &mut state);
         assert_eq!(state, BondState::Intact, "broke at D = {d}");
         assert_eq!(g, d);
@@ -352,38 +275,12 @@ fn step_equals_update_then_force() {
 
 #[test]
 fn validation_names_bad_parameters() {
-    assert!(
-        BondLaw::Elastobrittle { beta: Some(0.9) }
-            .validate()
-            .unwrap_err()
-            .contains("beta")
-    );
-    assert!(
-        BondLaw::Elastobrittle {
-            beta: Some(f64::NAN)
-        }
-        .validate()
-        .is_err()
-    );
+    assert!(BondLaw::Elastobrittle { beta: Some(0.9) }.validate().unwrap_err().contains("beta"));
+    assert!(BondLaw::Elastobrittle { beta: Some(f64::NAN) }.validate().is_err());
     assert!(BondLaw::Elastobrittle { beta: None }.validate().is_ok());
-    assert!(
-        exp_law(0.0, Some(1.0), 10.0)
-            .validate()
-            .unwrap_err()
-            .contains("dc")
-    );
-    assert!(
-        exp_law(0.1, Some(-1.0), 10.0)
-            .validate()
-            .unwrap_err()
-            .contains("compression_cap")
-    );
-    assert!(
-        exp_law(0.1, Some(1.0), 0.0)
-            .validate()
-            .unwrap_err()
-            .contains("failure_factor")
-    );
+    assert!(exp_law(0.0, Some(1.0), 10.0).validate().unwrap_err().contains("dc"));
+    assert!(exp_law(0.1, Some(-1.0), 10.0).validate().unwrap_err().contains("compression_cap"));
+    assert!(exp_law(0.1, Some(1.0), 0.0).validate().unwrap_err().contains("failure_factor"));
     assert!(exp_law(0.1, None, 10.0).validate().is_ok());
     assert_eq!(BondState::from_code(2), Some(BondState::Failed));
     assert_eq!(BondState::from_code(3), None);

@@ -122,7 +122,11 @@ impl Layout {
             let want = &model_mesh.elements[self.element_index.get(*t).expect("own tag")].nodes;
             match elements.get(*t) {
                 Some(e) if &state.elements[e].nodes == want => {}
-                Some(_) => return Err(format!("element {t} joins other nodes than bond {t} of the model: it is not a state of this model")),
+                Some(_) => {
+                    return Err(format!(
+                        "element {t} joins other nodes than bond {t} of the model: it is not a state of this model"
+                    ));
+                }
                 None => {
                     return Err(format!(
                         "has no element {t}, a bond of the model ({} elements, the model has {}): it is not a state of this model",
@@ -248,21 +252,6 @@ impl Layout {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn dropped_fields_become_blank_lines() {
-        let text = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$ElementData\n1\n\"stress\"\n1\n0\n3\n0\n9\n0\n$EndElementData\n$NodeData\n1\n\"velocity\"\n1\n0\n3\n0\n3\n0\n$EndNodeData\n";
-        let out = drop_fields(text.to_string(), &FIELDS);
-        assert_eq!(out.len(), text.len());
-        assert_eq!(out.lines().count(), text.lines().count());
-        assert!(!out.contains("stress") && !out.contains("$ElementData") && out.contains("\"velocity\""));
-        assert!(out.lines().nth(3).unwrap().trim().is_empty());
-    }
-}
-
 /// The part of a model that a state file holds (an excavation removes cells, their nodes and
 /// some bonds): the model mesh restricted to the state's node and element tags, with its data
 /// blocks restricted alike; `true` when anything was removed.
@@ -309,4 +298,19 @@ pub fn lump_masses(model: &mut dvib::Model, s: &scenario::Scenario) {
         }
     }
     model.mass = mass;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dropped_fields_become_blank_lines() {
+        let text = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$ElementData\n1\n\"stress\"\n1\n0\n3\n0\n9\n0\n$EndElementData\n$NodeData\n1\n\"velocity\"\n1\n0\n3\n0\n3\n0\n$EndNodeData\n";
+        let out = drop_fields(text.to_string(), &FIELDS);
+        assert_eq!(out.len(), text.len());
+        assert_eq!(out.lines().count(), text.lines().count());
+        assert!(!out.contains("stress") && !out.contains("$ElementData") && out.contains("\"velocity\""));
+        assert!(out.lines().nth(3).unwrap().trim().is_empty());
+    }
 }

@@ -127,7 +127,11 @@ fn run(args: Args) -> Result<(), StageError> {
     let available = frames::frame_list(&state_mesh).map_err(dyn_err)?;
     let range = || {
         let list: Vec<String> = available.iter().map(|f| f.0.to_string()).collect();
-        if list.len() > 8 { format!("{} .. {} ({} frames)", list[0], list[list.len() - 1], list.len()) } else { list.join(", ") }
+        if list.len() > 8 {
+            format!("{} .. {} ({} frames)", list[0], list[list.len() - 1], list.len())
+        } else {
+            list.join(", ")
+        }
     };
     let check_frame = |k: i64| -> Result<i64, StageError> {
         if available.iter().any(|f| f.0 == k) {
@@ -152,7 +156,8 @@ fn run(args: Args) -> Result<(), StageError> {
     // The reported frame.
     let frame = layout.frame(&state_mesh, report_frame).map_err(dyn_err)?;
     let bad_model = |e: fragments::FragmentError| StageError::input(&args.model, e);
-    let fragmentation = fragments::fragments(&model, &frame.state, &frame.displacement, &frame.velocity).map_err(bad_model)?;
+    let fragmentation =
+        fragments::fragments(&model, &frame.state, &frame.displacement, &frame.velocity).map_err(bad_model)?;
     let mut splits = fragments::block_splits(&model, &fragmentation, block_count, args.smash_fraction)
         .map_err(|e| StageError::input(&args.blocks, e))?;
     let split_by_mesh = fragments::unflag_mesh_splits(&model, &frame.state, &mut splits).map_err(bad_model)?;
@@ -220,7 +225,8 @@ fn run(args: Args) -> Result<(), StageError> {
     stage::write_bytes_atomic(&beside("distribution.csv"), output::distribution_csv(&analysis).as_bytes())?;
     stage::write_bytes_atomic(&beside("fragments.png"), &strip_png)?;
     stage::write_bytes_atomic(&beside("distribution.png"), &dist_png)?;
-    let mut json = serde_json::to_string_pretty(&output::report_json(&analysis, block_count)).map_err(StageError::run)?;
+    let mut json =
+        serde_json::to_string_pretty(&output::report_json(&analysis, block_count)).map_err(StageError::run)?;
     json.push('\n');
     stage::write_bytes_atomic(&args.output, json.as_bytes())?;
     if !args.quiet {

@@ -125,7 +125,11 @@ fn compare(produced: &Path, golden: &Path) {
     let want = std::fs::read_to_string(golden)
         .unwrap_or_else(|_| panic!("{} is missing: run with UPDATE_GOLDENS=1", golden.display()));
     if got != want {
-        let line = got.lines().zip(want.lines()).position(|(a, b)| a != b).unwrap_or(got.lines().count().min(want.lines().count()));
+        let line = got
+            .lines()
+            .zip(want.lines())
+            .position(|(a, b)| a != b)
+            .unwrap_or(got.lines().count().min(want.lines().count()));
         panic!(
             "{} differs from {} at line {}:\n  got:  {}\n  want: {}\n(if the change is intended: UPDATE_GOLDENS=1, then review `git diff data/golden`)",
             produced.display(),
@@ -160,13 +164,19 @@ fn the_constructed_run_matches_its_goldens() {
     let flyer = list.iter().find(|f| f["blocks"].as_array().unwrap().is_empty()).unwrap();
     assert!((flyer["velocity"][1].as_f64().unwrap() - 10.0).abs() < 1e-12);
     assert!((flyer["mass"].as_f64().unwrap() - 0.096).abs() < 1e-15);
-    let freed = list.iter().find(|f| f["blocks"] == serde_json::json!([c]) && f["velocity"][0].as_f64().unwrap().hypot(f["velocity"][1].as_f64().unwrap()) > 1.0);
+    let freed = list.iter().find(|f| {
+        f["blocks"] == serde_json::json!([c])
+            && f["velocity"][0].as_f64().unwrap().hypot(f["velocity"][1].as_f64().unwrap()) > 1.0
+    });
     assert!(freed.is_some(), "block {c} flies off whole");
     assert!(r["distribution"]["x50"].as_f64().unwrap() > 0.0);
     assert!(r["distribution"]["rosin_rammler"]["n"].as_f64().unwrap() > 0.0);
     // The report has exactly the DESIGN.md keys (and the documented extras).
     let keys = |v: &serde_json::Value| v.as_object().unwrap().keys().cloned().collect::<Vec<_>>();
-    assert_eq!(keys(&r), ["blocks", "broken_bonds", "distribution", "fragments", "frame", "scenario", "smash_fraction", "time"]);
+    assert_eq!(
+        keys(&r),
+        ["blocks", "broken_bonds", "distribution", "fragments", "frame", "scenario", "smash_fraction", "time"]
+    );
     assert_eq!(keys(&r["fragments"]), ["count", "list"]);
     assert_eq!(keys(&list[0]), ["area", "blocks", "centroid", "id", "mass", "nodes", "size", "velocity"]);
     assert_eq!(keys(&r["blocks"]), ["count", "smashed", "smashed_ids", "split_by_mesh", "split_by_mesh_ids"]);
@@ -188,7 +198,11 @@ fn outputs_are_deterministic() {
     run_ok(&i, &dir.join("a"), &[]);
     run_ok(&i, &dir.join("b"), &[]);
     for name in OUTPUTS {
-        assert_eq!(std::fs::read(dir.join("a").join(name)).unwrap(), std::fs::read(dir.join("b").join(name)).unwrap(), "{name}");
+        assert_eq!(
+            std::fs::read(dir.join("a").join(name)).unwrap(),
+            std::fs::read(dir.join("b").join(name)).unwrap(),
+            "{name}"
+        );
     }
 }
 
@@ -227,10 +241,7 @@ fn the_pictures_have_their_size_and_show_the_fragments() {
     assert!(n >= 6, "5 fragment colours and the boundary lines at least, got {n}");
     assert!(ink > 0.05, "the strip is not blank: {ink}");
     // Every fragment's colour is in the last panel.
-    let last_panel: Vec<u8> = rgb
-        .chunks(3 * w as usize)
-        .flat_map(|row| row[3 * 1440..].to_vec())
-        .collect();
+    let last_panel: Vec<u8> = rgb.chunks(3 * w as usize).flat_map(|row| row[3 * 1440..].to_vec()).collect();
     for id in 0..5 {
         let c = report::picture::palette(id);
         assert!(last_panel.chunks(3).any(|p| p == c), "fragment {id} is drawn in its colour");
@@ -255,7 +266,10 @@ fn frame_and_smash_fraction_options() {
     let r = run_ok(&i, &dir.join("f1"), &["--frame", "1"]);
     assert_eq!((r["frame"].as_i64(), r["fragments"]["count"].as_u64()), (Some(1), Some(2)));
     // Two sizes (target, flyer): the law passes through both step middles.
-    let (xc, n) = (r["distribution"]["rosin_rammler"]["xc"].as_f64().unwrap(), r["distribution"]["rosin_rammler"]["n"].as_f64().unwrap());
+    let (xc, n) = (
+        r["distribution"]["rosin_rammler"]["xc"].as_f64().unwrap(),
+        r["distribution"]["rosin_rammler"]["n"].as_f64().unwrap(),
+    );
     let flyer_size = (4.0 * 0.01 * 0.004 / std::f64::consts::PI).sqrt();
     let p = 1.0 - (-(flyer_size / xc).powf(n)).exp();
     assert!((p - 0.5 * 0.096 / 1.056).abs() < 1e-9, "{p}");

@@ -1,9 +1,9 @@
 //! The blocks of every body: blocks.json's content (DESIGN.md field names), how it is made from
 //! a scenario, and the checks a hand-edited file must pass before nodes are assigned to it.
 
-use crate::{err, seeds, GeometryError};
-use scenario::polygon::{self, Point};
+use crate::{GeometryError, err, seeds};
 use scenario::Scenario;
+use scenario::polygon::{self, Point};
 use serde::{Deserialize, Serialize};
 
 /// One Voronoi block: a seed's cell clipped to its body (or one piece of it).
@@ -90,16 +90,16 @@ pub fn generate(s: &Scenario) -> Result<BlockSet, GeometryError> {
 /// are located (see `locate`).
 pub fn check(s: &Scenario, set: &BlockSet) -> Result<(), GeometryError> {
     if set.bodies.len() != s.bodies.len() {
-        return Err(err(
-            "bodies",
-            format!("{} bodies, but the scenario has {}", set.bodies.len(), s.bodies.len()),
-        ));
+        return Err(err("bodies", format!("{} bodies, but the scenario has {}", set.bodies.len(), s.bodies.len())));
     }
     let mut next_id = 0;
     for (bi, (bb, body)) in set.bodies.iter().zip(&s.bodies).enumerate() {
         let key = format!("bodies[{bi}]");
         if bb.name != body.name {
-            return Err(err(format!("{key}.name"), format!("'{}', but the scenario's body is '{}'", bb.name, body.name)));
+            return Err(err(
+                format!("{key}.name"),
+                format!("'{}', but the scenario's body is '{}'", bb.name, body.name),
+            ));
         }
         if body.blocks.is_none() && !bb.blocks.is_empty() {
             return Err(err(format!("{key}.blocks"), format!("body '{}' has no blocks in the scenario", body.name)));
@@ -129,7 +129,9 @@ pub fn check(s: &Scenario, set: &BlockSet) -> Result<(), GeometryError> {
             if (area - b.area).abs() > 1e-9 * area {
                 return Err(err(format!("{bk}.area"), format!("{} but its polygon has area {area}", b.area)));
             }
-            if let Some(p) = b.polygon.iter().find(|p| polygon::locate(**p, &body.polygon, tol) == polygon::Location::Outside) {
+            if let Some(p) =
+                b.polygon.iter().find(|p| polygon::locate(**p, &body.polygon, tol) == polygon::Location::Outside)
+            {
                 return Err(err(format!("{bk}.polygon"), format!("vertex {p:?} lies outside body '{}'", body.name)));
             }
             sum += area;

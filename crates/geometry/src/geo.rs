@@ -126,7 +126,10 @@ fn feature_points(f: &SizeField, s: &Scenario) -> Vec<Point> {
 ///   the curves matter, since the boundary is meshed first, from the field on the curves.
 ///   A Min field over the restricted fields is the background field: each body gets its own.
 fn fields(out: &mut String, s: &Scenario) {
-    let _ = writeln!(out, "\n// Mesh sizes from fields: one per body, restricted to the body, their Min in the background.");
+    let _ = writeln!(
+        out,
+        "\n// Mesh sizes from fields: one per body, restricted to the body, their Min in the background."
+    );
     let mut next = 1;
     let mut restricted = Vec::new();
     for (bi, body) in s.bodies.iter().enumerate() {
@@ -150,7 +153,13 @@ fn fields(out: &mut String, s: &Scenario) {
                 );
                 let _ = writeln!(out, "fp{bi}[] = {{}};");
                 for p in &pts {
-                    let _ = writeln!(out, "p = newp; Point(p) = {{{}, {}, 0, {}}}; fp{bi}[] += p;", num(p[0]), num(p[1]), num(f.near));
+                    let _ = writeln!(
+                        out,
+                        "p = newp; Point(p) = {{{}, {}, 0, {}}}; fp{bi}[] += p;",
+                        num(p[0]),
+                        num(p[1]),
+                        num(f.near)
+                    );
                 }
                 let distance = next;
                 let _ = writeln!(out, "Field[{distance}] = Distance; Field[{distance}].PointsList = {{fp{bi}[]}};");

@@ -1,7 +1,7 @@
 //! Which block each mesh node lies in (PHYSICS.md section 2), by exact point location over the
 //! block polygons of blocks.json, so that a hand-edited file is honoured.
 
-use crate::{err, BodyBlocks, GeometryError};
+use crate::{BodyBlocks, GeometryError, err};
 use cgal_bridge::Side;
 use scenario::polygon::{self, Point};
 

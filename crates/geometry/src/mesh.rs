@@ -2,10 +2,10 @@
 //! renumbered, made counter-clockwise, and grouped per body and per zone (`body`, `body/zone`)
 //! with the zone of a cell decided by its centroid (PHYSICS.md section 2).
 
-use crate::{err, GeometryError};
+use crate::{GeometryError, err};
 use msh::{Element, Entity, Mesh, Node, PhysicalName};
-use scenario::polygon::{self, Location};
 use scenario::Scenario;
+use scenario::polygon::{self, Location};
 use std::collections::HashMap;
 
 /// A cell of the background mesh, as classify-bonds needs it.
@@ -73,10 +73,7 @@ pub fn from_gmsh(s: &Scenario, raw: &Mesh) -> Result<Mesh, GeometryError> {
             nodes.reverse();
         }
         let g = cell_centroid(&pts, &(0..pts.len()).collect::<Vec<_>>());
-        let zone = s.bodies[b]
-            .zones
-            .iter()
-            .position(|z| polygon::locate(g, &z.polygon, 0.0) == Location::Inside);
+        let zone = s.bodies[b].zones.iter().position(|z| polygon::locate(g, &z.polygon, 0.0) == Location::Inside);
         groups[b][zone.map_or(0, |z| z + 1)].push(nodes);
     }
     for (b, g) in groups.iter().enumerate() {
@@ -125,7 +122,13 @@ pub fn from_gmsh(s: &Scenario, raw: &Mesh) -> Result<Mesh, GeometryError> {
                 }
                 element += 1;
                 let element_type = if c.len() == 3 { msh::TRI3 } else { msh::QUAD4 };
-                out.elements.push(Element { tag: element, element_type, entity_dim: 2, entity_tag: entity, nodes: tags });
+                out.elements.push(Element {
+                    tag: element,
+                    element_type,
+                    entity_dim: 2,
+                    entity_tag: entity,
+                    nodes: tags,
+                });
             }
         }
     }
@@ -141,13 +144,15 @@ pub fn cells(s: &Scenario, mesh: &Mesh) -> Result<SceneMesh, GeometryError> {
     let mut cells = Vec::new();
     for e in mesh.elements.iter().filter(|e| e.entity_dim == 2) {
         if e.element_type != msh::TRI3 && e.element_type != msh::QUAD4 {
-            return Err(err(format!("element {}", e.tag), format!("type {} is not a triangle or a quadrangle", e.element_type)));
+            return Err(err(
+                format!("element {}", e.tag),
+                format!("type {} is not a triangle or a quadrangle", e.element_type),
+            ));
         }
         let groups = names.get(&(2, e.entity_tag)).map(|v| v.as_slice()).unwrap_or(&[]);
-        let body = groups
-            .iter()
-            .find_map(|g| s.bodies.iter().position(|b| b.name == *g))
-            .ok_or_else(|| err(format!("element {}", e.tag), "its entity is in no physical group named as a body of the scenario"))?;
+        let body = groups.iter().find_map(|g| s.bodies.iter().position(|b| b.name == *g)).ok_or_else(|| {
+            err(format!("element {}", e.tag), "its entity is in no physical group named as a body of the scenario")
+        })?;
         let zone = groups.iter().find_map(|g| {
             let (b, z) = g.split_once('/')?;
             if b != s.bodies[body].name {
@@ -157,7 +162,9 @@ pub fn cells(s: &Scenario, mesh: &Mesh) -> Result<SceneMesh, GeometryError> {
         });
         let mut nodes = Vec::with_capacity(e.nodes.len());
         for t in &e.nodes {
-            let i = index.get(*t).ok_or_else(|| err(format!("element {}", e.tag), format!("names node {t}, which the file does not have")))?;
+            let i = index.get(*t).ok_or_else(|| {
+                err(format!("element {}", e.tag), format!("names node {t}, which the file does not have"))
+            })?;
             used[i] = true;
             nodes.push(i);
         }

@@ -1,7 +1,7 @@
 //! Block seeds: drawn with a portable seeded generator, or given, optionally Lloyd-relaxed.
 
-use crate::err;
 use crate::GeometryError;
+use crate::err;
 use cgal_bridge::Side;
 use rand_chacha::ChaCha8Rng;
 use rand_core::{RngCore, SeedableRng};

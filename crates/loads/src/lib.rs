@@ -19,10 +19,16 @@ use scenario::{Axis, Scenario, Side};
 pub fn check_materials(s: &Scenario, model: &Model) -> Result<(), String> {
     let n = s.materials.len();
     if let Some(c) = model.cells.iter().find(|c| c.material >= n) {
-        return Err(format!("cell {} has material index {}, but the scenario defines {n} materials: a model of another scenario?", c.tag, c.material));
+        return Err(format!(
+            "cell {} has material index {}, but the scenario defines {n} materials: a model of another scenario?",
+            c.tag, c.material
+        ));
     }
     if let Some((i, b)) = model.bonds.iter().enumerate().find(|(_, b)| b.material >= n) {
-        return Err(format!("bond {i} has material index {}, but the scenario defines {n} materials: a model of another scenario?", b.material));
+        return Err(format!(
+            "bond {i} has material index {}, but the scenario defines {n} materials: a model of another scenario?",
+            b.material
+        ));
     }
     Ok(())
 }

@@ -34,19 +34,11 @@ pub fn to_msh(mesh: &Mesh, model: &Model) -> Mesh {
     out.entities.push(Entity { dim: 1, tag: INTRA, physical_tags: vec![INTRA] });
     out.entities.push(Entity { dim: 1, tag: INTER, physical_tags: vec![INTER] });
     let index = mesh.node_index();
-    out.nodes = model
-        .node_tags
-        .iter()
-        .filter_map(|t| index.get(*t).map(|i| mesh.nodes[i].clone()))
-        .collect();
+    out.nodes = model.node_tags.iter().filter_map(|t| index.get(*t).map(|i| mesh.nodes[i].clone())).collect();
     let cell_tags: std::collections::HashMap<usize, usize> =
         model.cells.iter().enumerate().map(|(i, c)| (c.tag, i)).collect();
-    out.elements = mesh
-        .elements
-        .iter()
-        .filter(|e| e.entity_dim == 2 && cell_tags.contains_key(&e.tag))
-        .cloned()
-        .collect();
+    out.elements =
+        mesh.elements.iter().filter(|e| e.entity_dim == 2 && cell_tags.contains_key(&e.tag)).cloned().collect();
     let mut next = out.elements.iter().map(|e| e.tag).max().unwrap_or(0);
     let (mut kind, mut l0, mut stiffness, mut cell, mut material) = (
         DataBlock::new("kind", 0.0, 0, 1),
@@ -94,17 +86,13 @@ pub fn to_msh(mesh: &Mesh, model: &Model) -> Mesh {
     out
 }
 
-
 /// A field of the file, by section and name (the first block of that name).
 pub fn field<'a>(mesh: &'a Mesh, section: DataSection, name: &str) -> Result<&'a DataBlock, ModelFileError> {
     let blocks = match section {
         DataSection::Node => &mesh.node_data,
         DataSection::Element => &mesh.element_data,
     };
-    blocks
-        .iter()
-        .find(|b| b.name == name)
-        .ok_or_else(|| bad(format!("no ${} field named \"{name}\"", section.name())))
+    blocks.iter().find(|b| b.name == name).ok_or_else(|| bad(format!("no ${} field named \"{name}\"", section.name())))
 }
 
 /// Values of a scalar field by index of `tags` (the node or element tags, in file order),
@@ -115,13 +103,21 @@ fn by_tag(block: &DataBlock, index: &msh::TagIndex, tags: &[usize], what: &str) 
         return Err(bad(format!("field \"{}\" has {} components, expected 1", block.name, block.components)));
     }
     if block.values.len() != block.tags.len() {
-        return Err(bad(format!("field \"{}\" has {} tags and {} values", block.name, block.tags.len(), block.values.len())));
+        return Err(bad(format!(
+            "field \"{}\" has {} tags and {} values",
+            block.name,
+            block.tags.len(),
+            block.values.len()
+        )));
     }
     let mut out = vec![None; tags.len()];
     for (&t, &v) in block.tags.iter().zip(&block.values) {
         if let Some(i) = index.get(t) {
             if !v.is_finite() {
-                return Err(bad(format!("field \"{}\" has the value {v} for {what} {t}: not a finite number", block.name)));
+                return Err(bad(format!(
+                    "field \"{}\" has the value {v} for {what} {t}: not a finite number",
+                    block.name
+                )));
             }
             out[i] = Some(v);
         }
@@ -159,7 +155,8 @@ pub fn from_msh(mesh: &Mesh, thickness: f64) -> Result<Model, ModelFileError> {
         return Err(bad(format!("two elements share the tag {t}")));
     }
     let node_field = |name| by_tag(field(mesh, DataSection::Node, name)?, &node_index, &node_tags, "node");
-    let element_field = |name| by_tag(field(mesh, DataSection::Element, name)?, &element_index, &element_tags, "element");
+    let element_field =
+        |name| by_tag(field(mesh, DataSection::Element, name)?, &element_index, &element_tags, "element");
     let mass = node_field("mass")?;
     let body = node_field("body")?;
     let block = node_field("block")?;
@@ -179,7 +176,11 @@ pub fn from_msh(mesh: &Mesh, thickness: f64) -> Result<Model, ModelFileError> {
     for (e, el) in mesh.elements.iter().enumerate() {
         let mut nodes = Vec::with_capacity(el.nodes.len());
         for t in &el.nodes {
-            nodes.push(node_index.get(*t).ok_or_else(|| bad(format!("element {} names node {t}, which is not in the file", el.tag)))?);
+            nodes.push(
+                node_index
+                    .get(*t)
+                    .ok_or_else(|| bad(format!("element {} names node {t}, which is not in the file", el.tag)))?,
+            );
         }
         match (el.entity_dim, el.element_type) {
             (2, msh::TRI3 | msh::QUAD4) => {
@@ -194,12 +195,15 @@ pub fn from_msh(mesh: &Mesh, thickness: f64) -> Result<Model, ModelFileError> {
             }
             (1, msh::LINE2) => {
                 let kind = match kind[e] {
-                    k if k == 0.0 => BondKind::Intra,
-                    k if k == 1.0 => BondKind::Inter,
+                    0.0 => BondKind::Intra,
+                    1.0 => BondKind::Inter,
                     k => return Err(bad(format!("bond {} has kind {k}, expected 0 or 1", el.tag))),
                 };
                 if !(l0[e] > 0.0 && l0[e].is_finite() && stiffness[e] > 0.0 && stiffness[e].is_finite()) {
-                    return Err(bad(format!("bond {} has l0 {} and stiffness {}: both must be > 0", el.tag, l0[e], stiffness[e])));
+                    return Err(bad(format!(
+                        "bond {} has l0 {} and stiffness {}: both must be > 0",
+                        el.tag, l0[e], stiffness[e]
+                    )));
                 }
                 let [i, j] = [nodes[0].min(nodes[1]), nodes[0].max(nodes[1])];
                 model.bonds.push(Bond {
@@ -211,7 +215,12 @@ pub fn from_msh(mesh: &Mesh, thickness: f64) -> Result<Model, ModelFileError> {
                     material: as_index(material[e], "material")?,
                 });
             }
-            (d, t) => return Err(bad(format!("element {} of type {t} on a {d}D entity is neither a cell nor a bond", el.tag))),
+            (d, t) => {
+                return Err(bad(format!(
+                    "element {} of type {t} on a {d}D entity is neither a cell nor a bond",
+                    el.tag
+                )));
+            }
         }
     }
     if model.cells.is_empty() {
@@ -223,7 +232,7 @@ pub fn from_msh(mesh: &Mesh, thickness: f64) -> Result<Model, ModelFileError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use dvib::calibrate::{calibrate, CellSpec, MaterialConstants, Rule};
+    use dvib::calibrate::{CellSpec, MaterialConstants, Rule, calibrate};
 
     #[test]
     fn a_model_survives_the_file_bit_for_bit() {
@@ -234,7 +243,8 @@ mod tests {
             .map(|(i, n)| CellSpec { tag: i + 1, nodes: n.to_vec(), body: 0, material: 0 })
             .collect();
         let mat = MaterialConstants { density: 2400.0, e_intra: 6e10, e_inter: Some(4e10), law_key: [0, 0] };
-        let (model, _) = calibrate(&pts, vec![1, 2, 3, 4, 5], vec![0, 1, 1, 0, 0], &cells, &[mat], 3.0, 1.0, Rule::Bond).unwrap();
+        let (model, _) =
+            calibrate(&pts, vec![1, 2, 3, 4, 5], vec![0, 1, 1, 0, 0], &cells, &[mat], 3.0, 1.0, Rule::Bond).unwrap();
         let mut mesh = Mesh {
             physical_names: vec![PhysicalName { dim: 2, tag: 1, name: "plate".into() }],
             entities: vec![Entity { dim: 2, tag: 1, physical_tags: vec![1] }],
@@ -276,7 +286,11 @@ mod tests {
         let mut t = String::from("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n");
         t += "$Nodes\n1 4 1 4\n2 1 0 4\n1\n2\n3\n4\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n$EndNodes\n";
         t += "$Elements\n2 3 1 3\n2 1 2 2\n1 1 2 3\n2 1 3 4\n1 1 1 1\n3 1 3\n$EndElements\n";
-        for (name, entries) in [("mass", "1 0.001\n2 0.001\n3 0.001\n4 0.001"), ("body", "1 0\n2 0\n3 0\n4 0"), ("block", "1 -1\n2 -1\n3 -1\n4 -1")] {
+        for (name, entries) in [
+            ("mass", "1 0.001\n2 0.001\n3 0.001\n4 0.001"),
+            ("body", "1 0\n2 0\n3 0\n4 0"),
+            ("block", "1 -1\n2 -1\n3 -1\n4 -1"),
+        ] {
             t += &block("NodeData", name, entries);
         }
         for (name, entries) in [

@@ -16,25 +16,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let bonds = 1_000_000;
 
     let mut mesh = Mesh::default();
-    mesh.physical_names.push(PhysicalName {
-        dim: 1,
-        tag: 1,
-        name: "intra".into(),
-    });
-    mesh.entities.push(Entity {
-        dim: 1,
-        tag: 1,
-        physical_tags: vec![1],
-    });
+    mesh.physical_names.push(PhysicalName { dim: 1, tag: 1, name: "intra".into() });
+    mesh.entities.push(Entity { dim: 1, tag: 1, physical_tags: vec![1] });
     for j in 0..side {
         for i in 0..side {
             let xyz = [i as f64 * 1.0e-3 / 3.0, j as f64 * 1.1e-3, 0.0];
-            mesh.nodes.push(Node {
-                tag: 1 + i + side * j,
-                entity_dim: 1,
-                entity_tag: 1,
-                xyz,
-            });
+            mesh.nodes.push(Node { tag: 1 + i + side * j, entity_dim: 1, entity_tag: 1, xyz });
         }
     }
     let mut k = 0;
@@ -63,12 +50,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         u.push(n.tag, &[n.xyz[0] * 1e-4, -n.xyz[1] * 2e-5, 0.0]);
     }
     mesh.node_data.push(u);
-    for (name, f) in [
-        ("kind", 0.0),
-        ("l0", 1.0e-3 / 3.0),
-        ("stiffness", 7.3e9),
-        ("cell", 1.0),
-    ] {
+    for (name, f) in [("kind", 0.0), ("l0", 1.0e-3 / 3.0), ("stiffness", 7.3e9), ("cell", 1.0)] {
         let mut b = DataBlock::new(name, 0.0, 0, 1);
         for e in &mesh.elements {
             b.push(e.tag, &[f * (1.0 + (e.tag % 7) as f64 / 7.0)]);

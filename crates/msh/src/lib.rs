@@ -53,8 +53,8 @@ mod write;
 
 pub use error::MshError;
 pub use model::{
-    DataBlock, DataSection, Element, Entity, HEX8, LINE2, Mesh, Node, POINT, PhysicalName, QUAD4,
-    TET4, TRI3, TagIndex, nodes_per_element,
+    DataBlock, DataSection, Element, Entity, HEX8, LINE2, Mesh, Node, POINT, PhysicalName, QUAD4, TET4, TRI3, TagIndex,
+    nodes_per_element,
 };
 pub use read::{read, read_from};
 pub use write::{write, write_data_block};

@@ -151,14 +151,7 @@ pub struct DataBlock {
 impl DataBlock {
     /// An empty block.
     pub fn new(name: impl Into<String>, time: f64, step: i64, components: usize) -> Self {
-        DataBlock {
-            name: name.into(),
-            time,
-            step,
-            components,
-            tags: Vec::new(),
-            values: Vec::new(),
-        }
+        DataBlock { name: name.into(), time, step, components, tags: Vec::new(), values: Vec::new() }
     }
 
     /// Appends the entry of `tag`.
@@ -166,13 +159,7 @@ impl DataBlock {
     /// # Panics
     /// If `values.len() != self.components` (a programming error, not an input error).
     pub fn push(&mut self, tag: usize, values: &[f64]) {
-        assert_eq!(
-            values.len(),
-            self.components,
-            "data block {:?} has {} components",
-            self.name,
-            self.components
-        );
+        assert_eq!(values.len(), self.components, "data block {:?} has {} components", self.name, self.components);
         self.tags.push(tag);
         self.values.extend_from_slice(values);
     }
@@ -230,18 +217,12 @@ pub struct Mesh {
 impl Mesh {
     /// The name of physical group `(dim, tag)`, if it has one.
     pub fn physical_name(&self, dim: i32, tag: i32) -> Option<&str> {
-        self.physical_names
-            .iter()
-            .find(|p| p.dim == dim && p.tag == tag)
-            .map(|p| p.name.as_str())
+        self.physical_names.iter().find(|p| p.dim == dim && p.tag == tag).map(|p| p.name.as_str())
     }
 
     /// The tag of the physical group of dimension `dim` named `name`.
     pub fn physical_tag(&self, dim: i32, name: &str) -> Option<i32> {
-        self.physical_names
-            .iter()
-            .find(|p| p.dim == dim && p.name == name)
-            .map(|p| p.tag)
+        self.physical_names.iter().find(|p| p.dim == dim && p.name == name).map(|p| p.tag)
     }
 
     /// The entity `(dim, tag)`, if `$Entities` has it.
@@ -253,22 +234,14 @@ impl Mesh {
     /// physical tags (groups without a name are left out).
     pub fn entity_physical_names(&self, dim: i32, tag: i32) -> Vec<&str> {
         self.entity(dim, tag)
-            .map(|e| {
-                e.physical_tags
-                    .iter()
-                    .filter_map(|&p| self.physical_name(dim, p))
-                    .collect()
-            })
+            .map(|e| e.physical_tags.iter().filter_map(|&p| self.physical_name(dim, p)).collect())
             .unwrap_or_default()
     }
 
     /// A map from entity `(dim, tag)` to the names of its physical groups, for lookups per
     /// element ([`entity_physical_names`](Self::entity_physical_names) scans the lists).
     pub fn entity_physical_map(&self) -> HashMap<(i32, i32), Vec<&str>> {
-        self.entities
-            .iter()
-            .map(|e| ((e.dim, e.tag), self.entity_physical_names(e.dim, e.tag)))
-            .collect()
+        self.entities.iter().map(|e| ((e.dim, e.tag), self.entity_physical_names(e.dim, e.tag))).collect()
     }
 
     /// Node tag -> index into [`nodes`](Self::nodes).
@@ -312,10 +285,7 @@ impl Mesh {
                 ));
             }
             if let Some(&n) = e.nodes.iter().find(|&&n| nodes.get(n).is_none()) {
-                return bad(format!(
-                    "element {} refers to node {n}, which does not exist",
-                    e.tag
-                ));
+                return bad(format!("element {} refers to node {n}, which does not exist", e.tag));
             }
         }
         let blocks = self.node_data.iter().map(|b| (b, &nodes, "node"));
@@ -331,10 +301,7 @@ impl Mesh {
                 ));
             }
             if let Some(&t) = b.tags.iter().find(|&&t| index.get(t).is_none()) {
-                return bad(format!(
-                    "data block {:?} refers to {what} {t}, which does not exist",
-                    b.name
-                ));
+                return bad(format!("data block {:?} refers to {what} {t}, which does not exist", b.name));
             }
         }
         Ok(())
@@ -360,9 +327,7 @@ enum Repr {
 impl TagIndex {
     /// Indexes `tags` by their position.
     pub fn new(tags: impl Iterator<Item = usize> + Clone) -> Self {
-        let (count, max) = tags
-            .clone()
-            .fold((0usize, 0usize), |(c, m), t| (c + 1, m.max(t)));
+        let (count, max) = tags.clone().fold((0usize, 0usize), |(c, m), t| (c + 1, m.max(t)));
         let mut len = 0;
         let repr = if max <= count.saturating_mul(4).saturating_add(1024) {
             let mut slots = vec![usize::MAX; max + 1];
@@ -413,22 +378,13 @@ mod tests {
     fn tag_index_dense_sparse_and_duplicates() {
         let dense = TagIndex::new([3, 1, 2, 3].into_iter());
         assert!(matches!(dense.repr, Repr::Dense(_)));
-        assert_eq!(
-            (dense.get(3), dense.get(1), dense.get(2)),
-            (Some(0), Some(1), Some(2))
-        );
-        assert_eq!(
-            (dense.get(0), dense.get(4), dense.get(usize::MAX)),
-            (None, None, None)
-        );
+        assert_eq!((dense.get(3), dense.get(1), dense.get(2)), (Some(0), Some(1), Some(2)));
+        assert_eq!((dense.get(0), dense.get(4), dense.get(usize::MAX)), (None, None, None));
         assert_eq!(dense.len(), 3, "the duplicate 3 keeps its first index");
 
         let sparse = TagIndex::new([usize::MAX, 7, 1 << 40, 7].into_iter());
         assert!(matches!(sparse.repr, Repr::Sparse(_)));
-        assert_eq!(
-            (sparse.get(usize::MAX), sparse.get(7), sparse.get(1 << 40)),
-            (Some(0), Some(1), Some(2))
-        );
+        assert_eq!((sparse.get(usize::MAX), sparse.get(7), sparse.get(1 << 40)), (Some(0), Some(1), Some(2)));
         assert_eq!((sparse.get(8), sparse.len()), (None, 3));
 
         assert!(TagIndex::new(std::iter::empty()).is_empty());
@@ -438,41 +394,19 @@ mod tests {
     fn lookups_by_name_and_entity() {
         let mesh = Mesh {
             physical_names: vec![
-                PhysicalName {
-                    dim: 2,
-                    tag: 1,
-                    name: "rockmass".into(),
-                },
-                PhysicalName {
-                    dim: 2,
-                    tag: 2,
-                    name: "rockmass/coal".into(),
-                },
-                PhysicalName {
-                    dim: 1,
-                    tag: 1,
-                    name: "edge".into(),
-                },
+                PhysicalName { dim: 2, tag: 1, name: "rockmass".into() },
+                PhysicalName { dim: 2, tag: 2, name: "rockmass/coal".into() },
+                PhysicalName { dim: 1, tag: 1, name: "edge".into() },
             ],
-            entities: vec![Entity {
-                dim: 2,
-                tag: 5,
-                physical_tags: vec![2, 1, 9],
-            }],
+            entities: vec![Entity { dim: 2, tag: 5, physical_tags: vec![2, 1, 9] }],
             ..Mesh::default()
         };
         assert_eq!(mesh.physical_name(1, 1), Some("edge"));
         assert_eq!(mesh.physical_name(2, 3), None);
         assert_eq!(mesh.physical_tag(2, "rockmass/coal"), Some(2));
-        assert_eq!(
-            mesh.entity_physical_names(2, 5),
-            ["rockmass/coal", "rockmass"]
-        );
+        assert_eq!(mesh.entity_physical_names(2, 5), ["rockmass/coal", "rockmass"]);
         assert!(mesh.entity_physical_names(1, 5).is_empty());
-        assert_eq!(
-            mesh.entity_physical_map()[&(2, 5)],
-            ["rockmass/coal", "rockmass"]
-        );
+        assert_eq!(mesh.entity_physical_map()[&(2, 5)], ["rockmass/coal", "rockmass"]);
     }
 
     #[test]
@@ -480,10 +414,7 @@ mod tests {
         let mut b = DataBlock::new("u", 0.0, 0, 2);
         b.push(4, &[1.0, 2.0]);
         b.push(9, &[3.0, 4.0]);
-        assert_eq!(
-            b.iter().collect::<Vec<_>>(),
-            [(4, &[1.0, 2.0][..]), (9, &[3.0, 4.0][..])]
-        );
+        assert_eq!(b.iter().collect::<Vec<_>>(), [(4, &[1.0, 2.0][..]), (9, &[3.0, 4.0][..])]);
         b.clear();
         assert!(b.is_empty() && b.values.capacity() >= 4);
     }
@@ -491,37 +422,14 @@ mod tests {
     #[test]
     fn validate_catches_bad_blocks_and_duplicates() {
         let mut mesh = Mesh::default();
-        mesh.nodes.push(Node {
-            tag: 1,
-            entity_dim: 0,
-            entity_tag: 1,
-            xyz: [0.0; 3],
-        });
-        mesh.node_data.push(DataBlock {
-            values: vec![1.0],
-            ..DataBlock::new("m", 0.0, 0, 1)
-        });
-        assert!(
-            mesh.validate()
-                .unwrap_err()
-                .to_string()
-                .contains("has 0 tags, 1 components and 1 values")
-        );
+        mesh.nodes.push(Node { tag: 1, entity_dim: 0, entity_tag: 1, xyz: [0.0; 3] });
+        mesh.node_data.push(DataBlock { values: vec![1.0], ..DataBlock::new("m", 0.0, 0, 1) });
+        assert!(mesh.validate().unwrap_err().to_string().contains("has 0 tags, 1 components and 1 values"));
         mesh.node_data[0].tags.push(2);
-        assert!(
-            mesh.validate()
-                .unwrap_err()
-                .to_string()
-                .contains("refers to node 2")
-        );
+        assert!(mesh.validate().unwrap_err().to_string().contains("refers to node 2"));
         mesh.node_data[0].tags[0] = 1;
         mesh.validate().unwrap();
         mesh.nodes.push(mesh.nodes[0].clone());
-        assert!(
-            mesh.validate()
-                .unwrap_err()
-                .to_string()
-                .contains("two nodes share a tag")
-        );
+        assert!(mesh.validate().unwrap_err().to_string().contains("two nodes share a tag"));
     }
 }

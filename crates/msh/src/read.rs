@@ -23,19 +23,13 @@ pub fn read_from<R: Read>(mut reader: R) -> Result<Mesh, MshError> {
 /// The file must start with `$MeshFormat` saying `4.1 0 8`; see the crate documentation for
 /// the sections read and skipped.
 pub fn read(text: &str) -> Result<Mesh, MshError> {
-    let mut lines = Lines {
-        rest: text,
-        line: 0,
-    };
+    let mut lines = Lines { rest: text, line: 0 };
     let mut mesh = Mesh::default();
     match lines.next() {
         Some("$MeshFormat") => read_format(&mut lines)?,
         Some(other) => return Err(syntax(lines.line, "$MeshFormat first", quote(other))),
         None => {
-            return Err(MshError::UnexpectedEof {
-                section: "$MeshFormat".into(),
-                line: lines.line + 1,
-            });
+            return Err(MshError::UnexpectedEof { section: "$MeshFormat".into(), line: lines.line + 1 });
         }
     }
     while let Some(header) = lines.next() {
@@ -45,21 +39,11 @@ pub fn read(text: &str) -> Result<Mesh, MshError> {
             "$Entities" => read_entities(&mut lines, &mut mesh.entities)?,
             "$Nodes" => read_nodes(&mut lines, &mut mesh.nodes)?,
             "$Elements" => read_elements(&mut lines, &mut mesh.elements)?,
-            "$NodeData" => mesh
-                .node_data
-                .push(read_data(&mut lines, DataSection::Node)?),
-            "$ElementData" => mesh
-                .element_data
-                .push(read_data(&mut lines, DataSection::Element)?),
-            _ if header.starts_with('$') && !header.starts_with("$End") => {
-                skip_section(&mut lines, header)?
-            }
+            "$NodeData" => mesh.node_data.push(read_data(&mut lines, DataSection::Node)?),
+            "$ElementData" => mesh.element_data.push(read_data(&mut lines, DataSection::Element)?),
+            _ if header.starts_with('$') && !header.starts_with("$End") => skip_section(&mut lines, header)?,
             _ => {
-                return Err(syntax(
-                    lines.line,
-                    "a section header such as $Nodes",
-                    quote(header),
-                ));
+                return Err(syntax(lines.line, "a section header such as $Nodes", quote(header)));
             }
         }
     }
@@ -93,10 +77,7 @@ impl<'a> Lines<'a> {
 
     /// The next non-blank line, which `section` requires.
     fn expect(&mut self, section: &str) -> Result<&'a str, MshError> {
-        self.next().ok_or_else(|| MshError::UnexpectedEof {
-            section: section.to_owned(),
-            line: self.line + 1,
-        })
+        self.next().ok_or_else(|| MshError::UnexpectedEof { section: section.to_owned(), line: self.line + 1 })
     }
 
     /// Bytes of input not read yet: a bound on how many records can follow.
@@ -106,11 +87,7 @@ impl<'a> Lines<'a> {
 }
 
 fn syntax(line: usize, expected: impl Into<String>, found: impl Into<String>) -> MshError {
-    MshError::Syntax {
-        line,
-        expected: expected.into(),
-        found: found.into(),
-    }
+    MshError::Syntax { line, expected: expected.into(), found: found.into() }
 }
 
 /// A token or line as an error message shows it: quoted, and cut if long.
@@ -136,11 +113,7 @@ fn num<T: FromStr>(token: &str, line: usize, what: &str) -> Result<T, MshError> 
 fn parse_tag(token: &str, line: usize, what: &str) -> Result<usize, MshError> {
     match token.parse::<usize>() {
         Ok(t) if t >= 1 => Ok(t),
-        _ => Err(syntax(
-            line,
-            format!("{what} (an integer >= 1)"),
-            quote(token),
-        )),
+        _ => Err(syntax(line, format!("{what} (an integer >= 1)"), quote(token))),
     }
 }
 
@@ -155,21 +128,13 @@ fn dim(token: &str, line: usize) -> Result<i32, MshError> {
 /// Parses a line that holds a single number.
 fn one<T: FromStr>(text: &str, line: usize, what: &str) -> Result<T, MshError> {
     if text.contains(|c: char| c.is_ascii_whitespace()) {
-        return Err(syntax(
-            line,
-            format!("{what} alone on the line"),
-            quote(text),
-        ));
+        return Err(syntax(line, format!("{what} alone on the line"), quote(text)));
     }
     num(text, line, what)
 }
 
 /// Splits a line into exactly `N` tokens.
-fn exactly<'a, const N: usize>(
-    text: &'a str,
-    line: usize,
-    what: &str,
-) -> Result<[&'a str; N], MshError> {
+fn exactly<'a, const N: usize>(text: &'a str, line: usize, what: &str) -> Result<[&'a str; N], MshError> {
     let mut tokens = text.split_ascii_whitespace();
     let mut out = [""; N];
     for (i, slot) in out.iter_mut().enumerate() {
@@ -189,10 +154,7 @@ struct Fields<'a> {
 
 impl<'a> Fields<'a> {
     fn new(text: &'a str, line: usize) -> Self {
-        Fields {
-            tokens: text.split_ascii_whitespace(),
-            line,
-        }
+        Fields { tokens: text.split_ascii_whitespace(), line }
     }
 
     fn next<T: FromStr>(&mut self, what: &str) -> Result<T, MshError> {
@@ -205,11 +167,7 @@ impl<'a> Fields<'a> {
     /// Checks that nothing follows the record.
     fn end(mut self, record: &str) -> Result<(), MshError> {
         match self.tokens.next() {
-            Some(token) => Err(syntax(
-                self.line,
-                format!("the end of the line after {record}"),
-                quote(token),
-            )),
+            Some(token) => Err(syntax(self.line, format!("the end of the line after {record}"), quote(token))),
             None => Ok(()),
         }
     }
@@ -238,11 +196,7 @@ fn expect_end(lines: &mut Lines, section: &str) -> Result<(), MshError> {
     if text.strip_prefix("$End") == section.strip_prefix('$') {
         Ok(())
     } else {
-        Err(syntax(
-            lines.line,
-            format!("$End{}", &section[1..]),
-            quote(text),
-        ))
+        Err(syntax(lines.line, format!("$End{}", &section[1..]), quote(text)))
     }
 }
 
@@ -259,18 +213,13 @@ fn read_format(lines: &mut Lines) -> Result<(), MshError> {
     const S: &str = "$MeshFormat";
     let text = lines.expect(S)?;
     let line = lines.line;
-    let [version, file_type, data_size] = exactly::<3>(
-        text,
-        line,
-        "numbers in $MeshFormat (version file-type data-size)",
-    )?;
+    let [version, file_type, data_size] =
+        exactly::<3>(text, line, "numbers in $MeshFormat (version file-type data-size)")?;
     let v: f64 = num(version, line, "an MSH version number")?;
     if v != 4.1 {
         return Err(MshError::Unsupported {
             line,
-            what: format!(
-                "MSH version {version} is not supported: this reader reads MSH 4.1 (gmsh -format msh41)"
-            ),
+            what: format!("MSH version {version} is not supported: this reader reads MSH 4.1 (gmsh -format msh41)"),
         });
     }
     match file_type {
@@ -282,11 +231,7 @@ fn read_format(lines: &mut Lines) -> Result<(), MshError> {
             });
         }
         _ => {
-            return Err(syntax(
-                line,
-                "file type 0 (ASCII) or 1 (binary)",
-                quote(file_type),
-            ));
+            return Err(syntax(line, "file type 0 (ASCII) or 1 (binary)", quote(file_type)));
         }
     }
     let _: usize = num(data_size, line, "a data size")?;
@@ -307,18 +252,10 @@ fn read_physical_names(lines: &mut Lines, names: &mut Vec<PhysicalName>) -> Resu
         let name = match name.strip_prefix('"').and_then(|t| t.strip_suffix('"')) {
             Some(inner) => inner,
             None => {
-                return Err(syntax(
-                    line,
-                    "a physical name in double quotes",
-                    quote(name),
-                ));
+                return Err(syntax(line, "a physical name in double quotes", quote(name)));
             }
         };
-        names.push(PhysicalName {
-            dim,
-            tag,
-            name: name.to_owned(),
-        });
+        names.push(PhysicalName { dim, tag, name: name.to_owned() });
     }
     expect_end(lines, S)
 }
@@ -327,11 +264,8 @@ fn read_entities(lines: &mut Lines, entities: &mut Vec<Entity>) -> Result<(), Ms
     const S: &str = "$Entities";
     let text = lines.expect(S)?;
     let line = lines.line;
-    let counts = exactly::<4>(
-        text,
-        line,
-        "numbers in the $Entities header (numPoints numCurves numSurfaces numVolumes)",
-    )?;
+    let counts =
+        exactly::<4>(text, line, "numbers in the $Entities header (numPoints numCurves numSurfaces numVolumes)")?;
     for (dim, count) in counts.into_iter().enumerate() {
         let count: usize = num(count, line, "a number of entities")?;
         let (what, coords) = match dim {
@@ -344,11 +278,7 @@ fn read_entities(lines: &mut Lines, entities: &mut Vec<Entity>) -> Result<(), Ms
             let mut f = Fields::new(lines.expect(S)?, lines.line);
             let tag: i32 = f.next("an entity tag")?;
             for _ in 0..coords {
-                let _: f64 = f.next(if dim == 0 {
-                    "a point coordinate"
-                } else {
-                    "a bounding box coordinate"
-                })?;
+                let _: f64 = f.next(if dim == 0 { "a point coordinate" } else { "a bounding box coordinate" })?;
             }
             let n: usize = f.next("the number of physical tags")?;
             let mut physical_tags = Vec::new();
@@ -362,11 +292,7 @@ fn read_entities(lines: &mut Lines, entities: &mut Vec<Entity>) -> Result<(), Ms
                 }
             }
             f.end(what)?;
-            entities.push(Entity {
-                dim: dim as i32,
-                tag,
-                physical_tags,
-            });
+            entities.push(Entity { dim: dim as i32, tag, physical_tags });
         }
     }
     expect_end(lines, S)
@@ -407,12 +333,7 @@ fn read_nodes(lines: &mut Lines, nodes: &mut Vec<Node>) -> Result<(), MshError> 
         let start = nodes.len();
         for _ in 0..count {
             let tag = parse_tag(lines.expect(S)?, lines.line, "a node tag alone on the line")?;
-            nodes.push(Node {
-                tag,
-                entity_dim,
-                entity_tag,
-                xyz: [0.0; 3],
-            });
+            nodes.push(Node { tag, entity_dim, entity_tag, xyz: [0.0; 3] });
         }
         // Parametric nodes add u (curves), u v (surfaces) or u v w (volumes); they are dropped.
         let extra = if parametric { entity_dim as usize } else { 0 };
@@ -434,17 +355,11 @@ fn read_nodes(lines: &mut Lines, nodes: &mut Vec<Node>) -> Result<(), MshError> 
 /// Parses `x y z` followed by `extra` parametric coordinates.
 fn coordinates(text: &str, line: usize, extra: usize) -> Result<[f64; 3], MshError> {
     let want = 3 + extra;
-    let what = if extra == 0 {
-        "node coordinates"
-    } else {
-        "node coordinates (x y z and parametric)"
-    };
+    let what = if extra == 0 { "node coordinates" } else { "node coordinates (x y z and parametric)" };
     let mut tokens = text.split_ascii_whitespace();
     let mut xyz = [0.0; 3];
     for k in 0..want {
-        let token = tokens
-            .next()
-            .ok_or_else(|| count_error(line, want, what, k))?;
+        let token = tokens.next().ok_or_else(|| count_error(line, want, what, k))?;
         let v: f64 = num(token, line, "a node coordinate (a number)")?;
         if let Some(x) = xyz.get_mut(k) {
             *x = v;
@@ -497,8 +412,7 @@ fn read_elements(lines: &mut Lines, elements: &mut Vec<Element>) -> Result<(), M
             }
             match per_element {
                 Some(n) if n != nodes.len() => {
-                    let what =
-                        format!("node tags after the tag of an element of type {element_type}");
+                    let what = format!("node tags after the tag of an element of type {element_type}");
                     return Err(count_error(line, n, &what, nodes.len()));
                 }
                 None if nodes.is_empty() => {
@@ -506,13 +420,7 @@ fn read_elements(lines: &mut Lines, elements: &mut Vec<Element>) -> Result<(), M
                 }
                 _ => {}
             }
-            elements.push(Element {
-                tag,
-                element_type,
-                entity_dim,
-                entity_tag,
-                nodes,
-            });
+            elements.push(Element { tag, element_type, entity_dim, entity_tag, nodes });
         }
         read += count;
     }
@@ -555,22 +463,10 @@ fn read_data(lines: &mut Lines, section: DataSection) -> Result<DataBlock, MshEr
             integers.to_string(),
         ));
     }
-    let step: i64 = one(
-        lines.expect(s)?,
-        lines.line,
-        "a time step index (an integer)",
-    )?;
-    let components = match one::<usize>(
-        lines.expect(s)?,
-        lines.line,
-        "a number of components (an integer >= 1)",
-    )? {
+    let step: i64 = one(lines.expect(s)?, lines.line, "a time step index (an integer)")?;
+    let components = match one::<usize>(lines.expect(s)?, lines.line, "a number of components (an integer >= 1)")? {
         0 => {
-            return Err(syntax(
-                lines.line,
-                "a number of components (an integer >= 1)",
-                "'0'",
-            ));
+            return Err(syntax(lines.line, "a number of components (an integer >= 1)", "'0'"));
         }
         c => c,
     };
@@ -583,9 +479,7 @@ fn read_data(lines: &mut Lines, section: DataSection) -> Result<DataBlock, MshEr
     // An entry takes at least 2 bytes per value and 2 for the tag.
     let left = lines.bytes_left();
     block.tags.reserve(count.min(left / 4));
-    block
-        .values
-        .reserve(count.saturating_mul(components).min(left / 2));
+    block.values.reserve(count.saturating_mul(components).min(left / 2));
     let what_tag = match section {
         DataSection::Node => "a node tag",
         DataSection::Element => "an element tag",
@@ -594,14 +488,10 @@ fn read_data(lines: &mut Lines, section: DataSection) -> Result<DataBlock, MshEr
         let text = lines.expect(s)?;
         let line = lines.line;
         let mut tokens = text.split_ascii_whitespace();
-        block
-            .tags
-            .push(parse_tag(tokens.next().unwrap_or(""), line, what_tag)?);
+        block.tags.push(parse_tag(tokens.next().unwrap_or(""), line, what_tag)?);
         let mut found = 0;
         for token in tokens.by_ref().take(components) {
-            block
-                .values
-                .push(num(token, line, "a data value (a number)")?);
+            block.values.push(num(token, line, "a data value (a number)")?);
             found += 1;
         }
         let found = found + tokens.count();
@@ -627,22 +517,13 @@ mod tests {
     #[test]
     fn exactly_counts_tokens() {
         assert_eq!(exactly::<2>(" a  b ", 3, "x").unwrap(), ["a", "b"]);
-        assert_eq!(
-            exactly::<2>("a", 3, "x").unwrap_err().to_string(),
-            "line 3: expected 2 x, found 1"
-        );
-        assert_eq!(
-            exactly::<2>("a b c d", 3, "x").unwrap_err().to_string(),
-            "line 3: expected 2 x, found 4"
-        );
+        assert_eq!(exactly::<2>("a", 3, "x").unwrap_err().to_string(), "line 3: expected 2 x, found 1");
+        assert_eq!(exactly::<2>("a b c d", 3, "x").unwrap_err().to_string(), "line 3: expected 2 x, found 4");
     }
 
     #[test]
     fn lines_skip_blanks_and_count_them() {
-        let mut lines = Lines {
-            rest: "a\n\n  \r\nb\r\nc",
-            line: 0,
-        };
+        let mut lines = Lines { rest: "a\n\n  \r\nb\r\nc", line: 0 };
         assert_eq!((lines.next(), lines.line), (Some("a"), 1));
         assert_eq!((lines.next(), lines.line), (Some("b"), 4));
         assert_eq!((lines.next(), lines.line), (Some("c"), 5));

@@ -64,9 +64,7 @@ fn invalid(message: String) -> io::Error {
 
 fn check_name(name: &str, what: &str) -> io::Result<()> {
     if name.contains(['"', '\n', '\r']) {
-        return Err(invalid(format!(
-            "{what} {name:?} holds a double quote or a line break"
-        )));
+        return Err(invalid(format!("{what} {name:?} holds a double quote or a line break")));
     }
     Ok(())
 }
@@ -75,10 +73,7 @@ fn check_mesh(mesh: &Mesh) -> io::Result<()> {
     for p in &mesh.physical_names {
         check_name(&p.name, "physical name")?;
         if !(0..=3).contains(&p.dim) {
-            return Err(invalid(format!(
-                "physical group {:?} has dimension {}",
-                p.name, p.dim
-            )));
+            return Err(invalid(format!("physical group {:?} has dimension {}", p.name, p.dim)));
         }
     }
     let dims = mesh.entities.iter().map(|e| e.dim);
@@ -92,22 +87,14 @@ fn check_mesh(mesh: &Mesh) -> io::Result<()> {
     }
     for e in &mesh.elements {
         if e.tag == 0 || e.nodes.contains(&0) {
-            return Err(invalid(format!(
-                "element {} has tag 0 or node tag 0 (tags start at 1)",
-                e.tag
-            )));
+            return Err(invalid(format!("element {} has tag 0 or node tag 0 (tags start at 1)", e.tag)));
         }
         let fits = match nodes_per_element(e.element_type) {
             Some(n) => e.nodes.len() == n,
             None => !e.nodes.is_empty(),
         };
         if !fits {
-            return Err(invalid(format!(
-                "element {} of type {} has {} nodes",
-                e.tag,
-                e.element_type,
-                e.nodes.len()
-            )));
+            return Err(invalid(format!("element {} of type {} has {} nodes", e.tag, e.element_type, e.nodes.len())));
         }
     }
     Ok(())
@@ -115,9 +102,7 @@ fn check_mesh(mesh: &Mesh) -> io::Result<()> {
 
 fn check_block(block: &DataBlock) -> io::Result<()> {
     check_name(&block.name, "data block name")?;
-    if block.components == 0
-        || Some(block.values.len()) != block.tags.len().checked_mul(block.components)
-    {
+    if block.components == 0 || Some(block.values.len()) != block.tags.len().checked_mul(block.components) {
         return Err(invalid(format!(
             "data block {:?} has {} tags, {} components and {} values",
             block.name,
@@ -127,10 +112,7 @@ fn check_block(block: &DataBlock) -> io::Result<()> {
         )));
     }
     if block.tags.contains(&0) {
-        return Err(invalid(format!(
-            "data block {:?} has tag 0 (tags start at 1)",
-            block.name
-        )));
+        return Err(invalid(format!("data block {:?} has tag 0 (tags start at 1)", block.name)));
     }
     Ok(())
 }
@@ -146,11 +128,7 @@ impl<W: Write> Out<W> {
     const CHUNK: usize = 1 << 16;
 
     fn new(w: W) -> Self {
-        Out {
-            w,
-            buf: Vec::with_capacity(Self::CHUNK + 1024),
-            floats: ryu::Buffer::new(),
-        }
+        Out { w, buf: Vec::with_capacity(Self::CHUNK + 1024), floats: ryu::Buffer::new() }
     }
 
     fn str(&mut self, s: &str) {
@@ -259,13 +237,7 @@ impl<W: Write> Out<W> {
         let mut slot: HashMap<(i32, i32), usize> = HashMap::new();
         let mut add = |rows: &mut Vec<Row<'_>>, dim: i32, tag: i32| -> usize {
             *slot.entry((dim, tag)).or_insert_with(|| {
-                rows.push(Row {
-                    dim,
-                    tag,
-                    physical_tags: &[],
-                    min: [f64::INFINITY; 3],
-                    max: [f64::NEG_INFINITY; 3],
-                });
+                rows.push(Row { dim, tag, physical_tags: &[], min: [f64::INFINITY; 3], max: [f64::NEG_INFINITY; 3] });
                 rows.len() - 1
             })
         };
@@ -307,17 +279,9 @@ impl<W: Write> Out<W> {
         self.ints(&[count(0), count(1), count(2), count(3)])?;
         for dim in 0..=3 {
             for row in rows.iter().filter(|r| r.dim == dim) {
-                let (min, max) = if row.min[0] <= row.max[0] {
-                    (row.min, row.max)
-                } else {
-                    ([0.0; 3], [0.0; 3])
-                };
+                let (min, max) = if row.min[0] <= row.max[0] { (row.min, row.max) } else { ([0.0; 3], [0.0; 3]) };
                 self.int(row.tag.into());
-                let coords: &[f64] = if dim == 0 {
-                    &min
-                } else {
-                    &[min[0], min[1], min[2], max[0], max[1], max[2]]
-                };
+                let coords: &[f64] = if dim == 0 { &min } else { &[min[0], min[1], min[2], max[0], max[1], max[2]] };
                 for &x in coords {
                     self.space();
                     self.float(x);
@@ -346,21 +310,11 @@ impl<W: Write> Out<W> {
         let min = nodes.iter().map(|n| n.tag).min().unwrap_or(0);
         let max = nodes.iter().map(|n| n.tag).max().unwrap_or(0);
         self.str("$Nodes\n");
-        self.uints(&[
-            blocks.len() as u64,
-            nodes.len() as u64,
-            min as u64,
-            max as u64,
-        ])?;
+        self.uints(&[blocks.len() as u64, nodes.len() as u64, min as u64, max as u64])?;
         for block in blocks {
             let nodes = &nodes[block];
             let first = &nodes[0];
-            self.ints(&[
-                first.entity_dim.into(),
-                first.entity_tag.into(),
-                0,
-                nodes.len() as i64,
-            ])?;
+            self.ints(&[first.entity_dim.into(), first.entity_tag.into(), 0, nodes.len() as i64])?;
             for n in nodes {
                 self.uint(n.tag as u64);
                 self.newline()?;
@@ -382,19 +336,12 @@ impl<W: Write> Out<W> {
         let elements = &mesh.elements;
         let blocks = runs(elements.len(), |i, j| {
             let (a, b) = (&elements[i], &elements[j]);
-            a.entity_dim == b.entity_dim
-                && a.entity_tag == b.entity_tag
-                && a.element_type == b.element_type
+            a.entity_dim == b.entity_dim && a.entity_tag == b.entity_tag && a.element_type == b.element_type
         });
         let min = elements.iter().map(|e| e.tag).min().unwrap_or(0);
         let max = elements.iter().map(|e| e.tag).max().unwrap_or(0);
         self.str("$Elements\n");
-        self.uints(&[
-            blocks.len() as u64,
-            elements.len() as u64,
-            min as u64,
-            max as u64,
-        ])?;
+        self.uints(&[blocks.len() as u64, elements.len() as u64, min as u64, max as u64])?;
         for block in blocks {
             let elements = &elements[block];
             let first = &elements[0];
@@ -432,11 +379,7 @@ impl<W: Write> Out<W> {
         self.newline()?;
         self.uint(block.tags.len() as u64);
         self.newline()?;
-        for (tag, values) in block
-            .tags
-            .iter()
-            .zip(block.values.chunks_exact(block.components))
-        {
+        for (tag, values) in block.tags.iter().zip(block.values.chunks_exact(block.components)) {
             self.uint(*tag as u64);
             for &v in values {
                 self.space();
@@ -470,26 +413,14 @@ mod tests {
     #[test]
     fn runs_split_where_the_key_changes() {
         let keys = [1, 1, 2, 1, 1, 1];
-        assert_eq!(
-            runs(keys.len(), |i, j| keys[i] == keys[j]),
-            [0..2, 2..3, 3..6]
-        );
+        assert_eq!(runs(keys.len(), |i, j| keys[i] == keys[j]), [0..2, 2..3, 3..6]);
         assert!(runs(0, |_, _| true).is_empty());
     }
 
     #[test]
     fn numbers_are_written_shortest_and_read_back_bit_exact() {
         let mut out = Out::new(Vec::new());
-        for x in [
-            0.1,
-            1e-300,
-            5e-324,
-            -0.0,
-            1.7976931348623157e308,
-            2.0,
-            1e16,
-            1e-7,
-        ] {
+        for x in [0.1, 1e-300, 5e-324, -0.0, 1.7976931348623157e308, 2.0, 1e16, 1e-7] {
             out.float(x);
             out.space();
         }

@@ -24,11 +24,7 @@ fn every_line_prefix_is_an_error_unless_it_is_itself_a_complete_file() {
         let ends_a_section = n > 0 && lines[n - 1].starts_with("$End");
         match result {
             Ok(_) => {
-                assert!(
-                    ends_a_section,
-                    "prefix of {n} lines was accepted: ends with {:?}",
-                    lines[n - 1]
-                );
+                assert!(ends_a_section, "prefix of {n} lines was accepted: ends with {:?}", lines[n - 1]);
                 complete += 1;
             }
             Err(MshError::UnexpectedEof { line, .. }) => {
@@ -69,9 +65,7 @@ fn corrupted_files_read_without_panic() {
     ];
     let mut seed = 12345u64;
     for _ in 0..3000 {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         let at = (seed >> 33) as usize % lines.len();
         let mut lines = lines.clone();
         match (seed >> 20) % 4 {
@@ -114,72 +108,40 @@ fn other_versions_are_refused_clearly() {
         let e = error(&format!("$MeshFormat\n{version} 0 8\n$EndMeshFormat\n"));
         assert_eq!(
             e,
-            format!(
-                "line 2: MSH version {version} is not supported: this reader reads MSH 4.1 (gmsh -format msh41)"
-            )
+            format!("line 2: MSH version {version} is not supported: this reader reads MSH 4.1 (gmsh -format msh41)")
         );
     }
     assert_eq!(error(""), "unexpected end of file in $MeshFormat (line 1)");
-    assert_eq!(
-        error("$Nodes\n"),
-        "line 1: expected $MeshFormat first, found '$Nodes'"
-    );
+    assert_eq!(error("$Nodes\n"), "line 1: expected $MeshFormat first, found '$Nodes'");
 }
 
 #[test]
 fn messages_name_the_line_and_what_was_expected() {
     let nodes = format!("{HEAD}$Nodes\n1 2 1 2\n2 1 0 2\n1\n2\n0 0 0\n1 0\n$EndNodes\n");
-    assert_eq!(
-        error(&nodes),
-        "line 10: expected 3 node coordinates, found 2"
-    );
+    assert_eq!(error(&nodes), "line 10: expected 3 node coordinates, found 2");
 
     let nodes = format!("{HEAD}$Nodes\n1 2 1 2\n2 1 0 2\n1\n2\n0 0 0\n1 abc 0\n$EndNodes\n");
-    assert_eq!(
-        error(&nodes),
-        "line 10: expected a node coordinate (a number), found 'abc'"
-    );
+    assert_eq!(error(&nodes), "line 10: expected a node coordinate (a number), found 'abc'");
 
     let elements = format!("{HEAD}$Elements\n1 2 1 2\n2 1 2 2\n1 1 2 3\n2 1 2\n");
-    assert_eq!(
-        error(&elements),
-        "line 8: expected 3 node tags after the tag of an element of type 2, found 2"
-    );
+    assert_eq!(error(&elements), "line 8: expected 3 node tags after the tag of an element of type 2, found 2");
     let truncated = format!("{HEAD}$Elements\n1 2 1 2\n2 1 2 2\n1 1 2 3\n");
-    assert_eq!(
-        error(&truncated),
-        "unexpected end of file in $Elements (line 8)"
-    );
+    assert_eq!(error(&truncated), "unexpected end of file in $Elements (line 8)");
 
     let count = format!("{HEAD}$Nodes\n1 3 1 2\n2 1 0 2\n1\n2\n0 0 0\n1 0 0\n$EndNodes\n");
-    assert_eq!(
-        error(&count),
-        "line 5: expected 3 nodes in the blocks, as the $Nodes header says, found 2"
-    );
+    assert_eq!(error(&count), "line 5: expected 3 nodes in the blocks, as the $Nodes header says, found 2");
 
     let end = format!("{HEAD}$PhysicalNames\n1\n2 1 \"a b\"\n2 2 \"c\"\n$EndPhysicalNames\n");
-    assert_eq!(
-        error(&end),
-        "line 7: expected $EndPhysicalNames, found '2 2 \"c\"'"
-    );
+    assert_eq!(error(&end), "line 7: expected $EndPhysicalNames, found '2 2 \"c\"'");
 
     let unquoted = format!("{HEAD}$PhysicalNames\n1\n2 1 body\n$EndPhysicalNames\n");
-    assert_eq!(
-        error(&unquoted),
-        "line 6: expected a physical name in double quotes, found 'body'"
-    );
+    assert_eq!(error(&unquoted), "line 6: expected a physical name in double quotes, found 'body'");
 
     let tag0 = format!("{HEAD}$Nodes\n1 1 0 0\n2 1 0 1\n0\n0 0 0\n$EndNodes\n");
-    assert_eq!(
-        error(&tag0),
-        "line 7: expected a node tag alone on the line (an integer >= 1), found '0'"
-    );
+    assert_eq!(error(&tag0), "line 7: expected a node tag alone on the line (an integer >= 1), found '0'");
 
     let data = format!("{HEAD}$NodeData\n1\n\"u\"\n1\n0\n3\n0\n3\n1\n1 0.5 0.25\n$EndNodeData\n");
-    assert_eq!(
-        error(&data),
-        "line 13: expected 3 values after the tag, found 2"
-    );
+    assert_eq!(error(&data), "line 13: expected 3 values after the tag, found 2");
 
     let data = format!("{HEAD}$ElementData\n1\n\"u\"\n1\n0\n2\n0\n1\n$EndElementData\n");
     assert_eq!(
@@ -188,16 +150,10 @@ fn messages_name_the_line_and_what_was_expected() {
     );
 
     let stray = format!("{HEAD}1 2 3\n");
-    assert_eq!(
-        error(&stray),
-        "line 4: expected a section header such as $Nodes, found '1 2 3'"
-    );
+    assert_eq!(error(&stray), "line 4: expected a section header such as $Nodes, found '1 2 3'");
 
     let unclosed = format!("{HEAD}$Periodic\n1\n");
-    assert_eq!(
-        error(&unclosed),
-        "unexpected end of file in $Periodic (line 6)"
-    );
+    assert_eq!(error(&unclosed), "unexpected end of file in $Periodic (line 6)");
 }
 
 #[test]
@@ -227,10 +183,7 @@ fn unknown_node_references_are_read_and_caught_by_validate() {
     );
     let mesh = msh::read(&text).unwrap();
     let e = mesh.validate().unwrap_err();
-    assert_eq!(
-        e.to_string(),
-        "inconsistent mesh: element 1 refers to node 7, which does not exist"
-    );
+    assert_eq!(e.to_string(), "inconsistent mesh: element 1 refers to node 7, which does not exist");
 }
 
 #[test]
@@ -249,19 +202,15 @@ fn other_sections_are_skipped_and_blank_lines_and_crlf_are_fine() {
 
 #[test]
 fn parametric_nodes_are_read_without_their_parameters() {
-    let text = format!(
-        "{HEAD}$Nodes\n2 3 1 3\n1 1 1 2\n1\n2\n0 0 0 0.5\n1 0 0 1\n2 1 1 1\n3\n0.5 0.5 0 0.5 0.5\n$EndNodes\n"
-    );
+    let text =
+        format!("{HEAD}$Nodes\n2 3 1 3\n1 1 1 2\n1\n2\n0 0 0 0.5\n1 0 0 1\n2 1 1 1\n3\n0.5 0.5 0 0.5 0.5\n$EndNodes\n");
     let mesh = msh::read(&text).unwrap();
     assert_eq!(
         mesh.nodes.iter().map(|n| n.xyz).collect::<Vec<_>>(),
         [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.5, 0.5, 0.0]]
     );
     let short = text.replace("0 0 0 0.5\n", "0 0 0\n");
-    assert_eq!(
-        error(&short),
-        "line 9: expected 4 node coordinates (x y z and parametric), found 3"
-    );
+    assert_eq!(error(&short), "line 9: expected 4 node coordinates (x y z and parametric), found 3");
 }
 
 #[test]

@@ -14,13 +14,7 @@ fn sample_mesh_round_trips_bit_exact() {
     assert_bit_equal(&mesh, &back);
     assert_eq!(back.physical_name(2, 2), Some("body/zone"));
     assert_eq!(back.entity_physical_names(1, 10), vec!["intra"]);
-    assert_eq!(
-        back.element_data
-            .iter()
-            .filter(|b| b.name == "state")
-            .count(),
-        2
-    );
+    assert_eq!(back.element_data.iter().filter(|b| b.name == "state").count(), 2);
 }
 
 #[test]
@@ -36,20 +30,9 @@ fn awkward_floats_round_trip_in_coordinates_time_and_values() {
     let mut mesh = Mesh::default();
     for (k, &x) in AWKWARD.iter().enumerate() {
         let y = AWKWARD[(k + 1) % AWKWARD.len()];
-        mesh.nodes.push(Node {
-            tag: k + 1,
-            entity_dim: 0,
-            entity_tag: k as i32 + 1,
-            xyz: [x, y, -x],
-        });
+        mesh.nodes.push(Node { tag: k + 1, entity_dim: 0, entity_tag: k as i32 + 1, xyz: [x, y, -x] });
     }
-    mesh.entities = (1..=AWKWARD.len() as i32)
-        .map(|tag| Entity {
-            dim: 0,
-            tag,
-            physical_tags: vec![],
-        })
-        .collect();
+    mesh.entities = (1..=AWKWARD.len() as i32).map(|tag| Entity { dim: 0, tag, physical_tags: vec![] }).collect();
     for &t in &AWKWARD {
         let mut b = DataBlock::new("v", t, -3, 2);
         for (k, &x) in AWKWARD.iter().enumerate() {
@@ -107,11 +90,7 @@ fn random_meshes_with_random_bit_patterns_round_trip() {
         for tag in 1..=entities {
             let dim = tag % 4;
             let physical_tags = (0..rng.below(3)).map(|_| 1 + rng.below(5) as i32).collect();
-            mesh.entities.push(Entity {
-                dim,
-                tag,
-                physical_tags,
-            });
+            mesh.entities.push(Entity { dim, tag, physical_tags });
         }
         let nodes = 1 + rng.below(30) as usize;
         let mut tag = 0;
@@ -119,37 +98,19 @@ fn random_meshes_with_random_bit_patterns_round_trip() {
             tag += 1 + rng.below(3) as usize;
             let e = &mesh.entities[rng.below(entities as u64) as usize];
             let xyz = [rng.float(), rng.float(), rng.float()];
-            mesh.nodes.push(Node {
-                tag,
-                entity_dim: e.dim,
-                entity_tag: e.tag,
-                xyz,
-            });
+            mesh.nodes.push(Node { tag, entity_dim: e.dim, entity_tag: e.tag, xyz });
         }
         for k in 0..rng.below(40) as usize {
-            let element_type =
-                [msh::LINE2, msh::TRI3, msh::QUAD4, msh::POINT][rng.below(4) as usize];
+            let element_type = [msh::LINE2, msh::TRI3, msh::QUAD4, msh::POINT][rng.below(4) as usize];
             let count = msh::nodes_per_element(element_type).unwrap();
-            let nodes = (0..count)
-                .map(|_| mesh.nodes[rng.below(nodes as u64) as usize].tag)
-                .collect();
+            let nodes = (0..count).map(|_| mesh.nodes[rng.below(nodes as u64) as usize].tag).collect();
             let e = &mesh.entities[rng.below(entities as u64) as usize];
-            mesh.elements.push(Element {
-                tag: 1 + 2 * k,
-                element_type,
-                entity_dim: e.dim,
-                entity_tag: e.tag,
-                nodes,
-            });
+            mesh.elements.push(Element { tag: 1 + 2 * k, element_type, entity_dim: e.dim, entity_tag: e.tag, nodes });
         }
         for section in [DataSection::Node, DataSection::Element] {
             for step in 0..rng.below(3) as i64 {
-                let mut b = DataBlock::new(
-                    format!("field {case}/{step}"),
-                    rng.float(),
-                    step,
-                    1 + rng.below(9) as usize,
-                );
+                let mut b =
+                    DataBlock::new(format!("field {case}/{step}"), rng.float(), step, 1 + rng.below(9) as usize);
                 let tags: Vec<usize> = match section {
                     DataSection::Node => mesh.nodes.iter().map(|n| n.tag).collect(),
                     DataSection::Element => mesh.elements.iter().map(|e| e.tag).collect(),
@@ -195,11 +156,7 @@ fn entities_get_bounding_boxes_and_missing_entities_are_added() {
     let mut mesh = sample_mesh();
     mesh.entities.retain(|e| e.dim == 2); // curve 10 is used by the bonds but not listed
     let text = to_text(&mesh);
-    let entities: Vec<&str> = text
-        .lines()
-        .skip_while(|l| *l != "$Entities")
-        .take(5)
-        .collect();
+    let entities: Vec<&str> = text.lines().skip_while(|l| *l != "$Entities").take(5).collect();
     // Surface 1 holds the nodes with x in [0, 2/3] and its elements reach no further;
     // surface 2 holds the nodes at x = 1 and its elements reach back to x = 2/3.
     assert_eq!(
@@ -213,24 +170,14 @@ fn entities_get_bounding_boxes_and_missing_entities_are_added() {
         ]
     );
     let back = msh::read(&text).unwrap();
-    assert_eq!(
-        back.entity(1, 10),
-        Some(&Entity {
-            dim: 1,
-            tag: 10,
-            physical_tags: vec![]
-        })
-    );
+    assert_eq!(back.entity(1, 10), Some(&Entity { dim: 1, tag: 10, physical_tags: vec![] }));
 }
 
 #[test]
 fn writer_refuses_what_cannot_be_read_back() {
     let mut mesh = sample_mesh();
     mesh.physical_names[0].name = "say \"rock\"".into();
-    assert_eq!(
-        msh::write(&mesh, Vec::new()).unwrap_err().kind(),
-        std::io::ErrorKind::InvalidInput
-    );
+    assert_eq!(msh::write(&mesh, Vec::new()).unwrap_err().kind(), std::io::ErrorKind::InvalidInput);
 
     let mut mesh = sample_mesh();
     mesh.element_data[0].values.pop();

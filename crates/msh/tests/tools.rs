@@ -48,11 +48,7 @@ fn meshio_dump(dir: &Path, file: &str) -> Value {
 }
 
 fn f64s(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .expect("an array")
-        .iter()
-        .map(|x| x.as_f64().expect("a number"))
-        .collect()
+    v.as_array().expect("an array").iter().map(|x| x.as_f64().expect("a number")).collect()
 }
 
 fn bits(v: &[f64]) -> Vec<u64> {
@@ -67,33 +63,16 @@ fn assert_meshio_sees_the_same_mesh(mesh: &Mesh, dump: &Value) {
         assert_eq!(bits(&f64s(p)), bits(&n.xyz), "node {}", n.tag);
     }
     let index = mesh.node_index();
-    let ours: Vec<Vec<u64>> = mesh
-        .elements
-        .iter()
-        .map(|e| {
-            e.nodes
-                .iter()
-                .map(|&t| index.get(t).unwrap() as u64)
-                .collect()
-        })
-        .collect();
+    let ours: Vec<Vec<u64>> =
+        mesh.elements.iter().map(|e| e.nodes.iter().map(|&t| index.get(t).unwrap() as u64).collect()).collect();
     let theirs: Vec<Vec<u64>> = dump["cells"]
         .as_array()
         .unwrap()
         .iter()
         .flat_map(|block| block[1].as_array().unwrap().clone())
-        .map(|cell| {
-            cell.as_array()
-                .unwrap()
-                .iter()
-                .map(|i| i.as_u64().unwrap())
-                .collect()
-        })
+        .map(|cell| cell.as_array().unwrap().iter().map(|i| i.as_u64().unwrap()).collect())
         .collect();
-    assert_eq!(
-        theirs, ours,
-        "meshio's cells (0-based) against our elements in file order"
-    );
+    assert_eq!(theirs, ours, "meshio's cells (0-based) against our elements in file order");
 }
 
 #[test]
@@ -110,37 +89,19 @@ fn reads_what_gmsh_writes() {
     assert_eq!(mesh.physical_tag(1, "outer boundary"), Some(3));
     assert_eq!(mesh.entity_physical_names(2, 2), vec!["body/zone"]);
     assert_eq!(mesh.entity_physical_names(1, 3), vec!["outer boundary"]);
-    assert_eq!(
-        mesh.entities.len(),
-        8 + 8 + 2,
-        "8 points, 8 curves, 2 surfaces"
-    );
+    assert_eq!(mesh.entities.len(), 8 + 8 + 2, "8 points, 8 curves, 2 surfaces");
     // gmsh saves only the elements of physical groups: the surfaces' triangles and the outer
     // curves' lines, and every node of the model.
-    let count = |ty: i32| {
-        mesh.elements
-            .iter()
-            .filter(|e| e.element_type == ty)
-            .count()
-    };
+    let count = |ty: i32| mesh.elements.iter().filter(|e| e.element_type == ty).count();
     assert!(count(msh::TRI3) > 100, "{} triangles", count(msh::TRI3));
-    assert_eq!(
-        count(msh::LINE2),
-        4 * 10,
-        "10 lines on each outer side at h = 0.1"
-    );
+    assert_eq!(count(msh::LINE2), 4 * 10, "10 lines on each outer side at h = 0.1");
     assert_eq!(count(msh::TRI3) + count(msh::LINE2), mesh.elements.len());
 
     let dump = meshio_dump(&dir, "x.msh");
     assert_meshio_sees_the_same_mesh(&mesh, &dump);
     for p in &mesh.physical_names {
         let field = &dump["field_data"][&p.name];
-        assert_eq!(
-            field,
-            &serde_json::json!([p.tag, p.dim]),
-            "meshio's field_data of {:?}",
-            p.name
-        );
+        assert_eq!(field, &serde_json::json!([p.tag, p.dim]), "meshio's field_data of {:?}", p.name);
     }
 }
 
@@ -152,14 +113,8 @@ fn gmsh_reads_what_we_write() {
 
     // gmsh re-saves the mesh (without the data: views are not part of a mesh file) and
     // regroups the nodes one block per entity; the nodes and elements are the same.
-    let log = gmsh(
-        &["ours.msh", "-0", "-o", "reread.msh", "-format", "msh41"],
-        &dir,
-    );
-    assert!(
-        log.contains("12 nodes") && log.contains("18 elements"),
-        "{log}"
-    );
+    let log = gmsh(&["ours.msh", "-0", "-o", "reread.msh", "-format", "msh41"], &dir);
+    assert!(log.contains("12 nodes") && log.contains("18 elements"), "{log}");
     let back = msh::read(&std::fs::read_to_string(dir.join("reread.msh")).unwrap()).unwrap();
     assert_eq!(back.nodes.len(), mesh.nodes.len());
     assert_eq!(back.elements.len(), mesh.elements.len());
@@ -172,13 +127,7 @@ fn gmsh_reads_what_we_write() {
         let m = &back.nodes[index.get(n.tag).expect("gmsh keeps the node tags")];
         // gmsh writes 16 significant digits, which need not give the same double back.
         for k in 0..3 {
-            assert!(
-                (m.xyz[k] - n.xyz[k]).abs() <= 1e-15,
-                "node {}: {:?} vs {:?}",
-                n.tag,
-                m.xyz,
-                n.xyz
-            );
+            assert!((m.xyz[k] - n.xyz[k]).abs() <= 1e-15, "node {}: {:?} vs {:?}", n.tag, m.xyz, n.xyz);
         }
     }
     let index = back.element_index();
@@ -202,12 +151,7 @@ EndFor
     let views: Vec<&str> = log.lines().filter(|l| l.starts_with("view ")).collect();
     assert_eq!(
         views,
-        [
-            "view mass steps 1",
-            "view displacement steps 1",
-            "view state steps 2",
-            "view stress steps 2"
-        ],
+        ["view mass steps 1", "view displacement steps 1", "view state steps 2", "view stress steps 2"],
         "{log}"
     );
 }
@@ -239,59 +183,30 @@ fn meshio_reads_what_we_write() {
         last.insert(&b.name, b);
     }
     for (name, b) in &last {
-        let blocks = dump["cell_data"][name]
-            .as_array()
-            .unwrap_or_else(|| panic!("meshio has no cell data {name}"));
+        let blocks = dump["cell_data"][name].as_array().unwrap_or_else(|| panic!("meshio has no cell data {name}"));
         let theirs: Vec<f64> = match b.components {
             1 => blocks.iter().flat_map(f64s).collect(),
             _ => blocks
                 .iter()
-                .flat_map(|blk| {
-                    blk.as_array()
-                        .unwrap()
-                        .iter()
-                        .flat_map(f64s)
-                        .collect::<Vec<_>>()
-                })
+                .flat_map(|blk| blk.as_array().unwrap().iter().flat_map(f64s).collect::<Vec<_>>())
                 .collect(),
         };
-        assert_eq!(
-            bits(&theirs),
-            bits(&b.values),
-            "meshio's cell data {name} (step {})",
-            b.step
-        );
+        assert_eq!(bits(&theirs), bits(&b.values), "meshio's cell data {name} (step {})", b.step);
     }
     for p in &mesh.physical_names {
-        assert_eq!(
-            dump["field_data"][&p.name],
-            serde_json::json!([p.tag, p.dim]),
-            "field_data {:?}",
-            p.name
-        );
+        assert_eq!(dump["field_data"][&p.name], serde_json::json!([p.tag, p.dim]), "field_data {:?}", p.name);
     }
     // meshio's own physical tags per cell block.
     let physical: Vec<i64> = dump["cell_data"]["gmsh:physical"]
         .as_array()
         .unwrap()
         .iter()
-        .flat_map(|b| {
-            b.as_array()
-                .unwrap()
-                .iter()
-                .map(|x| x.as_i64().unwrap())
-                .collect::<Vec<_>>()
-        })
+        .flat_map(|b| b.as_array().unwrap().iter().map(|x| x.as_i64().unwrap()).collect::<Vec<_>>())
         .collect();
     let ours: Vec<i64> = mesh
         .elements
         .iter()
-        .map(|e| {
-            mesh.entity(e.entity_dim, e.entity_tag)
-                .unwrap()
-                .physical_tags[0]
-                .into()
-        })
+        .map(|e| mesh.entity(e.entity_dim, e.entity_tag).unwrap().physical_tags[0].into())
         .collect();
     assert_eq!(physical, ours);
 }

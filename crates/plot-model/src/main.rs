@@ -32,7 +32,7 @@ struct Args {
 }
 
 fn run(args: Args) -> Result<(), StageError> {
-    stage::check_outputs(&[&args.scenario, &args.model, &args.blocks], &[args.output.clone()])?;
+    stage::check_outputs(&[&args.scenario, &args.model, &args.blocks], std::slice::from_ref(&args.output))?;
     let s = stage::read_scenario(&args.scenario)?;
     let text = stage::read_text(&args.model)?;
     let mesh = msh::read(&text).map_err(|e| StageError::input(&args.model, e))?;
@@ -70,7 +70,10 @@ fn run(args: Args) -> Result<(), StageError> {
     }
     scene.caption = vec![
         format!("{}: {} nodes, {} cells, {} blocks", s.name, model.nodes.len(), model.cells.len(), n_blocks),
-        format!("bonds: {} intra, {inter} inter (dark red); block outlines black, zones blue", model.bonds.len() - inter),
+        format!(
+            "bonds: {} intra, {inter} inter (dark red); block outlines black, zones blue",
+            model.bonds.len() - inter
+        ),
     ];
     let png = picture::render_png(&scene, args.width).map_err(StageError::run)?;
     stage::write_bytes_atomic(&args.output, &png)?;

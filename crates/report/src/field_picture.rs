@@ -6,7 +6,7 @@
 //! red); and a viridis-like sequential one over `[min, max]` for fields of one sign. The range
 //! always comes from the data.
 
-use crate::picture::{encode_png, PictureError, Rgb};
+use crate::picture::{PictureError, Rgb, encode_png};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
@@ -49,15 +49,8 @@ const VIRIDIS: [Rgb; 9] = [
 ];
 
 /// Control points of the diverging map (ColorBrewer RdBu, reversed: blue for negative).
-const DIVERGING: [Rgb; 7] = [
-    [33, 102, 172],
-    [103, 169, 207],
-    [209, 229, 240],
-    [247, 247, 247],
-    [253, 219, 199],
-    [239, 138, 98],
-    [178, 24, 43],
-];
+const DIVERGING: [Rgb; 7] =
+    [[33, 102, 172], [103, 169, 207], [209, 229, 240], [247, 247, 247], [253, 219, 199], [239, 138, 98], [178, 24, 43]];
 
 fn interpolate(table: &[Rgb], t: f64) -> Rgb {
     let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
@@ -183,7 +176,11 @@ pub fn render_field_png(scene: &FieldScene, width: u32) -> Result<Vec<u8>, Pictu
         let plot = root.apply_coord_spec(Cartesian2d::<
             plotters::coord::types::RangedCoordf64,
             plotters::coord::types::RangedCoordf64,
-        >::new(x0..x1, -y1..-y0, (0..plot_w as i32, caption_px as i32..(caption_px + plot_h) as i32)));
+        >::new(
+            x0..x1,
+            -y1..-y0,
+            (0..plot_w as i32, caption_px as i32..(caption_px + plot_h) as i32),
+        ));
         let rgb = |c: Rgb| RGBColor(c[0], c[1], c[2]);
         for (poly, v) in scene.cells.iter().zip(&scene.values) {
             let pts: Vec<(f64, f64)> = poly.iter().map(|p| (p[0], -p[1])).collect();
@@ -210,13 +207,18 @@ pub fn render_field_png(scene: &FieldScene, width: u32) -> Result<Vec<u8>, Pictu
                 root.draw(&PathElement::new(vec![(bar_x + bar_w, y), (bar_x + bar_w + 6, y)], BLACK.stroke_width(1)))
                     .map_err(|e| draw_err(&e))?;
                 if text {
-                    let style = ("sans-serif", 15).into_font().into_text_style(&root).pos(Pos::new(HPos::Left, VPos::Center));
+                    let style =
+                        ("sans-serif", 15).into_font().into_text_style(&root).pos(Pos::new(HPos::Left, VPos::Center));
                     root.draw(&Text::new(label(*v, step), (bar_x + bar_w + 10, y), style)).map_err(|e| draw_err(&e))?;
                 }
             }
             if text {
-                root.draw(&Text::new(scene.bar_label.clone(), (plot_w as i32 + 6, top - 28), ("sans-serif", 15).into_font()))
-                    .map_err(|e| draw_err(&e))?;
+                root.draw(&Text::new(
+                    scene.bar_label.clone(),
+                    (plot_w as i32 + 6, top - 28),
+                    ("sans-serif", 15).into_font(),
+                ))
+                .map_err(|e| draw_err(&e))?;
             }
         }
         root.present().map_err(|e| draw_err(&e))?;

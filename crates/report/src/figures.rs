@@ -54,7 +54,12 @@ fn cell_block(model: &Model, nodes: &[usize]) -> i64 {
 /// One frame of the model as a scene: cells coloured by fragment, cut cells as their nodes'
 /// corners, block boundaries (see the module documentation). `label`: fragment per node;
 /// `colour`: the colour of a fragment label; `displacement` per node (m).
-pub fn fragment_scene(model: &Model, displacement: &[[f64; 2]], label: &[usize], colour: &dyn Fn(usize) -> Rgb) -> Scene {
+pub fn fragment_scene(
+    model: &Model,
+    displacement: &[[f64; 2]],
+    label: &[usize],
+    colour: &dyn Fn(usize) -> Rgb,
+) -> Scene {
     let at = |i: usize| [model.nodes[i][0] + displacement[i][0], model.nodes[i][1] + displacement[i][1]];
     let mut scene = Scene::default();
     for c in &model.cells {
@@ -163,7 +168,8 @@ pub fn render_strip(panels: &[Scene]) -> Result<Vec<u8>, PictureError> {
                 (left..left + PANEL_PX as i32, PANEL_CAPTION_PX as i32..(PANEL_CAPTION_PX + PANEL_PX) as i32),
             ));
             for (poly, c) in &scene.polygons {
-                plot.draw(&Polygon::new(poly.iter().map(pt).collect::<Vec<_>>(), rgb(*c).filled())).map_err(draw_err)?;
+                plot.draw(&Polygon::new(poly.iter().map(pt).collect::<Vec<_>>(), rgb(*c).filled()))
+                    .map_err(draw_err)?;
             }
             for (a, b, c, w) in &scene.lines {
                 plot.draw(&PathElement::new(vec![pt(a), pt(b)], rgb(*c).stroke_width(*w))).map_err(draw_err)?;
@@ -323,12 +329,20 @@ fn draw_distribution(
         let dashes = 16;
         for i in (0..dashes).step_by(2) {
             let (p0, p1) = (0.5 * i as f64 / dashes as f64, 0.5 * (i + 1) as f64 / dashes as f64);
-            chart.draw_series(std::iter::once(PathElement::new(vec![(x50, p0), (x50, p1)], BLACK.stroke_width(1)))).map_err(draw_err)?;
+            chart
+                .draw_series(std::iter::once(PathElement::new(vec![(x50, p0), (x50, p1)], BLACK.stroke_width(1))))
+                .map_err(draw_err)?;
             let (l0, l1) = (x_lo.ln(), x50.ln());
-            let (a, b) = ((l0 + (l1 - l0) * i as f64 / dashes as f64).exp(), (l0 + (l1 - l0) * (i + 1) as f64 / dashes as f64).exp());
-            chart.draw_series(std::iter::once(PathElement::new(vec![(a, 0.5), (b, 0.5)], BLACK.stroke_width(1)))).map_err(draw_err)?;
+            let (a, b) = (
+                (l0 + (l1 - l0) * i as f64 / dashes as f64).exp(),
+                (l0 + (l1 - l0) * (i + 1) as f64 / dashes as f64).exp(),
+            );
+            chart
+                .draw_series(std::iter::once(PathElement::new(vec![(a, 0.5), (b, 0.5)], BLACK.stroke_width(1))))
+                .map_err(draw_err)?;
         }
-        let marker = chart.draw_series(std::iter::once(Circle::new((x50, 0.5), 5, BLACK.filled()))).map_err(draw_err)?;
+        let marker =
+            chart.draw_series(std::iter::once(Circle::new((x50, 0.5), 5, BLACK.filled()))).map_err(draw_err)?;
         if text {
             marker
                 .label(format!("x50 = {} m", size_label3(x50)))
@@ -361,10 +375,7 @@ fn size_ticks(lo: f64, hi: f64, px: f64) -> Vec<f64> {
         &[1.0]
     };
     let (k0, k1) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
-    (k0..=k1)
-        .flat_map(|k| mantissas.iter().map(move |m| m * 10f64.powi(k)))
-        .filter(|x| *x >= lo && *x <= hi)
-        .collect()
+    (k0..=k1).flat_map(|k| mantissas.iter().map(move |m| m * 10f64.powi(k))).filter(|x| *x >= lo && *x <= hi).collect()
 }
 
 /// A size with three significant digits for the legend.
@@ -390,7 +401,10 @@ mod tests {
     #[test]
     fn size_ticks_fill_narrow_and_wide_ranges() {
         let labels = |t: Vec<f64>| t.iter().map(|x| size_label(*x)).collect::<Vec<_>>();
-        assert_eq!(labels(size_ticks(0.0045, 0.024, 800.0)), ["0.005", "0.006", "0.007", "0.008", "0.009", "0.01", "0.02"]);
+        assert_eq!(
+            labels(size_ticks(0.0045, 0.024, 800.0)),
+            ["0.005", "0.006", "0.007", "0.008", "0.009", "0.01", "0.02"]
+        );
         assert_eq!(labels(size_ticks(0.0013, 0.028, 800.0)), ["0.002", "0.005", "0.01", "0.02"]);
         assert_eq!(labels(size_ticks(1e-6, 1.0, 800.0)), ["1e-6", "1e-5", "1e-4", "0.001", "0.01", "0.1", "1"]);
     }

@@ -61,7 +61,8 @@ pub fn palette(i: usize) -> Rgb {
 /// Draw the scene into a PNG of `width` px (height from the aspect ratio), white background.
 pub fn render_png(scene: &Scene, width: u32) -> Result<Vec<u8>, PictureError> {
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    let all = scene.polygons.iter().flat_map(|(p, _)| p.iter()).chain(scene.outlines.iter().flat_map(|(p, _, _)| p.iter()));
+    let all =
+        scene.polygons.iter().flat_map(|(p, _)| p.iter()).chain(scene.outlines.iter().flat_map(|(p, _, _)| p.iter()));
     for p in all {
         for k in 0..2 {
             lo[k] = lo[k].min(p[k]);
@@ -89,7 +90,10 @@ pub fn render_png(scene: &Scene, width: u32) -> Result<Vec<u8>, PictureError> {
                     .map_err(|e| draw_err(&e))?;
             }
         }
-        let plot = plot.apply_coord_spec(Cartesian2d::<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>::new(
+        let plot = plot.apply_coord_spec(Cartesian2d::<
+            plotters::coord::types::RangedCoordf64,
+            plotters::coord::types::RangedCoordf64,
+        >::new(
             x0..x1,
             -y1..-y0, // pixel rows run downwards: draw -y so that up is up
             (0..width as i32, caption_px as i32..(caption_px + plot_h) as i32), // absolute pixels

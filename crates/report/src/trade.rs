@@ -11,8 +11,14 @@ use plotters::prelude::*;
 pub const TRADE_PX: (u32, u32) = (900, 600);
 
 /// Strong colours for lines on white (the picture palette is pale: it fills areas).
-const LINE_COLOURS: [RGBColor; 6] =
-    [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44), RGBColor(255, 127, 14), RGBColor(148, 103, 189), RGBColor(0, 0, 0)];
+const LINE_COLOURS: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(0, 0, 0),
+];
 
 /// One line of a plot.
 pub struct Series {
@@ -69,11 +75,25 @@ pub fn render_trade(title: &str, x: &Axis, y: &Axis, series: &[Series]) -> Resul
         return Err(PictureError::Empty);
     }
     let pad = |lo: f64, hi: f64, log: bool| {
-        let span = if hi > lo { hi - lo } else if log { 1.0 } else { lo.abs().max(1.0) };
+        let span = if hi > lo {
+            hi - lo
+        } else if log {
+            1.0
+        } else {
+            lo.abs().max(1.0)
+        };
         (lo - 0.08 * span, hi + 0.08 * span)
     };
-    let (x0, x1) = pad(all.iter().map(|p| p.0).fold(f64::INFINITY, f64::min), all.iter().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max), x.log);
-    let (y0, y1) = pad(all.iter().map(|p| p.1).fold(f64::INFINITY, f64::min), all.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max), y.log);
+    let (x0, x1) = pad(
+        all.iter().map(|p| p.0).fold(f64::INFINITY, f64::min),
+        all.iter().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max),
+        x.log,
+    );
+    let (y0, y1) = pad(
+        all.iter().map(|p| p.1).fold(f64::INFINITY, f64::min),
+        all.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max),
+        y.log,
+    );
     let (width, height) = TRADE_PX;
     let text = font_ready();
     let mut buf = vec![255u8; (width * height * 3) as usize];
@@ -95,16 +115,23 @@ pub fn render_trade(title: &str, x: &Axis, y: &Axis, series: &[Series]) -> Resul
         let xd = format!("{}{}", x.label, if x.log { " (log scale)" } else { "" });
         let yd = format!("{}{}", y.label, if y.log { " (log scale)" } else { "" });
         if text {
-            mesh.x_desc(xd).y_desc(yd).x_label_formatter(&xf).y_label_formatter(&yf).label_style(("sans-serif", 15)).axis_desc_style(("sans-serif", 17));
+            mesh.x_desc(xd)
+                .y_desc(yd)
+                .x_label_formatter(&xf)
+                .y_label_formatter(&yf)
+                .label_style(("sans-serif", 15))
+                .axis_desc_style(("sans-serif", 17));
         } else {
             mesh.disable_x_mesh().disable_y_mesh();
         }
         mesh.draw().map_err(draw_err)?;
         for (i, (label, pts)) in mapped.iter().enumerate() {
             let colour = LINE_COLOURS[i % LINE_COLOURS.len()];
-            let line = chart.draw_series(LineSeries::new(pts.iter().copied(), colour.stroke_width(2))).map_err(draw_err)?;
+            let line =
+                chart.draw_series(LineSeries::new(pts.iter().copied(), colour.stroke_width(2))).map_err(draw_err)?;
             if text {
-                line.label(label.clone()).legend(move |(a, b)| PathElement::new(vec![(a, b), (a + 20, b)], colour.stroke_width(2)));
+                line.label(label.clone())
+                    .legend(move |(a, b)| PathElement::new(vec![(a, b), (a + 20, b)], colour.stroke_width(2)));
             }
             chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, colour.filled()))).map_err(draw_err)?;
         }

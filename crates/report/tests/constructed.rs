@@ -174,8 +174,7 @@ fn random_breakage_partitions_the_nodes_like_a_graph_search() {
     let mut rng = Rng(42);
     for round in 0..200 {
         let p = (round % 10) as u64; // break 0 %, 10 %, ... 90 % of the bonds
-        let state: Vec<u8> =
-            m.bonds.iter().map(|b| if rng.next() % 10 < p { broken(b.kind) } else { 0 }).collect();
+        let state: Vec<u8> = m.bonds.iter().map(|b| if rng.next() % 10 < p { broken(b.kind) } else { 0 }).collect();
         let f = analyse(m, &state);
         assert_mass_adds_up(m, &f);
         // Depth-first search over the intact bonds, independently of the union-find.

@@ -40,11 +40,8 @@ fn within(got: f64, want: f64, tol: f64) -> bool {
 
 #[test]
 fn the_fit_recovers_known_laws_within_two_percent() {
-    let laws = [
-        RosinRammler { xc: 0.01, n: 1.5 },
-        RosinRammler { xc: 0.004, n: 0.8 },
-        RosinRammler { xc: 0.05, n: 3.0 },
-    ];
+    let laws =
+        [RosinRammler { xc: 0.01, n: 1.5 }, RosinRammler { xc: 0.004, n: 0.8 }, RosinRammler { xc: 0.05, n: 3.0 }];
     for (k, law) in laws.iter().enumerate() {
         for random_mass in [false, true] {
             let pieces = sample(law, 200_000, 7 + k as u64, random_mass);

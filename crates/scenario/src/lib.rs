@@ -351,14 +351,12 @@ impl<'de> Deserialize<'de> for TimeStep {
             Number(f64),
             Text(String),
         }
-        match Raw::deserialize(d).map_err(|_| {
-            serde::de::Error::custom("expected a number (s) or the string \"auto\"")
-        })? {
+        match Raw::deserialize(d)
+            .map_err(|_| serde::de::Error::custom("expected a number (s) or the string \"auto\""))?
+        {
             Raw::Number(v) => Ok(TimeStep::Fixed(v)),
             Raw::Text(s) if s == "auto" => Ok(TimeStep::Auto),
-            Raw::Text(s) => Err(serde::de::Error::custom(format!(
-                "expected a number (s) or \"auto\", found \"{s}\""
-            ))),
+            Raw::Text(s) => Err(serde::de::Error::custom(format!("expected a number (s) or \"auto\", found \"{s}\""))),
         }
     }
 }
@@ -430,9 +428,9 @@ impl Scenario {
     /// The default contact distance before a mesh exists: half the smallest mesh size of the
     /// bodies (the median bond length is of the order of the mesh size).
     pub fn nominal_contact_distance(&self) -> f64 {
-        self.contact.distance.unwrap_or_else(|| {
-            0.5 * self.bodies.iter().map(|b| b.mesh_size.min()).fold(f64::INFINITY, f64::min)
-        })
+        self.contact
+            .distance
+            .unwrap_or_else(|| 0.5 * self.bodies.iter().map(|b| b.mesh_size.min()).fold(f64::INFINITY, f64::min))
     }
 }
 
@@ -488,7 +486,9 @@ fn check_polygon(key: &str, poly: &[Point]) -> Result<(), ScenarioError> {
         if l < MIN_EDGE {
             return Err(err(
                 key,
-                format!("edge {i} is {l:.3e} m long, shorter than {MIN_EDGE:e} m (below the tolerance gmsh's CAD kernel meshes with)"),
+                format!(
+                    "edge {i} is {l:.3e} m long, shorter than {MIN_EDGE:e} m (below the tolerance gmsh's CAD kernel meshes with)"
+                ),
             ));
         }
     }
@@ -642,9 +642,10 @@ fn validate_body(s: &Scenario, bi: usize, b: &Body) -> Result<(), ScenarioError>
         return Err(err(format!("{k}.name"), format!("two bodies are named '{}'", b.name)));
     }
     check_polygon(&format!("{k}.polygon"), &b.polygon)?;
-    let material = s.materials.get(&b.material).ok_or_else(|| {
-        err(format!("{k}.material"), format!("material '{}' is not defined", b.material))
-    })?;
+    let material = s
+        .materials
+        .get(&b.material)
+        .ok_or_else(|| err(format!("{k}.material"), format!("material '{}' is not defined", b.material)))?;
     let area = polygon::signed_area(&b.polygon);
     let scale = b.polygon.iter().flat_map(|p| p.iter()).fold(0.0f64, |m, v| m.max(v.abs()));
     let mk = format!("{k}.mesh_size");
@@ -680,7 +681,10 @@ fn validate_body(s: &Scenario, bi: usize, b: &Body) -> Result<(), ScenarioError>
                 ));
             }
             if largest > scale.max(area.sqrt()) {
-                return Err(err(format!("{mk}.far"), format!("the field reaches {largest} m in the body, larger than the body")));
+                return Err(err(
+                    format!("{mk}.far"),
+                    format!("the field reaches {largest} m in the body, larger than the body"),
+                ));
             }
             (capacity, "its mesh size field".to_string())
         }
@@ -785,10 +789,7 @@ fn check_block_count(key: &str, count: usize, capacity: f64, size: &str) -> Resu
     }
     let most = capacity.floor().max(1.0);
     if count as f64 > most {
-        return Err(err(
-            key,
-            format!("{count} blocks is more than the body can hold at {size} (at most {most})"),
-        ));
+        return Err(err(key, format!("{count} blocks is more than the body can hold at {size} (at most {most})")));
     }
     Ok(())
 }
@@ -809,7 +810,10 @@ fn validate_field(key: &str, f: &SizeField, has_excavation: bool) -> Result<(), 
         return Err(err(format!("{key}.to"), format!("must be > from ({} m), found {}", f.from, f.to)));
     }
     if f.around.is_empty() {
-        return Err(err(format!("{key}.around"), "list at least one feature: {\"point\"}, {\"segment\"} or \"excavation\""));
+        return Err(err(
+            format!("{key}.around"),
+            "list at least one feature: {\"point\"}, {\"segment\"} or \"excavation\"",
+        ));
     }
     for (i, feature) in f.around.iter().enumerate() {
         let fk = format!("{key}.around[{i}]");
@@ -906,8 +910,9 @@ mod tests {
         assert_eq!(e.key, "bodies[0].blocks.cuont");
         let e = with(|v| v["bodies"][1]["mesh_size"] = "fine".into()).unwrap_err();
         assert_eq!(e.key, "bodies[1].mesh_size");
-        let e = with(|v| v["materials"]["rock"]["intra"].as_object_mut().unwrap().remove("beta").map(|_| ())
-            .unwrap_or(())).unwrap_err();
+        let e =
+            with(|v| v["materials"]["rock"]["intra"].as_object_mut().unwrap().remove("beta").map(|_| ()).unwrap_or(()))
+                .unwrap_err();
         assert_eq!(e.key, "materials.rock.intra", "{e}");
         let e = with(|v| v["bodies"][1]["polygon"][0] = serde_json::json!([0.04, 0.095])).unwrap_err();
         assert_eq!(e.key, "bodies[1].polygon", "overlap: {e}");
@@ -922,7 +927,8 @@ mod tests {
         with(|v| {
             v["bodies"][0]["mesh_size"] = size;
             if excavation {
-                v["excavation"] = serde_json::json!({"polygon": [[0.03, 0.04], [0.07, 0.04], [0.07, 0.06], [0.03, 0.06]]});
+                v["excavation"] =
+                    serde_json::json!({"polygon": [[0.03, 0.04], [0.07, 0.04], [0.07, 0.06], [0.03, 0.06]]});
             }
         })
     }
@@ -987,12 +993,18 @@ mod tests {
         assert_eq!(key(|f| f["near"] = "fine".into(), false).0, "bodies[0].mesh_size.near");
         assert_eq!(key(|f| f["around"][1] = "excavation".into(), false).0, "bodies[0].mesh_size.around[1]");
         assert_eq!(key(|f| f["around"][1] = "excavation".into(), true).0, "", "with an excavation it parses");
-        assert_eq!(key(|f| f["around"][0] = serde_json::json!({"pont": [0, 0]}), false).0, "bodies[0].mesh_size.around[0]");
+        assert_eq!(
+            key(|f| f["around"][0] = serde_json::json!({"pont": [0, 0]}), false).0,
+            "bodies[0].mesh_size.around[0]"
+        );
         assert_eq!(
             key(|f| f["around"][1] = serde_json::json!({"segment": [[0.01, 0.1], [0.01, 0.1]]}), false).0,
             "bodies[0].mesh_size.around[1].segment"
         );
-        assert_eq!(key(|f| f["around"][0]["point"] = serde_json::json!([0.0]), false).0, "bodies[0].mesh_size.around[0].point");
+        assert_eq!(
+            key(|f| f["around"][0]["point"] = serde_json::json!([0.0]), false).0,
+            "bodies[0].mesh_size.around[0].point"
+        );
         let (k, m) = key(|f| f["around"] = "excavation".into(), true);
         assert_eq!(k, "bodies[0].mesh_size.around", "{m}");
         let e = with_size(serde_json::json!(true), false).unwrap_err();
@@ -1022,10 +1034,12 @@ mod tests {
         assert_eq!(with_size(big, false).unwrap_err().key, "bodies[0].mesh_size");
         // Blocks per body count against the field's capacity too: a uniform 2 mm takes at
         // most 2500 blocks; the field above takes more, and refuses more than it holds.
-        let blocks = |n: usize, size: serde_json::Value| with(|v| {
-            v["bodies"][0]["mesh_size"] = size;
-            v["bodies"][0]["blocks"]["count"] = n.into();
-        });
+        let blocks = |n: usize, size: serde_json::Value| {
+            with(|v| {
+                v["bodies"][0]["mesh_size"] = size;
+                v["bodies"][0]["blocks"]["count"] = n.into();
+            })
+        };
         assert_eq!(blocks(3000, 0.002.into()).unwrap_err().key, "bodies[0].blocks.count");
         blocks(3000, f.clone()).unwrap();
         assert_eq!(blocks(100_000, f.clone()).unwrap_err().key, "bodies[0].blocks.count");

@@ -54,7 +54,15 @@ fn segments_touch(a: Point, b: Point, c: Point, d: Point, eps: f64) -> bool {
     let d2 = cross(c, d, b);
     let d3 = cross(a, b, c);
     let d4 = cross(a, b, d);
-    let sgn = |v: f64| if v > eps { 1 } else if v < -eps { -1 } else { 0 };
+    let sgn = |v: f64| {
+        if v > eps {
+            1
+        } else if v < -eps {
+            -1
+        } else {
+            0
+        }
+    };
     let (s1, s2, s3, s4) = (sgn(d1), sgn(d2), sgn(d3), sgn(d4));
     if s1 * s2 < 0 && s3 * s4 < 0 {
         return true;
@@ -65,10 +73,7 @@ fn segments_touch(a: Point, b: Point, c: Point, d: Point, eps: f64) -> bool {
             && r[1] >= p[1].min(q[1]) - eps.sqrt()
             && r[1] <= p[1].max(q[1]) + eps.sqrt()
     };
-    (s1 == 0 && on(c, d, a))
-        || (s2 == 0 && on(c, d, b))
-        || (s3 == 0 && on(a, b, c))
-        || (s4 == 0 && on(a, b, d))
+    (s1 == 0 && on(c, d, a)) || (s2 == 0 && on(c, d, b)) || (s3 == 0 && on(a, b, c)) || (s4 == 0 && on(a, b, d))
 }
 
 /// The first pair of non-adjacent edges (i, j) that touch or cross, if any: a simple polygon
@@ -107,20 +112,14 @@ pub enum Location {
 pub fn distance_to_segment(p: Point, a: Point, b: Point) -> f64 {
     let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
     let len2 = dx * dx + dy * dy;
-    let t = if len2 > 0.0 {
-        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
+    let t = if len2 > 0.0 { (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
     (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
 }
 
 /// Distance (m) from p to the outline of a polygon.
 pub fn distance_to_outline(p: Point, poly: &[Point]) -> f64 {
     let n = poly.len();
-    (0..n)
-        .map(|i| distance_to_segment(p, poly[i], poly[(i + 1) % n]))
-        .fold(f64::INFINITY, f64::min)
+    (0..n).map(|i| distance_to_segment(p, poly[i], poly[(i + 1) % n])).fold(f64::INFINITY, f64::min)
 }
 
 /// Point location by crossing number, with points within `tol` of the outline on the boundary.

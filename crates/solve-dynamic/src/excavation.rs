@@ -25,7 +25,7 @@ fn last<'a>(m: &'a Mesh, section: DataSection, name: &str) -> Result<&'a msh::Da
         DataSection::Node => &m.node_data,
         DataSection::Element => &m.element_data,
     };
-    blocks.iter().filter(|b| b.name == name).last().ok_or_else(|| format!("no ${} field \"{name}\"", section.name()))
+    blocks.iter().rfind(|b| b.name == name).ok_or_else(|| format!("no ${} field \"{name}\"", section.name()))
 }
 
 /// Read the static state (displacement per node tag, state per bond tag) and excavate.
@@ -35,17 +35,22 @@ pub fn from_static(s: &Scenario, model: Model, bond_tags: Vec<usize>, state_file
     if disp.components != 3 || st.components != 1 {
         return Err("fields `displacement` (3 components) and `state` (1) expected".into());
     }
-    let node_pos: std::collections::HashMap<usize, usize> = disp.tags.iter().enumerate().map(|(i, t)| (*t, i)).collect();
+    let node_pos: std::collections::HashMap<usize, usize> =
+        disp.tags.iter().enumerate().map(|(i, t)| (*t, i)).collect();
     let mut displacement = Vec::with_capacity(model.nodes.len());
     for t in &model.node_tags {
-        let i = *node_pos.get(t).ok_or_else(|| format!("`displacement` has no value for node {t}: a state of another model?"))?;
+        let i = *node_pos
+            .get(t)
+            .ok_or_else(|| format!("`displacement` has no value for node {t}: a state of another model?"))?;
         let v = disp.value(i);
         displacement.push([v[0], v[1]]);
     }
     let bond_pos: std::collections::HashMap<usize, usize> = st.tags.iter().enumerate().map(|(i, t)| (*t, i)).collect();
     let mut state = Vec::with_capacity(bond_tags.len());
     for t in &bond_tags {
-        let i = *bond_pos.get(t).ok_or_else(|| format!("`state` has no value for bond element {t}: a state of another model?"))?;
+        let i = *bond_pos
+            .get(t)
+            .ok_or_else(|| format!("`state` has no value for bond element {t}: a state of another model?"))?;
         let code = st.value(i)[0];
         state.push(
             BondState::from_code(code as u8)
@@ -139,7 +144,8 @@ fn excavate(
     }
     // Nodes: keep those some remaining cell holds, renumbered in order.
     let mut used = vec![false; model.nodes.len()];
-    let cells: Vec<dvib::Cell> = model.cells.iter().zip(&keep_cell).filter(|(_, k)| **k).map(|(c, _)| c.clone()).collect();
+    let cells: Vec<dvib::Cell> =
+        model.cells.iter().zip(&keep_cell).filter(|(_, k)| **k).map(|(c, _)| c.clone()).collect();
     for c in &cells {
         for &i in &c.nodes {
             used[i] = true;
@@ -153,7 +159,8 @@ fn excavate(
             next += 1;
         }
     }
-    let pick = |v: &Vec<[f64; 2]>| -> Vec<[f64; 2]> { v.iter().zip(&used).filter(|(_, u)| **u).map(|(x, _)| *x).collect() };
+    let pick =
+        |v: &Vec<[f64; 2]>| -> Vec<[f64; 2]> { v.iter().zip(&used).filter(|(_, u)| **u).map(|(x, _)| *x).collect() };
     let out = Model {
         node_tags: model.node_tags.iter().zip(&used).filter(|(_, u)| **u).map(|(x, _)| *x).collect(),
         nodes: pick(&model.nodes),
@@ -179,5 +186,11 @@ fn excavate(
         return Err("a bond kept after excavation joins a removed node (inconsistent model)".into());
     }
     let removed_nodes = model.nodes.len() - out.nodes.len();
-    Ok(Initial { model: out, bond_tags: tags, displacement: pick(&displacement), state: states, removed: [removed_cells, removed_bonds, removed_nodes] })
+    Ok(Initial {
+        model: out,
+        bond_tags: tags,
+        displacement: pick(&displacement),
+        state: states,
+        removed: [removed_cells, removed_bonds, removed_nodes],
+    })
 }

@@ -153,7 +153,6 @@ impl FrameWriter {
         file.sync_all().map_err(io(&tmp))?;
         std::fs::rename(&tmp, path).map_err(io(&tmp))
     }
-
 }
 
 impl Drop for FrameWriter {
@@ -178,10 +177,8 @@ pub fn summary(
     let history = s.history();
     let total = |r: &solve::HistoryRecord| r.kinetic + r.strain + r.contact + r.dissipated - r.external_work;
     // The balance error relative to the largest energy the run held or received.
-    let scale = history
-        .iter()
-        .map(|r| r.kinetic.abs().max(r.strain.abs()).max(r.external_work.abs()))
-        .fold(0.0f64, f64::max);
+    let scale =
+        history.iter().map(|r| r.kinetic.abs().max(r.strain.abs()).max(r.external_work.abs())).fold(0.0f64, f64::max);
     // The largest drift of the conserved total over the frames, relative to that scale.
     let balance = match history.first() {
         Some(a) if scale > 0.0 => history.iter().map(|r| (total(r) - total(a)).abs()).fold(0.0, f64::max) / scale,

@@ -53,7 +53,12 @@ fn run(args: Args) -> Result<(), StageError> {
     }
     stage::check_outputs(
         &inputs,
-        &[args.output.clone(), stage::beside(&args.output, "json"), stage::beside(&args.output, "last-good.msh"), stage::beside(&args.output, "last-good.json")],
+        &[
+            args.output.clone(),
+            stage::beside(&args.output, "json"),
+            stage::beside(&args.output, "last-good.msh"),
+            stage::beside(&args.output, "last-good.json"),
+        ],
     )?;
     let s = stage::read_scenario(&args.scenario)?;
     let dynamic = s
@@ -94,7 +99,8 @@ fn run(args: Args) -> Result<(), StageError> {
     options.threads = args.threads;
     let params = scene::contact(&s, &model).map_err(|e| StageError::input(&args.model, e))?;
     if args.initial.is_none() {
-        scene::check_start_gaps(&s, params.distance).map_err(|e| StageError::input(&args.scenario, format!("bodies: {e}")))?;
+        scene::check_start_gaps(&s, params.distance)
+            .map_err(|e| StageError::input(&args.scenario, format!("bodies: {e}")))?;
     }
     options.contact = Some(params);
     let (nodes, bonds) = (model.nodes.len(), model.bonds.len());

@@ -3,7 +3,7 @@
 
 use dvib::{BondKind, BondLaw, Model};
 use scenario::Scenario;
-use solve::{law_slot, ExplicitOptions, FixedDof};
+use solve::{ExplicitOptions, FixedDof, law_slot};
 
 /// Contact parameters (PHYSICS.md section 5): the distance from the scenario or half the
 /// median initial bond length of the finest body, the penalty stiffness `stiffness_factor`
@@ -22,7 +22,8 @@ pub fn contact(s: &Scenario, model: &Model) -> Result<contact::ContactParams, co
     }
     let finest = by_body.iter().filter(|l| !l.is_empty()).min_by(|a, b| median(a).total_cmp(&median(b)));
     let all: Vec<f64> = model.bonds.iter().map(|b| b.l0).collect();
-    let mut p = contact::ContactParams::from_bonds(finest.unwrap_or(&all), &k, s.contact.stiffness_factor, s.contact.friction)?;
+    let mut p =
+        contact::ContactParams::from_bonds(finest.unwrap_or(&all), &k, s.contact.stiffness_factor, s.contact.friction)?;
     if let Some(d) = s.contact.distance {
         p.distance = d;
         p.skin = 0.5 * d;
@@ -88,7 +89,9 @@ mod tests {
     #[test]
     fn bodies_inside_the_contact_distance_are_refused_with_the_gap() {
         // tests/scenes/small-impact.json: the flyer starts 2.5 mm above the target.
-        let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/scenes/small-impact.json")).unwrap();
+        let text =
+            std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/scenes/small-impact.json"))
+                .unwrap();
         let s = scenario::parse(&text).unwrap();
         assert!(check_start_gaps(&s, 0.0024).is_ok());
         let e = check_start_gaps(&s, 0.0026).unwrap_err();

@@ -65,7 +65,10 @@ fn run(args: Args) -> Result<(), StageError> {
     let model = model_io::from_msh(&mesh, s.thickness).map_err(|e| StageError::input(&args.model, e))?;
     loads::check_materials(&s, &model).map_err(|e| StageError::input(&args.model, e))?;
     if let Some(b) = model.body.iter().find(|&&b| b >= s.bodies.len()) {
-        return Err(StageError::input(&args.model, format!("body index {b} is past the scenario's {} bodies", s.bodies.len())));
+        return Err(StageError::input(
+            &args.model,
+            format!("body index {b} is past the scenario's {} bodies", s.bodies.len()),
+        ));
     }
     let layout = output::Layout::new(&mesh, &model).map_err(|e| StageError::input(&args.model, e))?;
     let loads = loads::loads(&s, &model);

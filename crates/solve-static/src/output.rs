@@ -7,11 +7,11 @@
 //! the solve is in static.json. Element data covers every element in file order: cells get
 //! -1 for `state` and 0 for `force`, bonds 0 for `stress`.
 
-use loads::Loads;
 use crate::Component;
 use dvib::{BondLaw, BondState};
+use loads::Loads;
 use msh::{DataBlock, Mesh};
-use report::field_picture::{render_field_png, FieldScene};
+use report::field_picture::{FieldScene, render_field_png};
 use scenario::Scenario;
 use stage::StageError;
 use statics::{StaticOptions, StaticSolver, StepRecord, StepTimes};
@@ -46,7 +46,11 @@ impl Layout {
             }
         }
         if c != model.cells.len() || b != model.bonds.len() {
-            return Err(format!("{c} cells and {b} bonds in the file, {} and {} in the model", model.cells.len(), model.bonds.len()));
+            return Err(format!(
+                "{c} cells and {b} bonds in the file, {} and {} in the model",
+                model.cells.len(),
+                model.bonds.len()
+            ));
         }
         Ok(Layout { node_tags: model.node_tags.clone(), elements })
     }
@@ -266,7 +270,8 @@ pub fn picture(
         values: raw.iter().map(|v| v * scale).collect(),
         caption: vec![
             format!("{}: static {name} per cell, {unit}, tension positive", s.name),
-            "virial of each cell's bonds, merged bonds shared by the cells that hold them (as in static.msh)".to_string(),
+            "virial of each cell's bonds, merged bonds shared by the cells that hold them (as in static.msh)"
+                .to_string(),
             format!(
                 "load factor 1 after {} steps; broken intra {broken}, failed inter {failed}; undeformed mesh",
                 steps.len()

@@ -49,15 +49,23 @@ fn reactions_balance_the_loads_and_newton_converges_quadratically() {
     let mut orders = Vec::new();
     for st in steps {
         for round in st["rounds"].as_array().unwrap() {
-            let r: Vec<f64> = round["relative_residuals"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
-            eprintln!("step {} residuals (relative): {}", st["step"], r.iter().map(|v| format!("{v:.3e}")).collect::<Vec<_>>().join(" "));
+            let r: Vec<f64> =
+                round["relative_residuals"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+            eprintln!(
+                "step {} residuals (relative): {}",
+                st["step"],
+                r.iter().map(|v| format!("{v:.3e}")).collect::<Vec<_>>().join(" ")
+            );
             assert!(r.last().unwrap() <= &1e-12);
             for w in r.windows(3) {
                 if w.iter().all(|v| *v < 0.3 && *v > 1e-13) {
                     orders.push((w[2] / w[1]).ln() / (w[1] / w[0]).ln());
                 }
             }
-            assert!(round["solvers"].as_array().unwrap().iter().all(|s| s == "cholesky"), "the tangent stays positive definite in compression");
+            assert!(
+                round["solvers"].as_array().unwrap().iter().all(|s| s == "cholesky"),
+                "the tangent stays positive definite in compression"
+            );
         }
         // A nonlinear case needs several iterations (geometric nonlinearity alone takes 2).
         assert!(st["newton_iterations"].as_u64().unwrap() >= 4, "the inter-block law is not exercised");

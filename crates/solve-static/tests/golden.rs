@@ -53,7 +53,9 @@ fn close_meshes(got: &msh::Mesh, want: &msh::Mesh) -> Result<(), String> {
             return Err(format!("field {} differs in shape", a.name));
         }
         let scale = b.values.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(f64::MIN_POSITIVE);
-        if let Some((i, (x, y))) = a.values.iter().zip(&b.values).enumerate().find(|(_, (x, y))| (*x - *y).abs() > 1e-9 * scale) {
+        if let Some((i, (x, y))) =
+            a.values.iter().zip(&b.values).enumerate().find(|(_, (x, y))| (*x - *y).abs() > 1e-9 * scale)
+        {
             return Err(format!("field {} value {i}: {x:e} against {y:e} (scale {scale:e})", a.name));
         }
     }
@@ -76,7 +78,10 @@ fn solve_static_matches_its_goldens() {
     }
     let read = |name: &str| {
         std::fs::read_to_string(golden.join(name)).unwrap_or_else(|_| {
-            panic!("{} is missing: run UPDATE_GOLDENS=1 cargo test --release -p solve-static --test golden", golden.join(name).display())
+            panic!(
+                "{} is missing: run UPDATE_GOLDENS=1 cargo test --release -p solve-static --test golden",
+                golden.join(name).display()
+            )
         })
     };
     let (msh_want, json_want) = (read("static.msh"), read("static.json"));

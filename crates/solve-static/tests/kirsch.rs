@@ -146,5 +146,10 @@ fn hoop_stress_at_the_wall_matches_kirsch_and_converges() {
         assert!(e.springline.abs() <= 0.10, "{name}: springline error {:.1} %", 100.0 * e.springline);
     }
     let worst = |e: &Errors| e.crown.abs().max(e.springline.abs());
-    assert!(worst(&fine) < worst(&coarse), "the error does not shrink: {:.2} % -> {:.2} %", 100.0 * worst(&coarse), 100.0 * worst(&fine));
+    assert!(
+        worst(&fine) < worst(&coarse),
+        "the error does not shrink: {:.2} % -> {:.2} %",
+        100.0 * worst(&coarse),
+        100.0 * worst(&fine)
+    );
 }

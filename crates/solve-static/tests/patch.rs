@@ -39,7 +39,11 @@ fn measure(name: &str) -> (f64, f64) {
     } else {
         (e2d, nu2d)
     };
-    eprintln!("{name}: exx {exx:.4e}, eyy {eyy:.4e}; E_eff / E = {:.4}, nu_eff = {nu_eff:.4} (2D: E' / E = {:.4}, nu' = {nu2d:.4})", e_eff / e, e2d / e);
+    eprintln!(
+        "{name}: exx {exx:.4e}, eyy {eyy:.4e}; E_eff / E = {:.4}, nu_eff = {nu_eff:.4} (2D: E' / E = {:.4}, nu' = {nu2d:.4})",
+        e_eff / e,
+        e2d / e
+    );
     (e_eff / e, nu_eff)
 }
 

@@ -36,7 +36,13 @@ fn an_unsupported_body_is_a_mechanism_named_clearly() {
     let run = model(&s, &dir);
     let (code, err) = solve_status(&run);
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("mechanism") && err.contains("'plate'") && err.contains("translate in x") && err.contains("singular"), "{err}");
+    assert!(
+        err.contains("mechanism")
+            && err.contains("'plate'")
+            && err.contains("translate in x")
+            && err.contains("singular"),
+        "{err}"
+    );
     nothing_written(&run);
     // Rollers on ymin alone hold y and the rotation, not x.
     s["boundary"] = serde_json::json!([{"body": "plate", "side": "ymin", "fix": ["y"]}]);
@@ -67,7 +73,10 @@ fn bonds_break_irreversibly_and_are_counted() {
     let j = run.json();
     let steps = j["steps"].as_array().unwrap();
     let broken: Vec<u64> = steps.iter().map(|s| s["broken_intra"].as_u64().unwrap()).collect();
-    eprintln!("broken per step: {broken:?}; rounds per step: {:?}", steps.iter().map(|s| s["rounds"].as_array().unwrap().len()).collect::<Vec<_>>());
+    eprintln!(
+        "broken per step: {broken:?}; rounds per step: {:?}",
+        steps.iter().map(|s| s["rounds"].as_array().unwrap().len()).collect::<Vec<_>>()
+    );
     // Below the weak zone's strength (strain 1e-4) at load factors 0.25 and 0.5 (far-field
     // strain 4e-5, 8e-5 and concentrations under 25 %): nothing breaks.
     assert_eq!(&broken[..2], &[0, 0]);
@@ -139,13 +148,25 @@ fn the_files_read_back_with_meshio_and_every_element_has_every_field() {
          print(m.point_data['displacement'].shape[1], len(m.cell_data['stress']), sum(len(s) for s in m.cell_data['stress']) == n)",
         &[&run.output],
     );
-    assert_eq!(out.trim(), format!("3 {} True", m.elements.iter().map(|e| (e.entity_dim, e.entity_tag)).collect::<std::collections::BTreeSet<_>>().len()), "meshio: {out}");
+    assert_eq!(
+        out.trim(),
+        format!(
+            "3 {} True",
+            m.elements.iter().map(|e| (e.entity_dim, e.entity_tag)).collect::<std::collections::BTreeSet<_>>().len()
+        ),
+        "meshio: {out}"
+    );
     let png = std::fs::read(run.dir.join("static-stress.png")).expect("the picture");
     assert_eq!(&png[1..4], b"PNG");
 }
 
 fn python(code: &str, args: &[&Path]) -> String {
-    let out = std::process::Command::new("/usr/bin/python3").arg("-c").arg(code).args(args).output().expect("/usr/bin/python3");
+    let out = std::process::Command::new("/usr/bin/python3")
+        .arg("-c")
+        .arg(code)
+        .args(args)
+        .output()
+        .expect("/usr/bin/python3");
     assert!(out.status.success(), "python failed: {}", String::from_utf8_lossy(&out.stderr));
     String::from_utf8_lossy(&out.stdout).into_owned()
 }

@@ -76,7 +76,13 @@ impl ContactStage {
     }
 
     /// Recompute the pieces from the bonds' states (model order).
-    pub fn set_pieces(&mut self, states: &[BondState], n: usize, broken: u64, step: u64) -> Result<(), contact::ContactError> {
+    pub fn set_pieces(
+        &mut self,
+        states: &[BondState],
+        n: usize,
+        broken: u64,
+        step: u64,
+    ) -> Result<(), contact::ContactError> {
         let intact = self.bonds.iter().zip(states).filter(|(_, s)| s.is_intact()).map(|(b, _)| *b);
         let pieces = contact::pieces(n, intact)?;
         self.active = pieces.iter().any(|&p| p != pieces[0]);

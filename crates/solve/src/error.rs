@@ -39,13 +39,7 @@ pub enum SolveError {
         "unstable at step {step} (t = {time:e} s): {what}; likely cause: {cause}; the last good \
          state is step {last_good_step}"
     )]
-    Unstable {
-        step: u64,
-        time: f64,
-        what: String,
-        cause: String,
-        last_good_step: u64,
-    },
+    Unstable { step: u64, time: f64, what: String, cause: String, last_good_step: u64 },
     /// The thread pool could not be built.
     #[error("thread pool: {0}")]
     ThreadPool(String),

@@ -44,9 +44,9 @@ use std::sync::atomic::{AtomicU8, Ordering::Relaxed};
 use dvib::{BondKind, BondLaw, BondPotential, BondState, Model};
 use rayon::prelude::*;
 
+use crate::contact_stage::ContactStage;
 use crate::energy::{Energies, HistoryRecord};
 use crate::error::SolveError;
-use crate::contact_stage::ContactStage;
 use crate::huge;
 use crate::kernel::{self, Damping, ForceData, NodeStats};
 use crate::layout::{self, Layout};
@@ -88,11 +88,7 @@ pub struct FixedDof {
 impl FixedDof {
     /// A support: the component is held at its initial value.
     pub fn fixed(node: usize, component: usize) -> Self {
-        Self {
-            node,
-            component,
-            velocity: 0.0,
-        }
+        Self { node, component, velocity: 0.0 }
     }
 }
 
@@ -289,10 +285,7 @@ pub struct ExplicitSolver<L = BondLaw> {
 }
 
 fn opt_err(key: &'static str, what: impl Into<String>) -> SolveError {
-    SolveError::InvalidOption {
-        key,
-        what: what.into(),
-    }
+    SolveError::InvalidOption { key, what: what.into() }
 }
 
 fn finite2(p: [f64; 2]) -> bool {
@@ -314,14 +307,10 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         let n = model.nodes.len();
         let nb = model.bonds.len();
         if laws.len() > usize::from(u16::MAX) + 1 {
-            return Err(opt_err(
-                "laws",
-                format!("{} laws: at most 65536", laws.len()),
-            ));
+            return Err(opt_err("laws", format!("{} laws: at most 65536", laws.len())));
         }
         for (i, law) in laws.iter().enumerate() {
-            law.validate()
-                .map_err(|what| SolveError::InvalidLaw { index: i, what })?;
+            law.validate().map_err(|what| SolveError::InvalidLaw { index: i, what })?;
         }
         Self::check_options(&options, n, nb)?;
         let pool = rayon::ThreadPoolBuilder::new()
@@ -329,11 +318,8 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             .build()
             .map_err(|e| SolveError::ThreadPool(e.to_string()))?;
 
-        let cells: Vec<Vec<usize>> = if options.contact.is_some() {
-            model.cells.iter().map(|c| c.nodes.clone()).collect()
-        } else {
-            Vec::new()
-        };
+        let cells: Vec<Vec<usize>> =
+            if options.contact.is_some() { model.cells.iter().map(|c| c.nodes.clone()).collect() } else { Vec::new() };
         let Layout {
             node_of,
             node_at,
@@ -353,11 +339,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
 
         // Node arrays in internal order.
         let perm = |v: &[[f64; 2]]| -> Vec<[f64; 2]> {
-            if v.is_empty() {
-                huge::filled(n, [0.0; 2])
-            } else {
-                huge::collect(node_of.iter().map(|&i| v[i as usize]))
-            }
+            if v.is_empty() { huge::filled(n, [0.0; 2]) } else { huge::collect(node_of.iter().map(|&i| v[i as usize])) }
         };
         let mut x = perm(&options.initial_displacement);
         for (xi, p) in x.iter_mut().zip(&x0) {
@@ -424,19 +406,13 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             local: 0.0,
             active: options.mass_damping > 0.0 || options.local_damping > 0.0,
         };
-        let linear_limit = laws
-            .iter()
-            .map(|l| l.linear_intact_limit().unwrap_or(f64::NEG_INFINITY))
-            .collect();
+        let linear_limit = laws.iter().map(|l| l.linear_intact_limit().unwrap_or(f64::NEG_INFINITY)).collect();
         let mut solver = Self {
             linear_limit,
             laws,
             pool: Arc::new(pool),
             dt: 0.0,
-            bound: StableDt::Bounded {
-                dt: f64::INFINITY,
-                node: 0,
-            },
+            bound: StableDt::Bounded { dt: f64::INFINITY, node: 0 },
             allow_unstable_dt: options.allow_unstable_dt,
             damping,
             check_interval: options.check_interval,
@@ -490,10 +466,8 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             steps_at_dt: 0,
         };
         if let Some(params) = options.contact {
-            let cells: Vec<Vec<usize>> = cells
-                .iter()
-                .map(|c| c.iter().map(|&i| solver.node_at[i] as usize).collect())
-                .collect();
+            let cells: Vec<Vec<usize>> =
+                cells.iter().map(|c| c.iter().map(|&i| solver.node_at[i] as usize).collect()).collect();
             let bonds: Vec<[usize; 2]> = solver
                 .bond_pos
                 .iter()
@@ -503,9 +477,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             let mut stage = ContactStage::new(&solver.x0, &cells, &solver.mass, bonds, params)
                 .map_err(|e| opt_err("contact", e.to_string()))?;
             let broken = solver.accounts.broken_intra + solver.accounts.failed_inter;
-            stage
-                .set_pieces(&solver.bond_states(), n, broken, 0)
-                .map_err(|e| opt_err("contact", e.to_string()))?;
+            stage.set_pieces(&solver.bond_states(), n, broken, 0).map_err(|e| opt_err("contact", e.to_string()))?;
             solver.extra = stage.apriori_extra();
             solver.contact = Some(stage);
         }
@@ -521,9 +493,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
                     });
                 }
                 StableDt::Unbounded { reason, .. } => {
-                    return Err(SolveError::NoStableBound {
-                        reason: reason.clone(),
-                    });
+                    return Err(SolveError::NoStableBound { reason: reason.clone() });
                 }
             },
         };
@@ -549,10 +519,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
                 return Err(opt_err("dt", format!("{dt} s: must be finite and > 0")));
             }
             TimeStep::Auto { fraction } if !(fraction.is_finite() && fraction > 0.0) => {
-                return Err(opt_err(
-                    "dt",
-                    format!("auto fraction {fraction}: must be finite and > 0"),
-                ));
+                return Err(opt_err("dt", format!("auto fraction {fraction}: must be finite and > 0")));
             }
             _ => {}
         }
@@ -560,68 +527,38 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             return Err(opt_err("gravity", format!("{:?} is not finite", o.gravity)));
         }
         if !(o.mass_damping.is_finite() && o.mass_damping >= 0.0) {
-            return Err(opt_err(
-                "mass_damping",
-                format!("{}: must be finite and >= 0", o.mass_damping),
-            ));
+            return Err(opt_err("mass_damping", format!("{}: must be finite and >= 0", o.mass_damping)));
         }
         if !(o.local_damping >= 0.0 && o.local_damping < 1.0) {
-            return Err(opt_err(
-                "local_damping",
-                format!("{}: must be in [0, 1)", o.local_damping),
-            ));
+            return Err(opt_err("local_damping", format!("{}: must be in [0, 1)", o.local_damping)));
         }
         let mut seen = std::collections::HashSet::new();
         for d in &o.fixed {
             if d.node >= n {
-                return Err(opt_err(
-                    "fixed",
-                    format!("node {} does not exist ({n} nodes)", d.node),
-                ));
+                return Err(opt_err("fixed", format!("node {} does not exist ({n} nodes)", d.node)));
             }
             if d.component > 1 {
                 return Err(opt_err(
                     "fixed",
-                    format!(
-                        "component {} of node {}: must be 0 (x) or 1 (y)",
-                        d.component, d.node
-                    ),
+                    format!("component {} of node {}: must be 0 (x) or 1 (y)", d.component, d.node),
                 ));
             }
             if !d.velocity.is_finite() {
-                return Err(opt_err(
-                    "fixed",
-                    format!("velocity of node {} is not finite", d.node),
-                ));
+                return Err(opt_err("fixed", format!("velocity of node {} is not finite", d.node)));
             }
             if !seen.insert((d.node, d.component)) {
-                return Err(opt_err(
-                    "fixed",
-                    format!(
-                        "component {} of node {} is given twice",
-                        d.component, d.node
-                    ),
-                ));
+                return Err(opt_err("fixed", format!("component {} of node {} is given twice", d.component, d.node)));
             }
         }
         for &(node, f) in &o.nodal_forces {
             if node >= n {
-                return Err(opt_err(
-                    "nodal_forces",
-                    format!("node {node} does not exist ({n} nodes)"),
-                ));
+                return Err(opt_err("nodal_forces", format!("node {node} does not exist ({n} nodes)")));
             }
             if !finite2(f) {
-                return Err(opt_err(
-                    "nodal_forces",
-                    format!("force {f:?} on node {node} is not finite"),
-                ));
+                return Err(opt_err("nodal_forces", format!("force {f:?} on node {node} is not finite")));
             }
         }
-        for (key, v) in [
-            ("initial_velocity", &o.initial_velocity),
-            ("initial_displacement", &o.initial_displacement),
-        ] {
+        for (key, v) in [("initial_velocity", &o.initial_velocity), ("initial_displacement", &o.initial_displacement)] {
             if !v.is_empty() && v.len() != n {
                 return Err(opt_err(key, format!("{} entries for {n} nodes", v.len())));
             }
@@ -630,33 +567,21 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             }
         }
         if !o.initial_state.is_empty() && o.initial_state.len() != nb {
-            return Err(opt_err(
-                "initial_state",
-                format!("{} entries for {nb} bonds", o.initial_state.len()),
-            ));
+            return Err(opt_err("initial_state", format!("{} entries for {nb} bonds", o.initial_state.len())));
         }
         if o.threads == Some(0) {
-            return Err(opt_err(
-                "threads",
-                "0 threads: give at least 1, or None for the default",
-            ));
+            return Err(opt_err("threads", "0 threads: give at least 1, or None for the default"));
         }
         if o.check_interval == 0 {
             return Err(opt_err("check_interval", "must be >= 1 step"));
         }
         if !(o.runaway_factor.is_finite() && o.runaway_factor > 1.0) {
-            return Err(opt_err(
-                "runaway_factor",
-                format!("{}: must be finite and > 1", o.runaway_factor),
-            ));
+            return Err(opt_err("runaway_factor", format!("{}: must be finite and > 1", o.runaway_factor)));
         }
         if let Some(f) = o.energy_floor
             && !(f.is_finite() && f >= 0.0)
         {
-            return Err(opt_err(
-                "energy_floor",
-                format!("{f} J: must be finite and >= 0"),
-            ));
+            return Err(opt_err("energy_floor", format!("{f} J: must be finite and >= 0")));
         }
         Ok(())
     }
@@ -704,11 +629,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
                 node = self.node_of[i] as usize;
             }
         }
-        let dt = if w2 > 0.0 {
-            2.0 / w2.sqrt()
-        } else {
-            f64::INFINITY
-        };
+        let dt = if w2 > 0.0 { 2.0 / w2.sqrt() } else { f64::INFINITY };
         StableDt::Bounded { dt, node }
     }
 
@@ -734,22 +655,13 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
     /// stiffness stays set either way, so that the bound reported is the true one.
     pub fn set_extra_stiffness(&mut self, per_node: &[f64]) -> Result<&StableDt, SolveError> {
         if !per_node.is_empty() && per_node.len() != self.x.len() {
-            return Err(opt_err(
-                "extra_stiffness",
-                format!("{} entries for {} nodes", per_node.len(), self.x.len()),
-            ));
+            return Err(opt_err("extra_stiffness", format!("{} entries for {} nodes", per_node.len(), self.x.len())));
         }
         if let Some(i) = per_node.iter().position(|k| !(k.is_finite() && *k >= 0.0)) {
-            return Err(opt_err(
-                "extra_stiffness",
-                format!("node {i}: {} N/m must be finite and >= 0", per_node[i]),
-            ));
+            return Err(opt_err("extra_stiffness", format!("node {i}: {} N/m must be finite and >= 0", per_node[i])));
         }
-        self.extra = if per_node.is_empty() {
-            Vec::new()
-        } else {
-            self.node_of.iter().map(|&i| per_node[i as usize]).collect()
-        };
+        self.extra =
+            if per_node.is_empty() { Vec::new() } else { self.node_of.iter().map(|&i| per_node[i as usize]).collect() };
         self.bound = self.compute_bound();
         self.set_dt_checked(self.dt)?;
         Ok(&self.bound)
@@ -923,11 +835,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             .zip(self.x0.par_chunks(NODE_CHUNK))
             .zip(self.fload.par_chunks(NODE_CHUNK))
             .map(|((x, x0), fe)| {
-                x.iter()
-                    .zip(x0)
-                    .zip(fe)
-                    .map(|((x, x0), f)| f[0] * (x[0] - x0[0]) + f[1] * (x[1] - x0[1]))
-                    .sum::<f64>()
+                x.iter().zip(x0).zip(fe).map(|((x, x0), f)| f[0] * (x[0] - x0[0]) + f[1] * (x[1] - x0[1])).sum::<f64>()
             })
             .collect::<Vec<f64>>()
             .iter()
@@ -938,12 +846,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         self.v
             .par_chunks(NODE_CHUNK)
             .zip(self.mass.par_chunks(NODE_CHUNK))
-            .map(|(v, m)| {
-                v.iter()
-                    .zip(m)
-                    .map(|(v, &m)| 0.5 * m * (v[0] * v[0] + v[1] * v[1]))
-                    .sum::<f64>()
-            })
+            .map(|(v, m)| v.iter().zip(m).map(|(v, &m)| 0.5 * m * (v[0] * v[0] + v[1] * v[1])).sum::<f64>())
             .collect::<Vec<f64>>()
             .iter()
             .sum()
@@ -962,9 +865,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
 
     /// The energy account now (J).
     pub fn energies(&self) -> Energies {
-        let (kinetic, strain, load) = self
-            .pool
-            .install(|| (self.kinetic(), self.strain(), self.load_work_raw()));
+        let (kinetic, strain, load) = self.pool.install(|| (self.kinetic(), self.strain(), self.load_work_raw()));
         Energies {
             time: self.time(),
             step: self.steps,
@@ -986,8 +887,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         snap.x.clone_from(&self.x);
         snap.v.clone_from(&self.v);
         snap.state.clear();
-        snap.state
-            .extend(self.state.iter().map(|s| s.load(Relaxed)));
+        snap.state.extend(self.state.iter().map(|s| s.load(Relaxed)));
         snap.accounts = self.accounts;
         snap.reactions = self.moving.iter().map(|m| m.reaction).collect();
     }
@@ -1006,10 +906,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         let e = self.energies();
         let mechanical = e.kinetic + e.strain + e.contact;
         let budget = self.initial_mechanical + e.external_work().abs() + self.floor;
-        let what = if !(mechanical.is_finite()
-            && e.load_work.is_finite()
-            && e.reaction_work.is_finite())
-        {
+        let what = if !(mechanical.is_finite() && e.load_work.is_finite() && e.reaction_work.is_finite()) {
             Some(format!(
                 "non-finite energy (kinetic {:e} J, strain {:e} J, contact {:e} J, external work {:e} J)",
                 e.kinetic,
@@ -1112,13 +1009,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         self.failure.as_ref()
     }
 
-    fn frame_of(
-        &self,
-        step: u64,
-        x: &[[f64; 2]],
-        v: &[[f64; 2]],
-        state: impl Fn(usize) -> u8,
-    ) -> Frame {
+    fn frame_of(&self, step: u64, x: &[[f64; 2]], v: &[[f64; 2]], state: impl Fn(usize) -> u8) -> Frame {
         let n = self.x.len();
         let mut displacement = vec![[0.0; 2]; n];
         let mut velocity = vec![[0.0; 2]; n];
@@ -1126,25 +1017,13 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             displacement[i as usize] = [x[k][0] - self.x0[k][0], x[k][1] - self.x0[k][1]];
             velocity[i as usize] = v[k];
         }
-        let state = self
-            .bond_pos
-            .iter()
-            .map(|&p| state_of(state(p as usize)))
-            .collect();
-        Frame {
-            step,
-            time: step as f64 * self.dt,
-            displacement,
-            velocity,
-            state,
-        }
+        let state = self.bond_pos.iter().map(|&p| state_of(state(p as usize))).collect();
+        Frame { step, time: step as f64 * self.dt, displacement, velocity, state }
     }
 
     /// The current state in model order.
     pub fn frame(&self) -> Frame {
-        self.frame_of(self.steps, &self.x, &self.v, |p| {
-            self.state[p].load(Relaxed)
-        })
+        self.frame_of(self.steps, &self.x, &self.v, |p| self.state[p].load(Relaxed))
     }
 
     /// Displacements from the reference positions (m), per model node.
@@ -1176,10 +1055,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
 
     /// Bond states, per model bond.
     pub fn bond_states(&self) -> Vec<BondState> {
-        self.bond_pos
-            .iter()
-            .map(|&p| state_of(self.state[p as usize].load(Relaxed)))
-            .collect()
+        self.bond_pos.iter().map(|&p| state_of(self.state[p as usize].load(Relaxed))).collect()
     }
 
     /// (vector from the owning node to the other, length, strain, state) of model bond `b`.
@@ -1188,12 +1064,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         let (a, c) = (self.x[i], self.x[self.other[p] as usize]);
         let (dx, dy) = (c[0] - a[0], c[1] - a[1]);
         let l = (dx * dx + dy * dy).sqrt();
-        (
-            [dx, dy],
-            l,
-            l * self.l0inv[p] - 1.0,
-            state_of(self.state[p].load(Relaxed)),
-        )
+        ([dx, dy], l, l * self.l0inv[p] - 1.0, state_of(self.state[p].load(Relaxed)))
     }
 
     /// Bond forces (N, tension positive), per model bond.
@@ -1209,9 +1080,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
 
     /// Bond strains `D = l / l0 - 1`, per model bond.
     pub fn bond_strains(&self) -> Vec<f64> {
-        (0..self.bond_pos.len())
-            .map(|b| self.bond_geometry(b).2)
-            .collect()
+        (0..self.bond_pos.len()).map(|b| self.bond_geometry(b).2).collect()
     }
 
     /// Cell stress (Pa), the virial `sigma_c = (1 / V_c) sum_b f l n (x) n` over the bonds
@@ -1298,10 +1167,8 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         for f in stage.fc.iter_mut() {
             *f = [0.0; 2];
         }
-        let step = stage
-            .contact
-            .forces(&self.x, &self.v, self.dt, &mut stage.fc)
-            .map_err(|e| SolveError::Unstable {
+        let step =
+            stage.contact.forces(&self.x, &self.v, self.dt, &mut stage.fc).map_err(|e| SolveError::Unstable {
                 step: self.steps,
                 time: self.time(),
                 what: format!("contact: {e}"),

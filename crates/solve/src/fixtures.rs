@@ -90,20 +90,10 @@ impl Plate {
         let [hx, hy] = self.spacing();
         let corners = (nx + 1) * (ny + 1);
         let c = |i: usize, j: usize| j * (nx + 1) + i;
-        let mut nodes = Vec::with_capacity(
-            corners
-                + if self.mesh == PlateMesh::CrissCross {
-                    nx * ny
-                } else {
-                    0
-                },
-        );
+        let mut nodes = Vec::with_capacity(corners + if self.mesh == PlateMesh::CrissCross { nx * ny } else { 0 });
         for j in 0..=ny {
             for i in 0..=nx {
-                nodes.push([
-                    self.origin[0] + i as f64 * hx,
-                    self.origin[1] + j as f64 * hy,
-                ]);
+                nodes.push([self.origin[0] + i as f64 * hx, self.origin[1] + j as f64 * hy]);
             }
         }
         let per_square = match self.mesh {
@@ -113,10 +103,7 @@ impl Plate {
         if self.mesh == PlateMesh::CrissCross {
             for j in 0..ny {
                 for i in 0..nx {
-                    nodes.push([
-                        self.origin[0] + (i as f64 + 0.5) * hx,
-                        self.origin[1] + (j as f64 + 0.5) * hy,
-                    ]);
+                    nodes.push([self.origin[0] + (i as f64 + 0.5) * hx, self.origin[1] + (j as f64 + 0.5) * hy]);
                 }
             }
         }
@@ -137,13 +124,7 @@ impl Plate {
             for &n in &tri {
                 mass[n] += self.density * volume / 3.0;
             }
-            cells.push(Cell {
-                tag: cells.len() + 1,
-                nodes: tri.to_vec(),
-                body: 0,
-                material: 0,
-                volume,
-            });
+            cells.push(Cell { tag: cells.len() + 1, nodes: tri.to_vec(), body: 0, material: 0, volume });
         };
         for j in 0..ny {
             for i in 0..nx {
@@ -168,27 +149,12 @@ impl Plate {
             let (a, b) = (a.min(b), a.max(b));
             let (p, q) = (nodes[a], nodes[b]);
             let l0 = ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2)).sqrt();
-            let kind = if block[a] == block[b] {
-                BondKind::Intra
-            } else {
-                BondKind::Inter
-            };
-            let e = if kind == BondKind::Intra {
-                self.young
-            } else {
-                self.young_inter
-            };
+            let kind = if block[a] == block[b] { BondKind::Intra } else { BondKind::Inter };
+            let e = if kind == BondKind::Intra { self.young } else { self.young_inter };
             let k1 = self.lambda * e * volume / (3.0 * l0 * l0);
             let count = tris.len() as f64;
             let cell = tris.iter().min().map(|t| t + 1).unwrap_or(1);
-            bonds.push(Bond {
-                nodes: [a, b],
-                kind,
-                l0,
-                stiffness: count * k1,
-                cell,
-                material: 0,
-            });
+            bonds.push(Bond { nodes: [a, b], kind, l0, stiffness: count * k1, cell, material: 0 });
         };
         let sq = |i: usize, j: usize| j * nx + i;
         let mut tris = Vec::with_capacity(2);
@@ -259,25 +225,11 @@ impl Plate {
             }
         }
 
-        Model {
-            node_tags: (1..=nodes.len()).collect(),
-            body: vec![0; nodes.len()],
-            block,
-            mass,
-            nodes,
-            cells,
-            bonds,
-        }
+        Model { node_tags: (1..=nodes.len()).collect(), body: vec![0; nodes.len()], block, mass, nodes, cells, bonds }
     }
 }
 
 /// Model indices of the nodes whose reference position satisfies `pred`.
 pub fn nodes_where(model: &Model, pred: impl Fn([f64; 2]) -> bool) -> Vec<usize> {
-    model
-        .nodes
-        .iter()
-        .enumerate()
-        .filter(|(_, p)| pred(**p))
-        .map(|(i, _)| i)
-        .collect()
+    model.nodes.iter().enumerate().filter(|(_, p)| pred(**p)).map(|(i, _)| i).collect()
 }

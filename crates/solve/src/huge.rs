@@ -41,11 +41,7 @@ fn advise<T>(v: &Vec<T>) {
         // changes how the kernel backs those pages, never their contents, and failure is
         // harmless (the pages stay small), so the return value is ignored.
         unsafe {
-            libc::madvise(
-                aligned as *mut libc::c_void,
-                end - aligned,
-                libc::MADV_HUGEPAGE,
-            );
+            libc::madvise(aligned as *mut libc::c_void, end - aligned, libc::MADV_HUGEPAGE);
         }
     }
 }

@@ -60,13 +60,7 @@ fn damp_velocity(v: f64, f: f64, minv: f64, damp: Damping) -> f64 {
 /// maps removed, per component (zero without damping). Every kick goes through this, so fused
 /// and unfused steps give the same bits.
 #[inline(always)]
-pub(crate) fn half_kick(
-    v: &mut [f64; 2],
-    f: [f64; 2],
-    mi: [f64; 2],
-    h: f64,
-    damp: Damping,
-) -> [f64; 2] {
+pub(crate) fn half_kick(v: &mut [f64; 2], f: [f64; 2], mi: [f64; 2], h: f64, damp: Damping) -> [f64; 2] {
     v[0] += h * f[0] * mi[0];
     v[1] += h * f[1] * mi[1];
     let mut removed = [0.0; 2];
@@ -287,11 +281,7 @@ pub(crate) fn force_chunk<L: BondPotential, const MODE: u8>(
 
 /// Strain energy of the bonds owned (lower end) by the node chunk at `base` (J).
 #[inline(never)]
-pub(crate) fn strain_chunk<L: BondPotential>(
-    data: ForceData<'_, L>,
-    base: usize,
-    len: usize,
-) -> f64 {
+pub(crate) fn strain_chunk<L: BondPotential>(data: ForceData<'_, L>, base: usize, len: usize) -> f64 {
     let mut e = 0.0;
     for i in base..base + len {
         let xi = data.x[i];
@@ -303,10 +293,8 @@ pub(crate) fn strain_chunk<L: BondPotential>(
             let xo = data.x[o as usize];
             let (dx, dy) = (xo[0] - xi[0], xo[1] - xi[1]);
             let d = (dx * dx + dy * dy).sqrt() * data.l0inv[p] - 1.0;
-            let state =
-                BondState::from_code(data.state[p].load(Relaxed)).unwrap_or(BondState::Broken);
-            e += data.kl0[p] / data.l0inv[p]
-                * data.laws[data.law[p] as usize].energy_factor(d, state);
+            let state = BondState::from_code(data.state[p].load(Relaxed)).unwrap_or(BondState::Broken);
+            e += data.kl0[p] / data.l0inv[p] * data.laws[data.law[p] as usize].energy_factor(d, state);
         }
     }
     e

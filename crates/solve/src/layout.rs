@@ -56,13 +56,8 @@ fn typical_length(model: &Model) -> f64 {
         return 0.0;
     }
     let stride = nb.div_ceil(65536);
-    let mut l: Vec<f64> = model
-        .bonds
-        .iter()
-        .step_by(stride)
-        .map(|b| b.l0)
-        .filter(|l| l.is_finite() && *l > 0.0)
-        .collect();
+    let mut l: Vec<f64> =
+        model.bonds.iter().step_by(stride).map(|b| b.l0).filter(|l| l.is_finite() && *l > 0.0).collect();
     if l.is_empty() {
         return 0.0;
     }
@@ -74,26 +69,16 @@ pub(crate) fn build(mut model: Model, n_laws: usize) -> Result<Layout, SolveErro
     let n = model.nodes.len();
     let nb = model.bonds.len();
     if model.mass.len() != n {
-        return Err(SolveError::InvalidModel {
-            what: format!("{} nodes but {} masses", n, model.mass.len()),
-        });
+        return Err(SolveError::InvalidModel { what: format!("{} nodes but {} masses", n, model.mass.len()) });
     }
-    if n >= u32::MAX as usize
-        || nb >= (u32::MAX / 2) as usize
-        || model.cells.len() >= u32::MAX as usize
-    {
+    if n >= u32::MAX as usize || nb >= (u32::MAX / 2) as usize || model.cells.len() >= u32::MAX as usize {
         return Err(SolveError::InvalidModel {
-            what: format!(
-                "{n} nodes, {nb} bonds: at most 2^32 - 2 nodes and 2^31 - 1 bonds are supported"
-            ),
+            what: format!("{n} nodes, {nb} bonds: at most 2^32 - 2 nodes and 2^31 - 1 bonds are supported"),
         });
     }
     for (i, (p, &m)) in model.nodes.iter().zip(&model.mass).enumerate() {
         if !(p[0].is_finite() && p[1].is_finite()) {
-            return Err(SolveError::InvalidNode {
-                node: i,
-                what: format!("position {p:?} is not finite"),
-            });
+            return Err(SolveError::InvalidNode { node: i, what: format!("position {p:?} is not finite") });
         }
         if !(m.is_finite() && m > 0.0) {
             return Err(SolveError::InvalidNode {
@@ -138,23 +123,11 @@ pub(crate) fn build(mut model: Model, n_laws: usize) -> Result<Layout, SolveErro
         }
     }
     // The band axis is the longer side, so that the rows along the other side are short.
-    let (band_axis, row_axis) = if hi[0] - lo[0] >= hi[1] - lo[1] {
-        (0, 1)
-    } else {
-        (1, 0)
-    };
+    let (band_axis, row_axis) = if hi[0] - lo[0] >= hi[1] - lo[1] { (0, 1) } else { (1, 0) };
     let band = typical_length(&model);
-    let inv_band = if band > 0.0 && band.is_finite() {
-        1.0 / band
-    } else {
-        0.0
-    };
+    let inv_band = if band > 0.0 && band.is_finite() { 1.0 / band } else { 0.0 };
     let row_span = hi[row_axis] - lo[row_axis];
-    let row_scale = if row_span > 0.0 && row_span.is_finite() {
-        4294967295.0 / row_span
-    } else {
-        0.0
-    };
+    let row_scale = if row_span > 0.0 && row_span.is_finite() { 4294967295.0 / row_span } else { 0.0 };
     let mut keys: Vec<(u64, u32)> = model
         .nodes
         .iter()
@@ -162,9 +135,7 @@ pub(crate) fn build(mut model: Model, n_laws: usize) -> Result<Layout, SolveErro
         .map(|(i, p)| {
             // Rounded, not floored: on a structured mesh a row of nodes sits exactly on a band
             // centre and round-off cannot split it.
-            let b = ((p[band_axis] - lo[band_axis]) * inv_band + 0.5)
-                .floor()
-                .clamp(0.0, u32::MAX as f64) as u64;
+            let b = ((p[band_axis] - lo[band_axis]) * inv_band + 0.5).floor().clamp(0.0, u32::MAX as f64) as u64;
             let r = ((p[row_axis] - lo[row_axis]) * row_scale).clamp(0.0, 4294967295.0) as u64;
             ((b << 32) | r, i as u32)
         })
@@ -195,10 +166,7 @@ pub(crate) fn build(mut model: Model, n_laws: usize) -> Result<Layout, SolveErro
             });
         }
         if a == c {
-            return Err(SolveError::InvalidBond {
-                bond: b,
-                what: format!("both ends are node {a}"),
-            });
+            return Err(SolveError::InvalidBond { bond: b, what: format!("both ends are node {a}") });
         }
         if !(bond.l0.is_finite() && bond.l0 > 0.0) {
             return Err(SolveError::InvalidBond {
@@ -275,10 +243,7 @@ pub(crate) fn build(mut model: Model, n_laws: usize) -> Result<Layout, SolveErro
         bond_pos[b as usize] = pi;
         bond_mirror[b as usize] = pj;
         bond_node[b as usize] = i;
-        bond_cell[b as usize] = tags
-            .binary_search_by_key(&bond.cell, |&(t, _)| t)
-            .map(|k| tags[k].1)
-            .unwrap_or(0);
+        bond_cell[b as usize] = tags.binary_search_by_key(&bond.cell, |&(t, _)| t).map(|k| tags[k].1).unwrap_or(0);
     }
     drop(order);
     drop(fill);

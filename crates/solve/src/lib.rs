@@ -26,6 +26,4 @@ mod layout;
 
 pub use energy::{Energies, HistoryRecord};
 pub use error::SolveError;
-pub use explicit::{
-    ExplicitOptions, ExplicitSolver, FixedDof, Frame, StableDt, TimeStep, law_slot,
-};
+pub use explicit::{ExplicitOptions, ExplicitSolver, FixedDof, Frame, StableDt, TimeStep, law_slot};

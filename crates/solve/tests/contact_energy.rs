@@ -69,9 +69,8 @@ fn impact(x0: f64, gap_factor: f64, speed: f64, fraction: f64) -> Impact {
     let k: Vec<f64> = model.bonds.iter().map(|b| b.stiffness).collect();
     let params = contact::ContactParams::from_bonds(&l0, &k, 1.0, 0.0).unwrap();
     assert!((params.distance - dc_guess).abs() < 1e-12 * h);
-    let v: Vec<[f64; 2]> = (0..model.nodes.len())
-        .map(|i| if i < n_target { [0.0, 0.0] } else { [0.0, -speed] })
-        .collect();
+    let v: Vec<[f64; 2]> =
+        (0..model.nodes.len()).map(|i| if i < n_target { [0.0, 0.0] } else { [0.0, -speed] }).collect();
     let opts = ExplicitOptions {
         dt: TimeStep::Auto { fraction },
         initial_velocity: v,
@@ -97,12 +96,7 @@ fn impact(x0: f64, gap_factor: f64, speed: f64, fraction: f64) -> Impact {
     }
     let last = s.history().last().unwrap();
     assert_eq!(last.contact, 0.0, "the bodies did not separate");
-    Impact {
-        error,
-        in_contact,
-        steps: s.steps(),
-        dt_end: s.dt(),
-    }
+    Impact { error, in_contact, steps: s.steps(), dt_end: s.dt() }
 }
 
 #[test]

@@ -15,11 +15,7 @@ fn free_plate_centroid_accelerates_at_g() {
     let laws = elastic();
     let b = bound(&model, &laws);
     let g = [1.5, -9.81];
-    let opts = ExplicitOptions {
-        dt: TimeStep::Fixed(0.9 * b),
-        gravity: g,
-        ..Default::default()
-    };
+    let opts = ExplicitOptions { dt: TimeStep::Fixed(0.9 * b), gravity: g, ..Default::default() };
     let mut s = ExplicitSolver::new(model, laws, opts).unwrap();
     s.run(2000).unwrap();
     let t = s.time();
@@ -45,19 +41,11 @@ fn free_plate_centroid_accelerates_at_g() {
 #[test]
 fn local_damping_brings_a_plate_to_rest() {
     let model = plate(20, 20, 0.05, PlateMesh::RightTriangle).build();
-    let v: Vec<[f64; 2]> = model
-        .nodes
-        .iter()
-        .map(|p| [p[0] - 0.5, p[1] - 0.5])
-        .collect();
+    let v: Vec<[f64; 2]> = model.nodes.iter().map(|p| [p[0] - 0.5, p[1] - 0.5]).collect();
     let laws = elastic();
     let b = bound(&model, &laws);
-    let opts = ExplicitOptions {
-        dt: TimeStep::Fixed(0.9 * b),
-        local_damping: 0.7,
-        initial_velocity: v,
-        ..Default::default()
-    };
+    let opts =
+        ExplicitOptions { dt: TimeStep::Fixed(0.9 * b), local_damping: 0.7, initial_velocity: v, ..Default::default() };
     let mut s = ExplicitSolver::new(model, laws, opts).unwrap();
     let e0 = s.energies();
     let mut worst: f64 = 0.0;
@@ -72,11 +60,7 @@ fn local_damping_brings_a_plate_to_rest() {
         e.kinetic / e0.kinetic,
         e.damping / e0.total()
     );
-    assert!(
-        e.kinetic < 1e-6 * e0.kinetic,
-        "not at rest: {}",
-        e.kinetic / e0.kinetic
-    );
+    assert!(e.kinetic < 1e-6 * e0.kinetic, "not at rest: {}", e.kinetic / e0.kinetic);
     assert!(worst < 5e-3);
     assert!(e.damping > 0.5 * e0.total());
 }
@@ -94,19 +78,13 @@ fn mass_damping_decays_and_is_accounted() {
     let model = plate(10, 10, 0.1, PlateMesh::RightTriangle).build();
     let b = bound(&model, &laws);
     let v = vec![[2.0, -1.0]; model.nodes.len()];
-    let opts = ExplicitOptions {
-        dt: TimeStep::Fixed(0.9 * b),
-        mass_damping: a,
-        initial_velocity: v,
-        ..Default::default()
-    };
+    let opts =
+        ExplicitOptions { dt: TimeStep::Fixed(0.9 * b), mass_damping: a, initial_velocity: v, ..Default::default() };
     let mut s = ExplicitSolver::new(model, laws.clone(), opts).unwrap();
     s.run(500).unwrap();
     let decay = (-a * s.time()).exp();
     for vel in s.velocities() {
-        assert!(
-            (vel[0] / (2.0 * decay) - 1.0).abs() < 1e-9 && (vel[1] / (-decay) - 1.0).abs() < 1e-9
-        );
+        assert!((vel[0] / (2.0 * decay) - 1.0).abs() < 1e-9 && (vel[1] / (-decay) - 1.0).abs() < 1e-9);
     }
     let e = s.energies();
     let ke0 = s.history()[0].kinetic;
@@ -120,12 +98,8 @@ fn mass_damping_decays_and_is_accounted() {
     let model = plate(30, 30, 1.0 / 30.0, PlateMesh::RightTriangle).build();
     let b = bound(&model, &laws);
     let v = smooth_velocity(&model, 1.0, 1.0, 1.0);
-    let opts = ExplicitOptions {
-        dt: TimeStep::Fixed(0.9 * b),
-        mass_damping: a,
-        initial_velocity: v,
-        ..Default::default()
-    };
+    let opts =
+        ExplicitOptions { dt: TimeStep::Fixed(0.9 * b), mass_damping: a, initial_velocity: v, ..Default::default() };
     let mut s = ExplicitSolver::new(model, laws, opts).unwrap();
     let e0 = s.energies().total();
     let mut worst: f64 = 0.0;
@@ -165,10 +139,7 @@ fn hanging_plate_reactions_balance_the_weight() {
     let f = s.nodal_forces();
     let reaction: f64 = top.iter().map(|&n| -f[n][1]).sum();
     let e = s.energies();
-    println!(
-        "hanging plate: reactions {reaction:.6e} N vs weight {weight:.6e} N; kinetic {:.2e} J",
-        e.kinetic
-    );
+    println!("hanging plate: reactions {reaction:.6e} N vs weight {weight:.6e} N; kinetic {:.2e} J", e.kinetic);
     assert!((reaction / weight - 1.0).abs() < 1e-6);
     assert_eq!(e.reaction_work, 0.0);
     // Work of gravity = strain + dissipated (at rest), within the balance tolerance.

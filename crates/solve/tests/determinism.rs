@@ -15,24 +15,13 @@ fn run(threads: usize, stepwise: bool) -> (Frame, Energies, Vec<f64>) {
     p.block_splits_x = vec![0.7, 1.3];
     let mut model = p.build();
     notch(&mut model, l / 2.0, 5.0 * h);
-    let laws = laws(
-        Some(1.0005),
-        BondLaw::Exponential {
-            dc: 2e-4,
-            cap: Some(1.0),
-            failure: 10.0,
-        },
-    );
+    let laws = laws(Some(1.0005), BondLaw::Exponential { dc: 2e-4, cap: Some(1.0), failure: 10.0 });
     let b = bound(&model, &laws);
     let mut fixed = pull_ends(&model, l, 2.0);
     fixed.extend(
-        nodes_where(&model, |q| q[1] < 1e-9 && q[0] > 0.5 && q[0] < 0.6)
-            .into_iter()
-            .map(|n| FixedDof::fixed(n, 1)),
+        nodes_where(&model, |q| q[1] < 1e-9 && q[0] > 0.5 && q[0] < 0.6).into_iter().map(|n| FixedDof::fixed(n, 1)),
     );
-    let top = nodes_where(&model, |q| {
-        q[1] > ny as f64 * h - 1e-9 && (q[0] - 1.0).abs() < 0.05
-    });
+    let top = nodes_where(&model, |q| q[1] > ny as f64 * h - 1e-9 && (q[0] - 1.0).abs() < 0.05);
     let v = smooth_velocity(&model, l, ny as f64 * h, 0.5);
     let opts = ExplicitOptions {
         dt: TimeStep::Fixed(0.8 * b),
@@ -62,36 +51,22 @@ fn run(threads: usize, stepwise: bool) -> (Frame, Energies, Vec<f64>) {
 }
 
 fn bits(f: &Frame) -> Vec<u64> {
-    f.displacement
-        .iter()
-        .chain(&f.velocity)
-        .flat_map(|p| [p[0].to_bits(), p[1].to_bits()])
-        .collect()
+    f.displacement.iter().chain(&f.velocity).flat_map(|p| [p[0].to_bits(), p[1].to_bits()]).collect()
 }
 
 #[test]
 fn one_two_and_three_threads_give_the_same_bits() {
     let (f1, e1, b1) = run(1, false);
-    assert!(
-        e1.broken_intra > 0 && e1.failed_inter > 0,
-        "every path must be exercised: {e1:?}"
-    );
+    assert!(e1.broken_intra > 0 && e1.failed_inter > 0, "every path must be exercised: {e1:?}");
     assert!(e1.damping > 0.0 && e1.reaction_work != 0.0 && e1.load_work != 0.0);
     for t in [2, 3] {
         let (f, e, b) = run(t, false);
-        assert_eq!(
-            bits(&f),
-            bits(&f1),
-            "{t} threads: positions or velocities differ"
-        );
+        assert_eq!(bits(&f), bits(&f1), "{t} threads: positions or velocities differ");
         assert_eq!(f.state, f1.state);
         assert_eq!(e, e1, "{t} threads: energies differ");
         assert!(b.iter().zip(&b1).all(|(a, c)| a.to_bits() == c.to_bits()));
     }
-    println!(
-        "broken {}, failed {}: 1, 2 and 3 threads bit-identical",
-        e1.broken_intra, e1.failed_inter
-    );
+    println!("broken {}, failed {}: 1, 2 and 3 threads bit-identical", e1.broken_intra, e1.failed_inter);
 }
 
 /// `run(n)` fuses the steps inside it; `step()` one at a time gives the same bits.

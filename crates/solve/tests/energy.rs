@@ -21,11 +21,7 @@ fn undamped_plate_conserves_energy_over_1e4_steps() {
         let laws = elastic();
         let b = bound(&model, &laws);
         let v = smooth_velocity(&model, 1.0, 1.0, 1.0);
-        let opts = ExplicitOptions {
-            dt: TimeStep::Fixed(0.9 * b),
-            initial_velocity: v,
-            ..Default::default()
-        };
+        let opts = ExplicitOptions { dt: TimeStep::Fixed(0.9 * b), initial_velocity: v, ..Default::default() };
         let mut s = ExplicitSolver::new(model, laws, opts).unwrap();
         let e0 = s.energies();
         // Unstrained at the start, up to the round-off of l = |x_j - x_i| against l0.
@@ -43,15 +39,9 @@ fn undamped_plate_conserves_energy_over_1e4_steps() {
         println!("{mesh:?}: max relative energy error {drift:.3e} over 1e4 steps at 0.9 dt_stable");
         assert!(drift < 5e-3, "{mesh:?}: energy drift {drift}");
         // The run did exchange kinetic and strain energy (the test is not vacuous).
-        assert!(
-            max_strain > 0.2 * e0.kinetic,
-            "{mesh:?}: strain energy only reached {max_strain}"
-        );
+        assert!(max_strain > 0.2 * e0.kinetic, "{mesh:?}: strain energy only reached {max_strain}");
         let last = s.history().last().unwrap();
-        assert_eq!(
-            (last.broken_intra, last.failed_inter, last.dissipated),
-            (0, 0, 0.0)
-        );
+        assert_eq!((last.broken_intra, last.failed_inter, last.dissipated), (0, 0, 0.0));
     }
 }
 
@@ -67,21 +57,10 @@ fn plate_with_inter_block_bonds_conserves_energy() {
     // dc = 3e-4, failure far away: the field (v0 = 0.3 m/s: strains ~ v0 / c = 1.5e-4) takes the inter bonds
     // through the force peak and into the compression cap.
     let (dc, cap) = (3e-4, 0.25);
-    let laws = laws(
-        None,
-        dvib::BondLaw::Exponential {
-            dc,
-            cap: Some(cap),
-            failure: 1e6,
-        },
-    );
+    let laws = laws(None, dvib::BondLaw::Exponential { dc, cap: Some(cap), failure: 1e6 });
     let b = bound(&model, &laws);
     let v = smooth_velocity(&model, 1.0, 1.0, 0.3);
-    let opts = ExplicitOptions {
-        dt: TimeStep::Fixed(0.9 * b),
-        initial_velocity: v,
-        ..Default::default()
-    };
+    let opts = ExplicitOptions { dt: TimeStep::Fixed(0.9 * b), initial_velocity: v, ..Default::default() };
     let mut s = ExplicitSolver::new(model, laws, opts).unwrap();
     let e0 = s.energies().total();
     let kinds: Vec<_> = s_model_kinds;
@@ -97,12 +76,7 @@ fn plate_with_inter_block_bonds_conserves_energy() {
             }
         }
     }
-    assert!(
-        hi > 1.0 && lo < -cap,
-        "the inter bonds must pass the peak and the cap: {lo} .. {hi}"
-    );
-    println!(
-        "inter-block plate: max relative energy error {drift:.3e}; inter strain range {lo:.2} dc .. {hi:.2} dc"
-    );
+    assert!(hi > 1.0 && lo < -cap, "the inter bonds must pass the peak and the cap: {lo} .. {hi}");
+    println!("inter-block plate: max relative energy error {drift:.3e}; inter strain range {lo:.2} dc .. {hi:.2} dc");
     assert!(drift < 5e-3, "energy drift {drift}");
 }

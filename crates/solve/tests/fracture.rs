@@ -26,11 +26,7 @@ fn pull(mesh: PlateMesh, fraction: f64) -> PullResult {
     let b = bound(&model, &laws);
     let fixed = pull_ends(&model, l, 1.0);
     let kept = model.clone();
-    let opts = ExplicitOptions {
-        dt: TimeStep::Fixed(fraction * b),
-        fixed,
-        ..Default::default()
-    };
+    let opts = ExplicitOptions { dt: TimeStep::Fixed(fraction * b), fixed, ..Default::default() };
     let mut s = ExplicitSolver::new(model, laws, opts).unwrap();
     let e0 = s.energies().total();
     let (mut err, mut work): (f64, f64) = (0.0, 0.0);
@@ -50,12 +46,7 @@ fn pull(mesh: PlateMesh, fraction: f64) -> PullResult {
             break_from_tip = break_from_tip.min((m[0] * m[0] + m[1] * m[1]).sqrt());
         }
     }
-    PullResult {
-        rel_error: err / work,
-        broken: e.broken_intra,
-        fracture: e.fracture,
-        break_from_tip,
-    }
+    PullResult { rel_error: err / work, broken: e.broken_intra, fracture: e.fracture, break_from_tip }
 }
 
 /// The balance kinetic + strain + dissipated - external work (reactions of the pulled ends,
@@ -92,11 +83,7 @@ fn pulled_notched_bar_energy_balance_closes_and_converges() {
             full.break_from_tip,
             half.break_from_tip
         );
-        assert!(
-            full.rel_error < 0.02,
-            "{mesh:?}: balance error {} at dt",
-            full.rel_error
-        );
+        assert!(full.rel_error < 0.02, "{mesh:?}: balance error {} at dt", full.rel_error);
         assert!(
             half.rel_error < 0.5 * full.rel_error,
             "{mesh:?}: error does not shrink: {} -> {}",
@@ -118,31 +105,12 @@ fn failed_inter_block_bonds_dissipate_their_cohesive_energy() {
     p.block_splits_x = vec![l / 2.0 + 0.5 * h];
     let model = p.build();
     let dc = 2e-3;
-    let laws = laws(
-        Some(2.0),
-        BondLaw::Exponential {
-            dc,
-            cap: Some(1.0),
-            failure: 10.0,
-        },
-    );
-    let cohesive: f64 = model
-        .bonds
-        .iter()
-        .filter(|b| b.kind == BondKind::Inter)
-        .map(|b| b.stiffness * b.l0 * b.l0 * dc * dc)
-        .sum();
-    let n_inter = model
-        .bonds
-        .iter()
-        .filter(|b| b.kind == BondKind::Inter)
-        .count() as u64;
+    let laws = laws(Some(2.0), BondLaw::Exponential { dc, cap: Some(1.0), failure: 10.0 });
+    let cohesive: f64 =
+        model.bonds.iter().filter(|b| b.kind == BondKind::Inter).map(|b| b.stiffness * b.l0 * b.l0 * dc * dc).sum();
+    let n_inter = model.bonds.iter().filter(|b| b.kind == BondKind::Inter).count() as u64;
     let b = bound(&model, &laws);
-    let opts = ExplicitOptions {
-        dt: TimeStep::Fixed(0.9 * b),
-        fixed: pull_ends(&model, l, 2.0),
-        ..Default::default()
-    };
+    let opts = ExplicitOptions { dt: TimeStep::Fixed(0.9 * b), fixed: pull_ends(&model, l, 2.0), ..Default::default() };
     let mut s = ExplicitSolver::new(model, laws, opts).unwrap();
     let e0 = s.energies().total();
     while s.energies().failed_inter < n_inter {
@@ -174,21 +142,15 @@ fn beta_null_never_breaks() {
         let model = plate(nx, ny, h, PlateMesh::RightTriangle).build();
         let laws = laws(beta, capped_inter());
         let b = bound(&model, &laws);
-        let opts = ExplicitOptions {
-            dt: TimeStep::Fixed(0.9 * b),
-            fixed: pull_ends(&model, l, 10.0),
-            ..Default::default()
-        };
+        let opts =
+            ExplicitOptions { dt: TimeStep::Fixed(0.9 * b), fixed: pull_ends(&model, l, 10.0), ..Default::default() };
         let mut s = ExplicitSolver::new(model, laws, opts).unwrap();
         while s.time() < 7.5e-3 {
             s.run(100).unwrap();
         }
         let e = s.energies();
         let max_d = s.bond_strains().iter().fold(0.0f64, |m, &d| m.max(d));
-        println!(
-            "beta {beta:?}: max strain {max_d:.3}, broken {}",
-            e.broken_intra
-        );
+        println!("beta {beta:?}: max strain {max_d:.3}, broken {}", e.broken_intra);
         match beta {
             None => {
                 assert!(max_d > 0.3, "the bar must be strained far: {max_d}");

@@ -12,26 +12,15 @@ use solve::{ExplicitOptions, ExplicitSolver, TimeStep};
 #[test]
 fn virial_stress_of_a_uniform_strain() {
     let eps = 1e-6;
-    for (mesh, sxx, syy, sxy) in [
-        (PlateMesh::RightTriangle, 1.25, 0.25, 0.25),
-        (PlateMesh::CrissCross, 1.0, 0.5, 0.0),
-    ] {
+    for (mesh, sxx, syy, sxy) in [(PlateMesh::RightTriangle, 1.25, 0.25, 0.25), (PlateMesh::CrissCross, 1.0, 0.5, 0.0)]
+    {
         let model = plate(6, 5, 0.1, mesh).build();
         let vol: Vec<f64> = model.cells.iter().map(|c| c.volume).collect();
         let u: Vec<[f64; 2]> = model.nodes.iter().map(|p| [eps * p[0], 0.0]).collect();
-        let o = ExplicitOptions {
-            dt: TimeStep::Fixed(1e-7),
-            initial_displacement: u.clone(),
-            ..Default::default()
-        };
+        let o = ExplicitOptions { dt: TimeStep::Fixed(1e-7), initial_displacement: u.clone(), ..Default::default() };
         let s = ExplicitSolver::new(model, elastic(), o).unwrap();
         // (x0 + u) - x0 = u up to the round-off of x0 (1 ulp of 0.6 m ~ 1e-16 m).
-        assert!(
-            s.displacements()
-                .iter()
-                .zip(&u)
-                .all(|(a, b)| (a[0] - b[0]).abs() < 1e-15 && a[1] == b[1])
-        );
+        assert!(s.displacements().iter().zip(&u).all(|(a, b)| (a[0] - b[0]).abs() < 1e-15 && a[1] == b[1]));
         let sigma = s.cell_stress();
         let v_total: f64 = vol.iter().sum();
         let mut avg = [[0.0; 2]; 2];
@@ -56,12 +45,7 @@ fn virial_stress_of_a_uniform_strain() {
         // Tension positive: every bond with a stretch carries a positive force.
         let forces = s.bond_forces();
         let strains = s.bond_strains();
-        assert!(
-            forces
-                .iter()
-                .zip(&strains)
-                .all(|(f, d)| (*d > 1e-9) == (*f > 0.0) || d.abs() < 1e-9)
-        );
+        assert!(forces.iter().zip(&strains).all(|(f, d)| (*d > 1e-9) == (*f > 0.0) || d.abs() < 1e-9));
     }
 }
 
@@ -70,31 +54,15 @@ fn virial_stress_of_a_uniform_strain() {
 fn history_has_the_dynamic_json_keys() {
     let model = plate(4, 4, 0.1, PlateMesh::RightTriangle).build();
     let v = smooth_velocity(&model, 0.4, 0.4, 1.0);
-    let o = ExplicitOptions {
-        initial_velocity: v,
-        ..Default::default()
-    };
+    let o = ExplicitOptions { initial_velocity: v, ..Default::default() };
     let mut s = ExplicitSolver::new(model, elastic(), o).unwrap();
     s.run(10).unwrap();
     s.record().unwrap();
     assert_eq!(s.history().len(), 2);
     let json = serde_json::to_value(s.history()).unwrap();
-    let keys: Vec<&str> = json[1]
-        .as_object()
-        .unwrap()
-        .keys()
-        .map(|k| k.as_str())
-        .collect();
-    let mut expected = vec![
-        "time",
-        "kinetic",
-        "strain",
-        "contact",
-        "external_work",
-        "dissipated",
-        "broken_intra",
-        "failed_inter",
-    ];
+    let keys: Vec<&str> = json[1].as_object().unwrap().keys().map(|k| k.as_str()).collect();
+    let mut expected =
+        vec!["time", "kinetic", "strain", "contact", "external_work", "dissipated", "broken_intra", "failed_inter"];
     expected.sort();
     let mut got = keys.clone();
     got.sort();

@@ -30,42 +30,19 @@ fn twice_the_bound_is_caught_and_the_last_good_state_is_finite() {
     let err = s.run(100_000).unwrap_err();
     let msg = err.to_string();
     println!("{msg}");
-    let SolveError::Unstable {
-        step,
-        last_good_step,
-        ref cause,
-        ..
-    } = err
-    else {
-        panic!("{err:?}")
-    };
+    let SolveError::Unstable { step, last_good_step, ref cause, .. } = err else { panic!("{err:?}") };
     assert!(step > 0 && step < 100_000 && step % 10 == 0);
     assert!(last_good_step < step);
-    assert!(
-        msg.contains(&format!("step {step}")),
-        "the message names the step: {msg}"
-    );
-    assert!(
-        cause.contains("above the stable bound"),
-        "the cause names dt: {cause}"
-    );
+    assert!(msg.contains(&format!("step {step}")), "the message names the step: {msg}");
+    assert!(cause.contains("above the stable bound"), "the cause names dt: {cause}");
     let good = s.last_good();
     assert_eq!(good.step, last_good_step);
-    assert!(
-        good.displacement
-            .iter()
-            .chain(&good.velocity)
-            .all(|p| p[0].is_finite() && p[1].is_finite())
-    );
+    assert!(good.displacement.iter().chain(&good.velocity).all(|p| p[0].is_finite() && p[1].is_finite()));
     // The solver refuses to go on, then can go back and write the last good state.
     assert!(matches!(s.step(), Err(SolveError::Unstable { .. })));
     s.restore_last_good();
     assert_eq!(s.steps(), last_good_step);
-    assert!(
-        s.displacements()
-            .iter()
-            .all(|p| p[0].is_finite() && p[1].is_finite())
-    );
+    assert!(s.displacements().iter().all(|p| p[0].is_finite() && p[1].is_finite()));
     assert_eq!(s.frame(), good);
 }
 
@@ -75,11 +52,7 @@ fn dt_above_the_bound_is_refused() {
     let (model, v) = vibrating_plate();
     let laws = elastic();
     let b = bound(&model, &laws);
-    let opts = |dt| ExplicitOptions {
-        dt: TimeStep::Fixed(dt),
-        initial_velocity: v.clone(),
-        ..Default::default()
-    };
+    let opts = |dt| ExplicitOptions { dt: TimeStep::Fixed(dt), initial_velocity: v.clone(), ..Default::default() };
     match ExplicitSolver::new(model.clone(), laws.clone(), opts(1.01 * b)) {
         Err(SolveError::DtAboveBound { dt, bound, .. }) => {
             assert!(dt > bound && (bound / b - 1.0).abs() < 1e-12)
@@ -92,10 +65,7 @@ fn dt_above_the_bound_is_refused() {
     let a = ExplicitSolver::new(
         model,
         laws,
-        ExplicitOptions {
-            dt: TimeStep::Auto { fraction: 0.5 },
-            ..Default::default()
-        },
+        ExplicitOptions { dt: TimeStep::Auto { fraction: 0.5 }, ..Default::default() },
     )
     .unwrap();
     assert!((a.dt() / (0.5 * b) - 1.0).abs() < 1e-15);
@@ -108,22 +78,11 @@ fn stable_bound_formula_and_unbounded_laws() {
     p.block_splits_x = vec![0.2];
     let model = p.build();
     let m = 1.7;
-    let laws = laws(
-        Some(1.01),
-        BondLaw::Exponential {
-            dc: 0.01,
-            cap: Some(m),
-            failure: 10.0,
-        },
-    );
+    let laws = laws(Some(1.01), BondLaw::Exponential { dc: 0.01, cap: Some(m), failure: 10.0 });
     let mut w2: f64 = 0.0;
     let mut ksum = vec![0.0; model.nodes.len()];
     for b in &model.bonds {
-        let k = if b.kind == dvib::BondKind::Inter {
-            b.stiffness * m.exp() * (1.0 + m)
-        } else {
-            b.stiffness
-        };
+        let k = if b.kind == dvib::BondKind::Inter { b.stiffness * m.exp() * (1.0 + m) } else { b.stiffness };
         ksum[b.nodes[0]] += k;
         ksum[b.nodes[1]] += k;
     }
@@ -131,24 +90,10 @@ fn stable_bound_formula_and_unbounded_laws() {
         w2 = w2.max(2.0 * k / mass);
     }
     let got = bound(&model, &laws);
-    assert!(
-        (got / (2.0 / w2.sqrt()) - 1.0).abs() < 1e-12,
-        "{got} vs {}",
-        2.0 / w2.sqrt()
-    );
+    assert!((got / (2.0 / w2.sqrt()) - 1.0).abs() < 1e-12, "{got} vs {}", 2.0 / w2.sqrt());
 
-    let uncapped = self::laws(
-        Some(1.01),
-        BondLaw::Exponential {
-            dc: 0.01,
-            cap: None,
-            failure: 10.0,
-        },
-    );
-    let opts = ExplicitOptions {
-        dt: TimeStep::Fixed(1e-7),
-        ..Default::default()
-    };
+    let uncapped = self::laws(Some(1.01), BondLaw::Exponential { dc: 0.01, cap: None, failure: 10.0 });
+    let opts = ExplicitOptions { dt: TimeStep::Fixed(1e-7), ..Default::default() };
     let s = ExplicitSolver::new(model.clone(), uncapped.clone(), opts).unwrap();
     match s.stable_dt() {
         StableDt::Unbounded { reason, .. } => {
@@ -173,26 +118,17 @@ fn extra_stiffness_enters_the_bound() {
         k.sort_by(f64::total_cmp);
         k[k.len() / 2]
     };
-    let opts = ExplicitOptions {
-        dt: TimeStep::Fixed(0.9 * b),
-        ..Default::default()
-    };
+    let opts = ExplicitOptions { dt: TimeStep::Fixed(0.9 * b), ..Default::default() };
     let mut s = ExplicitSolver::new(model, laws, opts).unwrap();
     let small = vec![0.01 * k_med; n];
     let b2 = s.set_extra_stiffness(&small).unwrap().dt().unwrap();
     assert!(b2 < b && b2 > 0.9 * b);
     let big = vec![10.0 * k_med; n];
-    assert!(matches!(
-        s.set_extra_stiffness(&big),
-        Err(SolveError::DtAboveBound { .. })
-    ));
+    assert!(matches!(s.set_extra_stiffness(&big), Err(SolveError::DtAboveBound { .. })));
     assert!(s.stable_dt().dt().unwrap() < 0.9 * b);
     assert!(s.set_extra_stiffness(&[]).is_ok());
     assert!((s.stable_dt().dt().unwrap() / b - 1.0).abs() < 1e-15);
-    assert!(matches!(
-        s.set_extra_stiffness(&[1.0]),
-        Err(SolveError::InvalidOption { .. })
-    ));
+    assert!(matches!(s.set_extra_stiffness(&[1.0]), Err(SolveError::InvalidOption { .. })));
 }
 
 /// No false alarms: an energy-conserving run checked at every step with a runaway factor of
@@ -238,12 +174,8 @@ fn contact_energy_from_nothing_is_caught_and_named() {
     let k: Vec<f64> = model.bonds.iter().map(|b| b.stiffness).collect();
     let params = contact::ContactParams::from_bonds(&l0, &k, 1.0, 0.0).unwrap();
     assert!(params.distance > 0.004, "d_c {} m exceeds the cell width", params.distance);
-    let opts = ExplicitOptions {
-        initial_state: state,
-        check_interval: 10,
-        contact: Some(params),
-        ..Default::default()
-    };
+    let opts =
+        ExplicitOptions { initial_state: state, check_interval: 10, contact: Some(params), ..Default::default() };
     let mut s = ExplicitSolver::new(model, elastic(), opts).unwrap();
     let err = s.run(1000).unwrap_err();
     println!("{err}");

@@ -37,46 +37,21 @@ fn measured_speed(mesh: PlateMesh, ny: usize, sides_held: bool) -> f64 {
     let laws = elastic();
     let b = bound(&model, &laws);
     let v0 = 1.0;
-    let v: Vec<[f64; 2]> = model
-        .nodes
-        .iter()
-        .map(|p| {
-            if p[0] < 0.05 - 1e-9 {
-                [v0, 0.0]
-            } else {
-                [0.0, 0.0]
-            }
-        })
-        .collect();
-    let fixed: Vec<FixedDof> = if sides_held {
-        (0..model.nodes.len())
-            .map(|n| FixedDof::fixed(n, 1))
-            .collect()
-    } else {
-        Vec::new()
-    };
+    let v: Vec<[f64; 2]> =
+        model.nodes.iter().map(|p| if p[0] < 0.05 - 1e-9 { [v0, 0.0] } else { [0.0, 0.0] }).collect();
+    let fixed: Vec<FixedDof> =
+        if sides_held { (0..model.nodes.len()).map(|n| FixedDof::fixed(n, 1)).collect() } else { Vec::new() };
     let gauges = [1.0, 2.5];
-    let columns: Vec<Vec<usize>> = gauges
-        .iter()
-        .map(|&g| nodes_where(&model, |p| (p[0] - g).abs() < 1e-9))
-        .collect();
+    let columns: Vec<Vec<usize>> = gauges.iter().map(|&g| nodes_where(&model, |p| (p[0] - g).abs() < 1e-9)).collect();
     assert!(columns.iter().all(|c| c.len() > ny));
-    let opts = ExplicitOptions {
-        dt: TimeStep::Fixed(0.9 * b),
-        initial_velocity: v,
-        fixed,
-        ..Default::default()
-    };
+    let opts = ExplicitOptions { dt: TimeStep::Fixed(0.9 * b), initial_velocity: v, fixed, ..Default::default() };
     let mut s = ExplicitSolver::new(model, laws, opts).unwrap();
     let level = v0 / 2.0 / 3.0;
     let mut arrival = [None; 2];
     let mut prev = [0.0; 2];
     while arrival[1].is_none() {
         s.step().unwrap();
-        assert!(
-            s.time() < 3.0 / c0(),
-            "the pulse never reached the far gauge"
-        );
+        assert!(s.time() < 3.0 / c0(), "the pulse never reached the far gauge");
         let vel = s.velocities();
         for g in 0..2 {
             let mean = columns[g].iter().map(|&n| vel[n][0]).sum::<f64>() / columns[g].len() as f64;
@@ -108,18 +83,11 @@ fn criss_cross_bar_carries_sqrt_three_quarters_e_over_rho() {
     let expected = (0.75 * E / RHO).sqrt();
     let c = measured_speed(PlateMesh::CrissCross, 4, false);
     let err = c / expected - 1.0;
-    println!(
-        "criss-cross, free sides: c = {c:.1} m/s, sqrt(3E/4rho) = {expected:.1} m/s, error {:+.3} %",
-        100.0 * err
-    );
+    println!("criss-cross, free sides: c = {c:.1} m/s, sqrt(3E/4rho) = {expected:.1} m/s, error {:+.3} %", 100.0 * err);
     assert!(err.abs() < 0.03);
     // The same bar under uniaxial strain carries c0 = sqrt(E / rho).
     let c = measured_speed(PlateMesh::CrissCross, 4, true);
     let err = c / c0() - 1.0;
-    println!(
-        "criss-cross, sides held: c = {c:.1} m/s, sqrt(E/rho) = {:.1} m/s, error {:+.3} %",
-        c0(),
-        100.0 * err
-    );
+    println!("criss-cross, sides held: c = {c:.1} m/s, sqrt(E/rho) = {:.1} m/s, error {:+.3} %", c0(), 100.0 * err);
     assert!(err.abs() < 0.03);
 }

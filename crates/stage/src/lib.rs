@@ -104,7 +104,10 @@ pub fn check_outputs(inputs: &[&Path], outputs: &[PathBuf]) -> Result<(), StageE
             if canon(out).is_some() && canon(out) == canon(input) {
                 return Err(StageError::input(
                     input,
-                    format!("an output of this stage ({}) would overwrite this input; choose another -o", out.display()),
+                    format!(
+                        "an output of this stage ({}) would overwrite this input; choose another -o",
+                        out.display()
+                    ),
                 ));
             }
         }

@@ -9,7 +9,7 @@
 //! solve, assembly), then one numeric LU of the same tangent for comparison. Prints a table
 //! and the growth exponent of each time between sizes (t ~ n^p).
 
-use dvib::calibrate::{calibrate, CellSpec, MaterialConstants, Rule};
+use dvib::calibrate::{CellSpec, MaterialConstants, Rule, calibrate};
 use dvib::{BondLaw, Model};
 use statics::{FixedDof, LinearSolver, Method, StaticOptions, StaticSolver};
 use std::time::Instant;
@@ -48,8 +48,8 @@ fn plate(nx: usize) -> Model {
     }
     let n = pts.len();
     let mat = MaterialConstants { density: 2400.0, e_intra: 60e9, e_inter: None, law_key: [0, 0] };
-    let (model, _) = calibrate(&pts, (1..=n).collect(), vec![-1; n], &cells, &[mat], 3.0, 1.0, Rule::Bond)
-        .expect("a valid plate");
+    let (model, _) =
+        calibrate(&pts, (1..=n).collect(), vec![-1; n], &cells, &[mat], 3.0, 1.0, Rule::Bond).expect("a valid plate");
     model
 }
 
@@ -109,7 +109,9 @@ fn run(nx: usize, with_lu: bool) -> Row {
 fn main() {
     let args: Vec<usize> = std::env::args().skip(1).filter_map(|a| a.parse().ok()).collect();
     let targets = if args.is_empty() { vec![10_000, 100_000, 500_000] } else { args };
-    println!("static solver benchmark: DVIB plates (jittered triangle grid), plane stress, linear bonds, faer sequential");
+    println!(
+        "static solver benchmark: DVIB plates (jittered triangle grid), plane stress, linear bonds, faer sequential"
+    );
     println!(
         "{:>9} {:>10} {:>9} {:>10} {:>11} {:>9} {:>10} {:>5} {:>10}",
         "dofs", "nonzeros", "setup s", "symbolic s", "cholesky s", "solve s", "assemble s", "iter", "lu s"

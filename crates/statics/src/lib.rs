@@ -31,10 +31,8 @@ mod supports;
 mod system;
 
 pub use error::StaticError;
-pub use linear::{LinearFailure, LinearSolver, LinearTimes, Method, MAX_LINEAR_RESIDUAL};
-pub use newton::{
-    LineSearch, Round, StaticOptions, StaticSolver, StepRecord, StepTimes, Tangent,
-};
+pub use linear::{LinearFailure, LinearSolver, LinearTimes, MAX_LINEAR_RESIDUAL, Method};
+pub use newton::{LineSearch, Round, StaticOptions, StaticSolver, StepRecord, StepTimes, Tangent};
 pub use supports::{check_supports, components};
 pub use system::System;
 

@@ -55,7 +55,9 @@ impl std::fmt::Display for LinearFailure {
         match self {
             LinearFailure::Factorisation(m) => write!(f, "the LU factorisation failed: {m}"),
             LinearFailure::NonFinite => write!(f, "the solution is not finite"),
-            LinearFailure::Inaccurate(r) => write!(f, "the solution misses the system by {r:.1e} of its right-hand side"),
+            LinearFailure::Inaccurate(r) => {
+                write!(f, "the solution misses the system by {r:.1e} of its right-hand side")
+            }
         }
     }
 }

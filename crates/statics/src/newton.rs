@@ -3,8 +3,8 @@
 use crate::error::StaticError;
 use crate::linear::{LinearSolver, LinearTimes, Method};
 use crate::supports::check_supports;
-use crate::system::{reference_lengths, Bonds, System, FIXED};
-use crate::{law_slot, FixedDof};
+use crate::system::{Bonds, FIXED, System, reference_lengths};
+use crate::{FixedDof, law_slot};
 use dvib::{BondPotential, BondState, Model};
 use std::time::Instant;
 
@@ -235,7 +235,12 @@ impl<L: BondPotential> StaticSolver<L> {
 
     /// Solve at one load factor from the current state (step index `step` for messages),
     /// with breakage rounds until no bond breaks.
-    pub fn solve_level(&mut self, step: usize, factor: f64, options: &StaticOptions) -> Result<StepRecord, StaticError> {
+    pub fn solve_level(
+        &mut self,
+        step: usize,
+        factor: f64,
+        options: &StaticOptions,
+    ) -> Result<StepRecord, StaticError> {
         let started = Instant::now();
         let lin_before = self.lin.times;
         let mut rec = StepRecord { step, load_factor: factor, ..StepRecord::default() };

@@ -2,8 +2,8 @@
 //! solve: a piece with a free rigid-body motion makes the stiffness matrix singular, and a
 //! clear message naming the body beats a factorisation failure.
 
-use crate::error::StaticError;
 use crate::FixedDof;
+use crate::error::StaticError;
 use dvib::Model;
 
 /// Connected components of the nodes over all bonds (union-find), as a label per node.

@@ -2,7 +2,7 @@
 //! finite differences of the internal forces, a closed form, the support check, and breakage
 //! that stays when the load goes away.
 
-use dvib::calibrate::{calibrate, CellSpec, MaterialConstants, Rule};
+use dvib::calibrate::{CellSpec, MaterialConstants, Rule, calibrate};
 use dvib::{BondKind, BondLaw, BondState, Model};
 use statics::{FixedDof, StaticError, StaticOptions, StaticSolver};
 
@@ -43,7 +43,8 @@ fn nodes_where(m: &Model, f: impl Fn([f64; 2]) -> bool) -> Vec<usize> {
 }
 
 fn rollers(m: &Model) -> Vec<FixedDof> {
-    let mut fixed: Vec<FixedDof> = nodes_where(m, |p| p[0] == 0.0).into_iter().map(|node| FixedDof { node, component: 0 }).collect();
+    let mut fixed: Vec<FixedDof> =
+        nodes_where(m, |p| p[0] == 0.0).into_iter().map(|node| FixedDof { node, component: 0 }).collect();
     fixed.extend(nodes_where(m, |p| p[1] == 0.0).into_iter().map(|node| FixedDof { node, component: 1 }));
     fixed
 }
@@ -121,7 +122,8 @@ fn a_single_bond_reaches_its_closed_form() {
         cells: vec![],
         bonds: vec![dvib::Bond { nodes: [0, 1], kind: BondKind::Intra, l0: 0.5, stiffness: k, cell: 1, material: 0 }],
     };
-    let fixed = [FixedDof { node: 0, component: 0 }, FixedDof { node: 0, component: 1 }, FixedDof { node: 1, component: 1 }];
+    let fixed =
+        [FixedDof { node: 0, component: 0 }, FixedDof { node: 0, component: 1 }, FixedDof { node: 1, component: 1 }];
     let f = 2e4;
     let mut s = StaticSolver::new(model, laws(), &fixed, vec![[0.0; 2], [f, 0.0]]).unwrap();
     let opts = StaticOptions { load_steps: 1, tolerance: 1e-13, max_iterations: 10, line_search: Default::default() };
@@ -140,7 +142,10 @@ fn supports_that_leave_a_rigid_motion_are_refused() {
     match case(vec![]) {
         Some(StaticError::Mechanism { free, fixed: 0, nodes, .. }) => {
             assert_eq!(nodes, n);
-            assert!(free.contains("translate in x") && free.contains("translate in y") && free.contains("rotate"), "{free}");
+            assert!(
+                free.contains("translate in x") && free.contains("translate in y") && free.contains("rotate"),
+                "{free}"
+            );
         }
         other => panic!("{other:?}"),
     }
@@ -150,13 +155,17 @@ fn supports_that_leave_a_rigid_motion_are_refused() {
         other => panic!("{other:?}"),
     }
     // x held along a vertical line, y at one node: rigid.
-    let mut ok: Vec<FixedDof> = nodes_where(&m, |p| p[0] == 0.0).into_iter().map(|node| FixedDof { node, component: 0 }).collect();
+    let mut ok: Vec<FixedDof> =
+        nodes_where(&m, |p| p[0] == 0.0).into_iter().map(|node| FixedDof { node, component: 0 }).collect();
     ok.push(FixedDof { node: 0, component: 1 });
     assert!(case(ok).is_none());
     // x held along a horizontal line only: y free.
-    let xs: Vec<FixedDof> = nodes_where(&m, |p| p[1] == 0.0).into_iter().map(|node| FixedDof { node, component: 0 }).collect();
+    let xs: Vec<FixedDof> =
+        nodes_where(&m, |p| p[1] == 0.0).into_iter().map(|node| FixedDof { node, component: 0 }).collect();
     match case(xs) {
-        Some(StaticError::Mechanism { free, .. }) => assert!(free.contains("translate in y") && !free.contains("in x"), "{free}"),
+        Some(StaticError::Mechanism { free, .. }) => {
+            assert!(free.contains("translate in y") && !free.contains("in x"), "{free}")
+        }
         other => panic!("{other:?}"),
     }
 }
@@ -187,7 +196,8 @@ fn breakage_is_irreversible_and_broken_bonds_still_push() {
         BondLaw::Elastobrittle { beta: None },
         BondLaw::Elastobrittle { beta: None },
     ];
-    let fixed = [FixedDof { node: 0, component: 0 }, FixedDof { node: 0, component: 1 }, FixedDof { node: 1, component: 1 }];
+    let fixed =
+        [FixedDof { node: 0, component: 0 }, FixedDof { node: 0, component: 1 }, FixedDof { node: 1, component: 1 }];
     let f = 3.0 * k * l0 * 1e-3;
     let mut s = StaticSolver::new(model, laws, &fixed, vec![[0.0; 2], [f, 0.0]]).unwrap();
     let opts = StaticOptions { load_steps: 1, tolerance: 1e-12, max_iterations: 10, line_search: Default::default() };

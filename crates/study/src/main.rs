@@ -63,7 +63,16 @@ fn run(a: Args) -> Result<()> {
     head.heading("The cheapest settings within 5 % of the finest run");
     let rows: Vec<Vec<String>> = choices
         .iter()
-        .map(|c| vec![c.scene.clone(), c.knob.clone(), c.default.clone(), c.chosen.clone(), if c.same { "yes".into() } else { "no".into() }, c.why.clone()])
+        .map(|c| {
+            vec![
+                c.scene.clone(),
+                c.knob.clone(),
+                c.default.clone(),
+                c.chosen.clone(),
+                if c.same { "yes".into() } else { "no".into() },
+                c.why.clone(),
+            ]
+        })
         .collect();
     head.table(&["scene", "setting", "pipeline default", "cheapest within 5 %", "same", "criterion"], &rows);
     let md = format!("{}{}\nThe study took {:.0} s.\n", head.md, rep.md, started.elapsed().as_secs_f64());

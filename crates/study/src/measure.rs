@@ -96,7 +96,7 @@ pub fn wave_speed(m: &Mesh, l: f64, pressure: f64, e: f64) -> Result<(f64, usize
 pub fn kirsch(m: &Mesh, a: f64, h: f64, (sx, sy): (f64, f64)) -> Result<(f64, f64)> {
     let x = positions(m);
     let nodes = m.node_index();
-    let stress = m.element_data.iter().filter(|b| b.name == "stress").last().ok_or_else(|| anyhow!("no `stress` field"))?;
+    let stress = m.element_data.iter().rfind(|b| b.name == "stress").ok_or_else(|| anyhow!("no `stress` field"))?;
     let elements = m.element_index();
     let on_wall: Vec<bool> = x.iter().map(|p| p[0].hypot(p[1]) < a + 0.1 * h).collect();
     let window = 15f64.to_radians();
@@ -106,7 +106,8 @@ pub fn kirsch(m: &Mesh, a: f64, h: f64, (sx, sy): (f64, f64)) -> Result<(f64, f6
         if e.nodes.len() != 3 {
             continue;
         }
-        let n: Vec<usize> = e.nodes.iter().map(|t| nodes.get(*t).context("element names a missing node")).collect::<Result<_>>()?;
+        let n: Vec<usize> =
+            e.nodes.iter().map(|t| nodes.get(*t).context("element names a missing node")).collect::<Result<_>>()?;
         if !n.iter().any(|&i| on_wall[i]) {
             continue;
         }
@@ -249,8 +250,7 @@ mod tests {
     #[test]
     fn the_wave_speed_of_a_triangle_wave() {
         // Free end of a bar l = 1, c = 1000: u(l, t) = -(2 p l / E) tri(t / T), T = 4 l / c.
-        let mut m = Mesh::default();
-        m.nodes = vec![node(1, 0.0, 0.0), node(2, 1.0, 0.0), node(3, 1.0, 0.1)];
+        let mut m = Mesh { nodes: vec![node(1, 0.0, 0.0), node(2, 1.0, 0.0), node(3, 1.0, 0.1)], ..Mesh::default() };
         let (l, c, p, e) = (1.0, 1000.0, 1e6, 1e10);
         let period = 4.0 * l / c;
         for k in 0..=300 {

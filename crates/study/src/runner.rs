@@ -102,7 +102,8 @@ pub struct Runner {
     pub verbose: bool,
 }
 
-const STAGES: [&str; 6] = ["voronoi-gen", "dvib-mesh", "classify-bonds", "solve-static", "solve-dynamic", "fragment-report"];
+const STAGES: [&str; 6] =
+    ["voronoi-gen", "dvib-mesh", "classify-bonds", "solve-static", "solve-dynamic", "fragment-report"];
 
 impl Runner {
     /// `bins`: where the stage binaries are; `root`: where the runs go (one folder each).
@@ -110,12 +111,19 @@ impl Runner {
         let mut stamps = serde_json::Map::new();
         for s in STAGES {
             let p = bins.join(s);
-            let meta = std::fs::metadata(&p).with_context(|| format!("stage binary {} (run `make` first)", p.display()))?;
+            let meta =
+                std::fs::metadata(&p).with_context(|| format!("stage binary {} (run `make` first)", p.display()))?;
             let t = meta.modified()?.duration_since(std::time::UNIX_EPOCH)?.as_nanos();
             stamps.insert(s.into(), Value::String(format!("{t}:{}", meta.len())));
         }
         std::fs::create_dir_all(root)?;
-        Ok(Runner { bins: bins.to_path_buf(), root: root.to_path_buf(), threads, stamps: Value::Object(stamps), verbose: true })
+        Ok(Runner {
+            bins: bins.to_path_buf(),
+            root: root.to_path_buf(),
+            threads,
+            stamps: Value::Object(stamps),
+            verbose: true,
+        })
     }
 
     /// Run the chain on `scenario` in `<root>/<name>/`, or read back an up-to-date run.
@@ -123,12 +131,11 @@ impl Runner {
         let dir = self.root.join(name);
         let key = serde_json::json!({ "scenario": scenario, "stages": stages, "binaries": self.stamps, "threads": self.threads });
         let record = dir.join("run.json");
-        if let Ok(text) = std::fs::read_to_string(&record) {
-            if let Ok(old) = serde_json::from_str::<Run>(&text) {
-                if old.key == key {
-                    return Ok(old);
-                }
-            }
+        if let Ok(text) = std::fs::read_to_string(&record)
+            && let Ok(old) = serde_json::from_str::<Run>(&text)
+            && old.key == key
+        {
+            return Ok(old);
         }
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir)?;
@@ -137,7 +144,14 @@ impl Runner {
         if self.verbose {
             eprintln!("study: running {name}");
         }
-        let mut run = Run { name: name.into(), dir: dir.clone(), key, seconds: BTreeMap::new(), peak_mb: BTreeMap::new(), failed: None };
+        let mut run = Run {
+            name: name.into(),
+            dir: dir.clone(),
+            key,
+            seconds: BTreeMap::new(),
+            peak_mb: BTreeMap::new(),
+            failed: None,
+        };
         let f = |n: &str| dir.join(n).into_os_string();
         let s = scen.clone().into_os_string();
         let o: OsString = "-o".into();
@@ -161,7 +175,10 @@ impl Runner {
             plan.push(("solve-dynamic", a));
         }
         if stages.report {
-            plan.push(("fragment-report", vec![s.clone(), f("model.msh"), f("dynamic.msh"), f("blocks.json"), o.clone(), f("report.json")]));
+            plan.push((
+                "fragment-report",
+                vec![s.clone(), f("model.msh"), f("dynamic.msh"), f("blocks.json"), o.clone(), f("report.json")],
+            ));
         }
         for (stage, args) in plan {
             match self.stage(&dir, stage, &args) {
@@ -201,11 +218,22 @@ impl Runner {
         let secs = t0.elapsed().as_secs_f64();
         if !out.status.success() {
             let err = String::from_utf8_lossy(&out.stderr);
-            let line = err.lines().rev().find(|l| !l.trim().is_empty() && !l.starts_with("Command exited")).unwrap_or("").trim();
-            return Err(format!("{stage} exited with {}: {line}", out.status.code().map_or("a signal".into(), |c| c.to_string())));
+            let line = err
+                .lines()
+                .rev()
+                .find(|l| !l.trim().is_empty() && !l.starts_with("Command exited"))
+                .unwrap_or("")
+                .trim();
+            return Err(format!(
+                "{stage} exited with {}: {line}",
+                out.status.code().map_or("a signal".into(), |c| c.to_string())
+            ));
         }
         // GNU time writes the peak resident set in kB as the file's last line.
-        let peak = std::fs::read_to_string(&rss).ok().and_then(|t| t.lines().last()?.trim().parse::<f64>().ok()).map(|kb| kb / 1024.0);
+        let peak = std::fs::read_to_string(&rss)
+            .ok()
+            .and_then(|t| t.lines().last()?.trim().parse::<f64>().ok())
+            .map(|kb| kb / 1024.0);
         Ok((secs, peak))
     }
 }

@@ -140,7 +140,11 @@ pub fn size_field(near: f64, far: f64, from: f64, to: f64, around: Value) -> Val
 /// the target, and the default contact distance (half the finest mesh size) must stay below.
 fn impact_sized(mut v: Value, target: Value, flyer: f64) -> Value {
     for b in v["bodies"].as_array_mut().into_iter().flatten() {
-        b["mesh_size"] = if b["name"] == "flyer" { b["mesh_size"].as_f64().map_or(flyer, |own| own.min(flyer)).into() } else { target.clone() };
+        b["mesh_size"] = if b["name"] == "flyer" {
+            b["mesh_size"].as_f64().map_or(flyer, |own| own.min(flyer)).into()
+        } else {
+            target.clone()
+        };
     }
     v
 }

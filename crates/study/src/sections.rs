@@ -119,7 +119,12 @@ pub fn closed_forms(r: &Runner, plan: &Plan, rep: &mut Report) -> Result<()> {
             rows.push(failed_row(&run, lead, header.len()));
             continue;
         }
-        let (e, nu) = measure::patch(&run.msh("static.msh")?, (scenes::PATCH_SIZE, scenes::PATCH_SIZE), scenes::PATCH_PRESSURE, scenes::E)?;
+        let (e, nu) = measure::patch(
+            &run.msh("static.msh")?,
+            (scenes::PATCH_SIZE, scenes::PATCH_SIZE),
+            scenes::PATCH_PRESSURE,
+            scenes::E,
+        )?;
         let b = run.bonds().unwrap_or(f64::NAN);
         let (ee, en) = (e - 1.0, nu - 1.0 / 3.0);
         s_e.push((b, ee.abs()));
@@ -145,7 +150,8 @@ pub fn closed_forms(r: &Runner, plan: &Plan, rep: &mut Report) -> Result<()> {
             rows.push(failed_row(&run, lead, header.len()));
             continue;
         }
-        let (c, periods) = measure::wave_speed(&run.msh("dynamic.msh")?, scenes::BAR_LENGTH, scenes::BAR_PRESSURE, scenes::E)?;
+        let (c, periods) =
+            measure::wave_speed(&run.msh("dynamic.msh")?, scenes::BAR_LENGTH, scenes::BAR_PRESSURE, scenes::E)?;
         let b = run.bonds().unwrap_or(f64::NAN);
         let err = c / c0 - 1.0;
         s_c.push((b, err.abs()));
@@ -194,7 +200,13 @@ pub fn closed_forms(r: &Runner, plan: &Plan, rep: &mut Report) -> Result<()> {
         "Error against the closed forms vs model size",
         ("bonds", true),
         ("|relative error|", true),
-        vec![s("patch E", s_e), s("patch nu", s_nu), s("wave speed", s_c), s("Kirsch crown", s_kc), s("Kirsch springline", s_ks)],
+        vec![
+            s("patch E", s_e),
+            s("patch nu", s_nu),
+            s("wave speed", s_c),
+            s("Kirsch crown", s_kc),
+            s("Kirsch springline", s_ks),
+        ],
     );
     rep.plot(
         "closed-forms-vs-time.png",
@@ -267,7 +279,8 @@ fn outcome_json(o: &Outcome) -> Value {
 /// mean fragment count and mean x50 within 5 %, mean smashed count within 5 % of the blocks.
 fn impact_within(a: &[Outcome], reference: &[Outcome]) -> bool {
     let mean = |v: &[Outcome], f: &dyn Fn(&Outcome) -> f64| mean_sd(&v.iter().map(f).collect::<Vec<_>>()).map(|m| m.0);
-    let close = |x: Option<f64>, y: Option<f64>| matches!((x, y), (Some(x), Some(y)) if (x - y).abs() <= TOLERANCE * y.abs());
+    let close =
+        |x: Option<f64>, y: Option<f64>| matches!((x, y), (Some(x), Some(y)) if (x - y).abs() <= TOLERANCE * y.abs());
     let x50 = |o: &Outcome| o.x50.unwrap_or(f64::NAN);
     let blocks = reference.first().map_or(f64::NAN, |o| o.blocks);
     close(mean(a, &|o| o.fragments), mean(reference, &|o| o.fragments))
@@ -314,7 +327,13 @@ pub struct Choice {
     pub why: String,
 }
 
-pub fn impact_mesh_and_seeds(r: &Runner, root: &Path, plan: &Plan, rep: &mut Report, choices: &mut Vec<Choice>) -> Result<()> {
+pub fn impact_mesh_and_seeds(
+    r: &Runner,
+    root: &Path,
+    plan: &Plan,
+    rep: &mut Report,
+    choices: &mut Vec<Choice>,
+) -> Result<()> {
     rep.heading("2. The impact scene against mesh size and Voronoi seed");
     rep.para(&format!(
         "Both impact scenes (the paper's 25 m/s and 100 m/s, where blocks are smashed) at {} mesh sizes and {} Voronoi seeds \
@@ -335,7 +354,20 @@ pub fn impact_mesh_and_seeds(r: &Runner, root: &Path, plan: &Plan, rep: &mut Rep
         let default_h = scene_mesh_size(&base);
         let mut per_size: Vec<(f64, Vec<Outcome>)> = Vec::new();
         let mut rows = Vec::new();
-        let header = ["h (mm)", "bonds", "blocks the mesh splits", "fragments", "smashed", "x50 (mm)", "intra broken", "energy error (max)", "solve (s)", "all stages (s)", "peak (MB)", "failed runs"];
+        let header = [
+            "h (mm)",
+            "bonds",
+            "blocks the mesh splits",
+            "fragments",
+            "smashed",
+            "x50 (mm)",
+            "intra broken",
+            "energy error (max)",
+            "solve (s)",
+            "all stages (s)",
+            "peak (MB)",
+            "failed runs",
+        ];
         let mut by_seed: Vec<Vec<(f64, f64)>> = vec![vec![]; plan.seeds.len()];
         let mut x50_seed: Vec<Vec<(f64, f64)>> = vec![vec![]; plan.seeds.len()];
         let mut jsn = Vec::new();
@@ -374,17 +406,37 @@ pub fn impact_mesh_and_seeds(r: &Runner, root: &Path, plan: &Plan, rep: &mut Rep
             ]);
             per_size.push((h, outs));
         }
-        rep.para(&format!("**{scene}** (pipelines/impact/{scene}.json; its default mesh size {} mm):", sig(Some(default_h * 1e3), 3)));
+        rep.para(&format!(
+            "**{scene}** (pipelines/impact/{scene}.json; its default mesh size {} mm):",
+            sig(Some(default_h * 1e3), 3)
+        ));
         rep.table(&header, &rows);
         let series = |v: &[Vec<(f64, f64)>]| {
-            v.iter().zip(&plan.seeds).map(|(p, s)| Series { label: format!("seed {s}"), points: p.clone() }).collect::<Vec<_>>()
+            v.iter()
+                .zip(&plan.seeds)
+                .map(|(p, s)| Series { label: format!("seed {s}"), points: p.clone() })
+                .collect::<Vec<_>>()
         };
-        rep.plot(&format!("{scene}-fragments-vs-bonds.png"), &format!("{scene}: fragment count vs model size, per seed"), ("bonds", true), ("fragments", false), series(&by_seed));
-        rep.plot(&format!("{scene}-x50-vs-bonds.png"), &format!("{scene}: x50 vs model size, per seed"), ("bonds", true), ("x50 (mm)", false), series(&x50_seed));
+        rep.plot(
+            &format!("{scene}-fragments-vs-bonds.png"),
+            &format!("{scene}: fragment count vs model size, per seed"),
+            ("bonds", true),
+            ("fragments", false),
+            series(&by_seed),
+        );
+        rep.plot(
+            &format!("{scene}-x50-vs-bonds.png"),
+            &format!("{scene}: x50 vs model size, per seed"),
+            ("bonds", true),
+            ("x50 (mm)", false),
+            series(&x50_seed),
+        );
         // Sizes where every seed ran and kept its energy balance within 1 %.
         let usable: Vec<&(f64, Vec<Outcome>)> = per_size
             .iter()
-            .filter(|(_, o)| o.len() == plan.seeds.len() && o.iter().all(|x| x.energy_error.abs() <= VALID_ENERGY_ERROR))
+            .filter(|(_, o)| {
+                o.len() == plan.seeds.len() && o.iter().all(|x| x.energy_error.abs() <= VALID_ENERGY_ERROR)
+            })
             .collect();
         if let Some(i) = cheapest_converged(&usable, |a, b| impact_within(&a.1, &b.1)) {
             let h = usable[i].0;
@@ -397,9 +449,15 @@ pub fn impact_mesh_and_seeds(r: &Runner, root: &Path, plan: &Plan, rep: &mut Rep
                 chosen: if converged { format!("{} mm", sig(Some(h * 1e3), 3)) } else { "none: not converged".into() },
                 same: converged && (h - default_h).abs() < 1e-9,
                 why: if converged {
-                    format!("the coarsest size from which every finer valid one is within 5 % of the finest valid ({} mm)", sig(Some(finest * 1e3), 3))
+                    format!(
+                        "the coarsest size from which every finer valid one is within 5 % of the finest valid ({} mm)",
+                        sig(Some(finest * 1e3), 3)
+                    )
                 } else {
-                    format!("no coarser size is within 5 % of the finest valid one ({} mm); see section 2", sig(Some(finest * 1e3), 3))
+                    format!(
+                        "no coarser size is within 5 % of the finest valid one ({} mm); see section 2",
+                        sig(Some(finest * 1e3), 3)
+                    )
                 },
             });
         }
@@ -431,7 +489,18 @@ pub fn time_step(r: &Runner, root: &Path, plan: &Plan, rep: &mut Report, choices
     let mut pts = Vec::new();
     let mut outs: Vec<(f64, Outcome)> = Vec::new();
     let mut jsn = Vec::new();
-    let header = ["dt / bound", "dt (s)", "steps", "energy error", "intra broken", "inter failed", "fragments", "smashed", "x50 (mm)", "solve (s)"];
+    let header = [
+        "dt / bound",
+        "dt (s)",
+        "steps",
+        "energy error",
+        "intra broken",
+        "inter failed",
+        "fragments",
+        "smashed",
+        "x50 (mm)",
+        "solve (s)",
+    ];
     for &f in &plan.dt_fractions {
         let mut v = base.clone();
         v["dynamic"]["dt"] = (f * bound).into();
@@ -458,10 +527,20 @@ pub fn time_step(r: &Runner, root: &Path, plan: &Plan, rep: &mut Report, choices
         outs.push((f, o));
     }
     rep.table(&header, &rows);
-    rep.plot("dt-energy-vs-time.png", "Energy balance error vs solve time (dt a fraction of the bound)", ("solve-dynamic wall time (s)", true), ("|energy balance error|", true), vec![Series { label: "impact 100 m/s".into(), points: pts }]);
+    rep.plot(
+        "dt-energy-vs-time.png",
+        "Energy balance error vs solve time (dt a fraction of the bound)",
+        ("solve-dynamic wall time (s)", true),
+        ("|energy balance error|", true),
+        vec![Series { label: "impact 100 m/s".into(), points: pts }],
+    );
     // Largest fraction (cheapest) whose results agree with the smallest fraction's.
     if let Some((f0, o0)) = outs.first() {
-        let ok: Vec<f64> = outs.iter().filter(|(_, o)| impact_within(std::slice::from_ref(o), std::slice::from_ref(o0))).map(|p| p.0).collect();
+        let ok: Vec<f64> = outs
+            .iter()
+            .filter(|(_, o)| impact_within(std::slice::from_ref(o), std::slice::from_ref(o0)))
+            .map(|p| p.0)
+            .collect();
         let best = ok.iter().copied().fold(f64::NAN, f64::max);
         choices.push(Choice {
             scene: "impact".into(),
@@ -469,7 +548,10 @@ pub fn time_step(r: &Runner, root: &Path, plan: &Plan, rep: &mut Report, choices
             default: "auto (0.9 of the bound)".into(),
             chosen: format!("{} of the bound", sig(Some(best), 2)),
             same: (best - 0.9).abs() < 1e-9,
-            why: format!("the largest fraction whose fragments, smashed blocks and x50 are within 5 % of dt = {} of the bound", sig(Some(*f0), 2)),
+            why: format!(
+                "the largest fraction whose fragments, smashed blocks and x50 are within 5 % of dt = {} of the bound",
+                sig(Some(*f0), 2)
+            ),
         });
     }
     rep.data.insert("time_step".into(), json!({"bound": bound, "runs": jsn}));
@@ -491,7 +573,19 @@ pub fn compression_cap(r: &Runner, root: &Path, plan: &Plan, rep: &mut Report) -
          exponential stiffen further before it goes linear: less embedment, a smaller stable dt.",
     );
     let mut rows = Vec::new();
-    let header = ["m", "dt_stable (s)", "dt (s)", "steps", "deepest embedment (um)", "deepest stretch / dc", "energy error", "fragments", "smashed", "x50 (mm)", "solve (s)"];
+    let header = [
+        "m",
+        "dt_stable (s)",
+        "dt (s)",
+        "steps",
+        "deepest embedment (um)",
+        "deepest stretch / dc",
+        "energy error",
+        "fragments",
+        "smashed",
+        "x50 (mm)",
+        "solve (s)",
+    ];
     let mut jsn = Vec::new();
     let mut pts = Vec::new();
     // Without a cap no stable bound exists (solve-dynamic refuses `auto`): the pure
@@ -531,10 +625,18 @@ pub fn compression_cap(r: &Runner, root: &Path, plan: &Plan, rep: &mut Report) -
             sig(o.x50.map(|x| x * 1e3), 3),
             sig(Some(o.solve_s), 3),
         ]);
-        jsn.push(json!({"cap": m, "deepest_embedment": depth, "deepest_stretch": stretch, "outcome": outcome_json(&o)}));
+        jsn.push(
+            json!({"cap": m, "deepest_embedment": depth, "deepest_stretch": stretch, "outcome": outcome_json(&o)}),
+        );
     }
     rep.table(&header, &rows);
-    rep.plot("cap-embedment-vs-dt.png", "Deepest block embedment vs stable dt (compression cap m)", ("dt (s)", true), ("deepest embedment (um)", true), vec![Series { label: "m = 1, 3, 6, none".into(), points: pts }]);
+    rep.plot(
+        "cap-embedment-vs-dt.png",
+        "Deepest block embedment vs stable dt (compression cap m)",
+        ("dt (s)", true),
+        ("deepest embedment (um)", true),
+        vec![Series { label: "m = 1, 3, 6, none".into(), points: pts }],
+    );
     rep.data.insert("compression_cap".into(), Value::Array(jsn));
     Ok(())
 }
@@ -547,7 +649,18 @@ pub fn inter_block_rule(r: &Runner, root: &Path, plan: &Plan, rep: &mut Report) 
         "`bond`: a bond is inter-block when its two nodes lie in different blocks; `cell`: every bond of a cell that a block \
          boundary cuts (PHYSICS.md section 2). Both impact scenes, seed 2020, the scene's mesh size.",
     );
-    let header = ["scene", "rule", "inter bonds", "intra broken", "inter failed", "fragments", "smashed", "x50 (mm)", "energy error", "solve (s)"];
+    let header = [
+        "scene",
+        "rule",
+        "inter bonds",
+        "intra broken",
+        "inter failed",
+        "fragments",
+        "smashed",
+        "x50 (mm)",
+        "energy error",
+        "solve (s)",
+    ];
     let mut rows = Vec::new();
     let mut jsn = Vec::new();
     for scene in ["impact", "impact-fast"] {
@@ -556,7 +669,11 @@ pub fn inter_block_rule(r: &Runner, root: &Path, plan: &Plan, rep: &mut Report) 
             let mut v = base.clone();
             v["inter_block_rule"] = rule.into();
             // The default rule is the scene itself: the same run as section 2's seed 2020.
-            let name = if rule == "bond" { format!("{scene}-{}-seed2020", tag(scene_mesh_size(&v))) } else { format!("{scene}-rule-cell") };
+            let name = if rule == "bond" {
+                format!("{scene}-{}-seed2020", tag(scene_mesh_size(&v)))
+            } else {
+                format!("{scene}-rule-cell")
+            };
             let v = if rule == "bond" { base.clone() } else { v };
             let run = r.run(&name, &v, Stages::IMPACT)?;
             if !run.ok() {
@@ -626,12 +743,20 @@ fn tunnel_outcome(run: &Run) -> Result<TunnelOutcome> {
 }
 
 fn tunnel_within(a: &TunnelOutcome, b: &TunnelOutcome) -> bool {
-    (a.sag_max - b.sag_max).abs() <= TOLERANCE * b.sag_max.abs() && (a.sag_mean - b.sag_mean).abs() <= TOLERANCE * b.sag_mean.abs()
+    (a.sag_max - b.sag_max).abs() <= TOLERANCE * b.sag_max.abs()
+        && (a.sag_mean - b.sag_mean).abs() <= TOLERANCE * b.sag_mean.abs()
 }
 
 /// The runs of one tunnel mesh over the plan's seeds: `name` for the scene's own seed (the
 /// first), `name-seedN` for the others. Returns the outcomes and a row per failed run.
-fn tunnel_group(r: &Runner, v: &Value, name: &str, plan: &Plan, label: &str, width: usize) -> Result<(Vec<TunnelOutcome>, Vec<Vec<String>>)> {
+fn tunnel_group(
+    r: &Runner,
+    v: &Value,
+    name: &str,
+    plan: &Plan,
+    label: &str,
+    width: usize,
+) -> Result<(Vec<TunnelOutcome>, Vec<Vec<String>>)> {
     let (mut outs, mut failed) = (Vec::new(), Vec::new());
     for (k, &seed) in plan.tunnel_seeds.iter().enumerate() {
         let run_name = if k == 0 { name.to_string() } else { format!("{name}-seed{seed}") };
@@ -653,7 +778,10 @@ fn tunnel_mean(outs: &[TunnelOutcome]) -> Option<TunnelOutcome> {
     let first = outs.first()?;
     Some(TunnelOutcome {
         bonds: m(&|o| o.bonds),
-        energy_error: outs.iter().map(|o| o.energy_error).fold(first.energy_error, |a, b| if b.abs() > a.abs() { b } else { a }),
+        energy_error: outs
+            .iter()
+            .map(|o| o.energy_error)
+            .fold(first.energy_error, |a, b| if b.abs() > a.abs() { b } else { a }),
         sag_max: m(&|o| o.sag_max),
         sag_mean: m(&|o| o.sag_mean),
         broken_intra: m(&|o| o.broken_intra),
@@ -687,8 +815,21 @@ fn tunnel_group_row(label: String, outs: &[TunnelOutcome]) -> Vec<String> {
     ]
 }
 
-const TUNNEL_HEADER: [&str; 13] =
-    ["mesh", "bonds", "roof sag max (mm)", "roof sag mean (mm)", "intra broken", "inter failed", "fragments", "smashed", "energy error", "static (s)", "dynamic (s)", "all stages (s)", "peak (MB)"];
+const TUNNEL_HEADER: [&str; 13] = [
+    "mesh",
+    "bonds",
+    "roof sag max (mm)",
+    "roof sag mean (mm)",
+    "intra broken",
+    "inter failed",
+    "fragments",
+    "smashed",
+    "energy error",
+    "static (s)",
+    "dynamic (s)",
+    "all stages (s)",
+    "peak (MB)",
+];
 
 fn tunnel_base(root: &Path, plan: &Plan) -> Result<Value> {
     let mut v = scenes::load(root, "pipelines/tunnel/tunnel.json")?;
@@ -699,7 +840,13 @@ fn tunnel_base(root: &Path, plan: &Plan) -> Result<Value> {
     Ok(v)
 }
 
-pub fn tunnel_mesh(r: &Runner, root: &Path, plan: &Plan, rep: &mut Report, choices: &mut Vec<Choice>) -> Result<Vec<(f64, Option<TunnelRef>)>> {
+pub fn tunnel_mesh(
+    r: &Runner,
+    root: &Path,
+    plan: &Plan,
+    rep: &mut Report,
+    choices: &mut Vec<Choice>,
+) -> Result<Vec<(f64, Option<TunnelRef>)>> {
     rep.heading("6. The tunnel scene against mesh size");
     let base = tunnel_base(root, plan)?;
     let default_h = scene_mesh_size(&base);
@@ -735,8 +882,15 @@ pub fn tunnel_mesh(r: &Runner, root: &Path, plan: &Plan, rep: &mut Report, choic
         }
     }
     rep.table(&TUNNEL_HEADER, &rows);
-    rep.plot("tunnel-sag-vs-time.png", "Tunnel roof sag (mean over seeds) vs wall time (uniform mesh sizes)", ("wall time, all stages (s)", true), ("roof sag (mm)", false), vec![Series { label: "largest".into(), points: pts.0 }, Series { label: "mean".into(), points: pts.1 }]);
-    let valid: Vec<(f64, TunnelOutcome)> = outs.iter().filter(|(_, o)| o.energy_error.abs() <= VALID_ENERGY_ERROR).cloned().collect();
+    rep.plot(
+        "tunnel-sag-vs-time.png",
+        "Tunnel roof sag (mean over seeds) vs wall time (uniform mesh sizes)",
+        ("wall time, all stages (s)", true),
+        ("roof sag (mm)", false),
+        vec![Series { label: "largest".into(), points: pts.0 }, Series { label: "mean".into(), points: pts.1 }],
+    );
+    let valid: Vec<(f64, TunnelOutcome)> =
+        outs.iter().filter(|(_, o)| o.energy_error.abs() <= VALID_ENERGY_ERROR).cloned().collect();
     if let Some(i) = cheapest_converged(&valid, |a, b| tunnel_within(&a.1, &b.1)) {
         let outs = &valid;
         let converged = i + 1 < outs.len();
@@ -763,7 +917,13 @@ pub struct TunnelRef(TunnelOutcome, Vec<TunnelOutcome>);
 
 // ---------------------------------------------------------------- size fields
 
-pub fn size_fields(r: &Runner, root: &Path, plan: &Plan, tunnel: &[(f64, Option<TunnelRef>)], rep: &mut Report) -> Result<()> {
+pub fn size_fields(
+    r: &Runner,
+    root: &Path,
+    plan: &Plan,
+    tunnel: &[(f64, Option<TunnelRef>)],
+    rep: &mut Report,
+) -> Result<()> {
     rep.heading("7. Size fields: fine where it matters, coarse elsewhere");
     let (near, far) = plan.impact_field;
     rep.para(&format!(
@@ -776,7 +936,18 @@ pub fn size_fields(r: &Runner, root: &Path, plan: &Plan, tunnel: &[(f64, Option<
     ));
     let base = impact_base(root, "impact-fast", plan)?;
     let field = scenes::size_field(near, far, 0.01, 0.05, json!([{ "segment": [[0.03, 0.1], [0.07, 0.1]] }]));
-    let header = ["mesh", "bonds", "fragments", "smashed", "x50 (mm)", "intra broken", "energy error (max)", "solve (s)", "all stages (s)", "within 5 % of the uniform fine mesh"];
+    let header = [
+        "mesh",
+        "bonds",
+        "fragments",
+        "smashed",
+        "x50 (mm)",
+        "intra broken",
+        "energy error (max)",
+        "solve (s)",
+        "all stages (s)",
+        "within 5 % of the uniform fine mesh",
+    ];
     let mut rows = Vec::new();
     let mut groups: Vec<(String, Vec<Outcome>)> = Vec::new();
     for (label, mesh) in [
@@ -786,9 +957,17 @@ pub fn size_fields(r: &Runner, root: &Path, plan: &Plan, tunnel: &[(f64, Option<
     ] {
         let mut outs = Vec::new();
         for &seed in &plan.seeds {
-            let v = if mesh.is_object() { scenes::impact_with_field(base.clone(), mesh.clone(), near) } else { scenes::impact_mesh(base.clone(), mesh.as_f64().unwrap_or(near)) };
+            let v = if mesh.is_object() {
+                scenes::impact_with_field(base.clone(), mesh.clone(), near)
+            } else {
+                scenes::impact_mesh(base.clone(), mesh.as_f64().unwrap_or(near))
+            };
             let v = scenes::with_seed(v, seed);
-            let name = if let Some(h) = mesh.as_f64() { format!("impact-fast-{}-seed{seed}", tag(h)) } else { format!("impact-fast-graded-seed{seed}") };
+            let name = if let Some(h) = mesh.as_f64() {
+                format!("impact-fast-{}-seed{seed}", tag(h))
+            } else {
+                format!("impact-fast-graded-seed{seed}")
+            };
             let run = r.run(&name, &v, Stages::IMPACT)?;
             if run.ok() {
                 outs.push(outcome(&run)?);
@@ -836,7 +1015,8 @@ pub fn size_fields(r: &Runner, root: &Path, plan: &Plan, tunnel: &[(f64, Option<
     let tb = tunnel_base(root, plan)?;
     let tfield = scenes::size_field(tn, tf, 1.0, 6.0, json!(["excavation"]));
     let glabel = format!("graded {}-{} m", sig(Some(tn), 3), sig(Some(tf), 3));
-    let (graded, failed) = tunnel_group(r, &scenes::with_mesh_size(tb, tfield), "tunnel-graded", plan, &glabel, TUNNEL_HEADER.len() + 1)?;
+    let (graded, failed) =
+        tunnel_group(r, &scenes::with_mesh_size(tb, tfield), "tunnel-graded", plan, &glabel, TUNNEL_HEADER.len() + 1)?;
     let find = |h: f64| tunnel.iter().find(|(x, _)| (x - h).abs() < 1e-12 * h).and_then(|(_, o)| o.as_ref());
     let fine_t = find(tn).map(|t| t.0.clone());
     let within = |o: &TunnelOutcome| match &fine_t {
@@ -851,13 +1031,13 @@ pub fn size_fields(r: &Runner, root: &Path, plan: &Plan, tunnel: &[(f64, Option<
             row.push(within(&t.0));
             trows.push(row);
         }
-        if h == tf {
-            if let Some(o) = tunnel_mean(&graded) {
-                jsn.push(json!({"mesh": "tunnel graded", "bonds": o.bonds, "sag_max": o.sag_max, "sag_mean": o.sag_mean, "total_s": o.total_s, "runs": graded.len()}));
-                let mut row = tunnel_group_row(glabel.clone(), &graded);
-                row.push(within(&o));
-                trows.push(row);
-            }
+        if h == tf
+            && let Some(o) = tunnel_mean(&graded)
+        {
+            jsn.push(json!({"mesh": "tunnel graded", "bonds": o.bonds, "sag_max": o.sag_max, "sag_mean": o.sag_mean, "total_s": o.total_s, "runs": graded.len()}));
+            let mut row = tunnel_group_row(glabel.clone(), &graded);
+            row.push(within(&o));
+            trows.push(row);
         }
     }
     let mut th: Vec<&str> = TUNNEL_HEADER.to_vec();
@@ -875,13 +1055,17 @@ pub fn unused_features(r: &Runner, root: &Path, plan: &Plan, bins: &Path, rep: &
     let mut jsn = Vec::new();
     let mut one_body_rate = None;
     let mut bonds_one = None;
-    let cases = [("one body, no blocks", scenes::cost_plate(false)), ("the same and a second body 1 m away", scenes::cost_plate(true))];
+    let cases = [
+        ("one body, no blocks", scenes::cost_plate(false)),
+        ("the same and a second body 1 m away", scenes::cost_plate(true)),
+    ];
     for (k, (label, v)) in cases.iter().enumerate() {
         // The best of three runs: the machine is shared, and a rate can only be slowed down.
         let mut best: Option<(f64, Run)> = None;
         let mut failed = None;
         for rep in 0..3 {
-            let run = r.run(&format!("cost-plate-{k}-run{rep}"), &scenes::named(v.clone(), "study-cost"), Stages::DYNAMIC)?;
+            let run =
+                r.run(&format!("cost-plate-{k}-run{rep}"), &scenes::named(v.clone(), "study-cost"), Stages::DYNAMIC)?;
             if !run.ok() {
                 failed = Some(run);
                 break;
@@ -918,10 +1102,26 @@ pub fn unused_features(r: &Runner, root: &Path, plan: &Plan, bins: &Path, rep: &
     if let (Some(b), Some(r0)) = (bonds_one, one_body_rate) {
         match kernel_rate(bins, b, plan.kernel_steps) {
             Ok(k) => {
-                rows.push(vec!["bench-kernel: the bond kernel alone".into(), sig(Some(b), 6), "-".into(), "-".into(), sig(Some(plan.kernel_steps as f64), 6), sig(Some(k), 3), sig(Some(k / r0), 3)]);
+                rows.push(vec![
+                    "bench-kernel: the bond kernel alone".into(),
+                    sig(Some(b), 6),
+                    "-".into(),
+                    "-".into(),
+                    sig(Some(plan.kernel_steps as f64), 6),
+                    sig(Some(k), 3),
+                    sig(Some(k / r0), 3),
+                ]);
                 jsn.push(json!({"case": "bench-kernel", "bonds": b, "bond_updates_per_second": k}));
             }
-            Err(e) => rows.push(vec![format!("bench-kernel failed: {e}"), String::new(), String::new(), String::new(), String::new(), String::new(), String::new()]),
+            Err(e) => rows.push(vec![
+                format!("bench-kernel failed: {e}"),
+                String::new(),
+                String::new(),
+                String::new(),
+                String::new(),
+                String::new(),
+                String::new(),
+            ]),
         }
     }
     rep.para(
@@ -932,14 +1132,17 @@ pub fn unused_features(r: &Runner, root: &Path, plan: &Plan, bins: &Path, rep: &
          over its stepping loop (frames included), the best of three runs; bench-kernel's is its best step. The last column \
          is each rate over the one-body run's.",
     );
-    rep.table(&["case", "bonds", "inter bonds", "contact active", "steps", "bond updates/s", "rate / one-body rate"], &rows);
+    rep.table(
+        &["case", "bonds", "inter bonds", "contact active", "steps", "bond updates/s", "rate / one-body rate"],
+        &rows,
+    );
 
     // Static stage: only in pipelines whose scene has initial loads.
     let mut srows = Vec::new();
     for (dir, scene) in pipeline_scenes(root)? {
         let v = scenes::load(root, &format!("pipelines/{dir}/{scene}.json"))?;
-        let g = v["gravity"].as_array().map_or(false, |g| g.iter().any(|x| x.as_f64().unwrap_or(0.0) != 0.0));
-        let p = v["boundary"].as_array().map_or(false, |b| b.iter().any(|x| x["pressure"].is_number()));
+        let g = v["gravity"].as_array().is_some_and(|g| g.iter().any(|x| x.as_f64().unwrap_or(0.0) != 0.0));
+        let p = v["boundary"].as_array().is_some_and(|b| b.iter().any(|x| x["pressure"].is_number()));
         let planned = pipeline_has_static(root, &scene)?;
         srows.push(vec![
             scene.clone(),
@@ -964,7 +1167,7 @@ fn kernel_rate(bins: &Path, bonds: f64, steps: usize) -> Result<f64> {
     let text = String::from_utf8_lossy(&out.stdout);
     // The table's data row: bonds nodes threads steps wall best median ...; the best step's
     // rate, as the solver runs are the best of three.
-    let row = text.lines().filter(|l| l.split_whitespace().next().is_some_and(|w| w.parse::<f64>().is_ok())).last();
+    let row = text.lines().rfind(|l| l.split_whitespace().next().is_some_and(|w| w.parse::<f64>().is_ok()));
     let best = row.and_then(|l| l.split_whitespace().nth(5)).and_then(|w| w.parse::<f64>().ok());
     best.ok_or_else(|| anyhow::anyhow!("no rate in bench-kernel's output: {text}"))
 }
@@ -998,6 +1201,10 @@ pub fn pipeline_has_static(root: &Path, scene: &str) -> Result<bool> {
         .arg(root)
         .arg(format!("build/{scene}/report.json"))
         .output()?;
-    anyhow::ensure!(out.status.success(), "make -n build/{scene}/report.json failed: {}", String::from_utf8_lossy(&out.stderr));
+    anyhow::ensure!(
+        out.status.success(),
+        "make -n build/{scene}/report.json failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     Ok(String::from_utf8_lossy(&out.stdout).lines().any(|l| l.contains("/solve-static ")))
 }

@@ -23,7 +23,7 @@ struct Args {
 }
 
 fn run(args: Args) -> Result<(), StageError> {
-    stage::check_outputs(&[&args.scenario], &[args.output.clone()])?;
+    stage::check_outputs(&[&args.scenario], std::slice::from_ref(&args.output))?;
     let s = stage::read_scenario(&args.scenario)?;
     let set = geometry::blocks::generate(&s).map_err(|e| StageError::input(&args.scenario, e))?;
     let mut text = serde_json::to_string_pretty(&set).map_err(StageError::run)?;

@@ -58,8 +58,7 @@ impl Scene {
         for j in 0..=ny {
             for i in 0..=nx {
                 let (px, py) = (i as f64 * h - cx, j as f64 * h - cy);
-                self.x
-                    .push([origin[0] + cx + c * px - s * py, origin[1] + cy + s * px + c * py]);
+                self.x.push([origin[0] + cx + c * px - s * py, origin[1] + cy + s * px + c * py]);
                 self.v.push(velocity);
                 self.mass.push(0.0);
                 self.fixed.push(false);
@@ -177,9 +176,7 @@ impl Scene {
     }
 
     pub fn kinetic(&self) -> f64 {
-        (0..self.x.len())
-            .map(|i| 0.5 * self.mass[i] * (self.v[i][0].powi(2) + self.v[i][1].powi(2)))
-            .sum()
+        (0..self.x.len()).map(|i| 0.5 * self.mass[i] * (self.v[i][0].powi(2) + self.v[i][1].powi(2))).sum()
     }
 
     /// Adds the spring forces to `f` and returns the strain energy (J).
@@ -258,16 +255,10 @@ impl Sim {
     fn compute_forces(&mut self) {
         let n = self.scene.x.len();
         for i in 0..n {
-            self.f[i] = [
-                self.scene.mass[i] * self.gravity[0],
-                self.scene.mass[i] * self.gravity[1],
-            ];
+            self.f[i] = [self.scene.mass[i] * self.gravity[0], self.scene.mass[i] * self.gravity[1]];
         }
         self.strain = self.scene.spring_forces(&mut self.f);
-        self.last = self
-            .contact
-            .forces(&self.scene.x, &self.scene.v, self.dt, &mut self.f)
-            .unwrap();
+        self.last = self.contact.forces(&self.scene.x, &self.scene.v, self.dt, &mut self.f).unwrap();
         self.friction_work += self.last.friction_work;
         if self.last.rebuilt {
             self.rebuilds += 1;
@@ -280,12 +271,7 @@ impl Sim {
                 }
             } else {
                 self.min_bound_ratio = self.min_bound_ratio.min(bound / self.dt);
-                assert!(
-                    self.dt <= bound,
-                    "dt {} above the stable bound {} with contact",
-                    self.dt,
-                    bound
-                );
+                assert!(self.dt <= bound, "dt {} above the stable bound {} with contact", self.dt, bound);
             }
         }
     }

@@ -29,22 +29,10 @@ pub const AWKWARD: [f64; 12] = [
 /// `mass` (1 component) and `displacement` (3), element data `state` at two time steps and
 /// `stress` (9), each covering every node / element in file order (as meshio needs).
 pub fn sample_mesh() -> Mesh {
-    let name = |dim, tag, name: &str| PhysicalName {
-        dim,
-        tag,
-        name: name.into(),
-    };
-    let entity = |dim, tag, physical: i32| Entity {
-        dim,
-        tag,
-        physical_tags: vec![physical],
-    };
+    let name = |dim, tag, name: &str| PhysicalName { dim, tag, name: name.into() };
+    let entity = |dim, tag, physical: i32| Entity { dim, tag, physical_tags: vec![physical] };
     let mut mesh = Mesh {
-        physical_names: vec![
-            name(2, 1, "body"),
-            name(2, 2, "body/zone"),
-            name(1, 3, "intra"),
-        ],
+        physical_names: vec![name(2, 1, "body"), name(2, 2, "body/zone"), name(1, 3, "intra")],
         entities: vec![entity(1, 10, 3), entity(2, 1, 1), entity(2, 2, 2)],
         ..Mesh::default()
     };
@@ -54,60 +42,25 @@ pub fn sample_mesh() -> Mesh {
             let tag = 1 + i + 4 * j;
             let entity_tag = if i < 3 { 1 } else { 2 };
             let xyz = [i as f64 / 3.0, j as f64 * 0.1, 0.0];
-            mesh.nodes.push(Node {
-                tag,
-                entity_dim: 2,
-                entity_tag,
-                xyz,
-            });
+            mesh.nodes.push(Node { tag, entity_dim: 2, entity_tag, xyz });
         }
     }
     let n = |i: usize, j: usize| 1 + i + 4 * j;
     let mut tag = 100;
     let mut push = |mesh: &mut Mesh, element_type, entity_dim, entity_tag, nodes: Vec<usize>| {
         tag += 1;
-        mesh.elements.push(Element {
-            tag,
-            element_type,
-            entity_dim,
-            entity_tag,
-            nodes,
-        });
+        mesh.elements.push(Element { tag, element_type, entity_dim, entity_tag, nodes });
     };
     // Surface 1: quads in row 0, triangles in row 1.
     for i in 0..2 {
-        push(
-            &mut mesh,
-            msh::QUAD4,
-            2,
-            1,
-            vec![n(i, 0), n(i + 1, 0), n(i + 1, 1), n(i, 1)],
-        );
+        push(&mut mesh, msh::QUAD4, 2, 1, vec![n(i, 0), n(i + 1, 0), n(i + 1, 1), n(i, 1)]);
     }
     for i in 0..2 {
-        push(
-            &mut mesh,
-            msh::TRI3,
-            2,
-            1,
-            vec![n(i, 1), n(i + 1, 1), n(i + 1, 2)],
-        );
-        push(
-            &mut mesh,
-            msh::TRI3,
-            2,
-            1,
-            vec![n(i, 1), n(i + 1, 2), n(i, 2)],
-        );
+        push(&mut mesh, msh::TRI3, 2, 1, vec![n(i, 1), n(i + 1, 1), n(i + 1, 2)]);
+        push(&mut mesh, msh::TRI3, 2, 1, vec![n(i, 1), n(i + 1, 2), n(i, 2)]);
     }
     // Surface 2: one quad, two triangles.
-    push(
-        &mut mesh,
-        msh::QUAD4,
-        2,
-        2,
-        vec![n(2, 0), n(3, 0), n(3, 1), n(2, 1)],
-    );
+    push(&mut mesh, msh::QUAD4, 2, 2, vec![n(2, 0), n(3, 0), n(3, 1), n(2, 1)]);
     push(&mut mesh, msh::TRI3, 2, 2, vec![n(2, 1), n(3, 1), n(3, 2)]);
     push(&mut mesh, msh::TRI3, 2, 2, vec![n(2, 1), n(3, 2), n(2, 2)]);
     // Bonds: every horizontal pair.
@@ -145,39 +98,17 @@ pub fn assert_bit_equal(a: &Mesh, b: &Mesh) {
     assert_eq!(a.elements, b.elements);
     assert_eq!(a.nodes.len(), b.nodes.len(), "node count");
     for (x, y) in a.nodes.iter().zip(&b.nodes) {
-        assert_eq!(
-            (x.tag, x.entity_dim, x.entity_tag),
-            (y.tag, y.entity_dim, y.entity_tag)
-        );
-        assert_eq!(
-            x.xyz.map(f64::to_bits),
-            y.xyz.map(f64::to_bits),
-            "node {}: {:?} vs {:?}",
-            x.tag,
-            x.xyz,
-            y.xyz
-        );
+        assert_eq!((x.tag, x.entity_dim, x.entity_tag), (y.tag, y.entity_dim, y.entity_tag));
+        assert_eq!(x.xyz.map(f64::to_bits), y.xyz.map(f64::to_bits), "node {}: {:?} vs {:?}", x.tag, x.xyz, y.xyz);
     }
-    for (blocks_a, blocks_b) in [
-        (&a.node_data, &b.node_data),
-        (&a.element_data, &b.element_data),
-    ] {
+    for (blocks_a, blocks_b) in [(&a.node_data, &b.node_data), (&a.element_data, &b.element_data)] {
         assert_eq!(blocks_a.len(), blocks_b.len(), "number of data blocks");
         for (x, y) in blocks_a.iter().zip(blocks_b) {
-            assert_eq!(
-                (&x.name, x.step, x.components),
-                (&y.name, y.step, y.components)
-            );
+            assert_eq!((&x.name, x.step, x.components), (&y.name, y.step, y.components));
             assert_eq!(x.time.to_bits(), y.time.to_bits(), "time of {}", x.name);
             assert_eq!(x.tags, y.tags, "tags of {}", x.name);
             let bits = |v: &[f64]| v.iter().map(|f| f.to_bits()).collect::<Vec<_>>();
-            assert_eq!(
-                bits(&x.values),
-                bits(&y.values),
-                "values of {} step {}",
-                x.name,
-                x.step
-            );
+            assert_eq!(bits(&x.values), bits(&y.values), "values of {} step {}", x.name, x.step);
         }
     }
 }
@@ -191,9 +122,7 @@ pub fn to_text(mesh: &Mesh) -> String {
 
 /// A fresh, empty scratch folder for one test.
 pub fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
-        .join("msh-tests")
-        .join(name);
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("msh-tests").join(name);
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("create scratch folder");
     dir
@@ -209,24 +138,10 @@ pub fn run(command: &mut Command, tool: &str) -> Output {
 
 /// `gmsh` with `args`; panics unless it exits 0 without an error line. Returns its output.
 pub fn gmsh(args: &[&str], dir: &std::path::Path) -> String {
-    let out = run(
-        Command::new("gmsh").args(args).current_dir(dir),
-        "gmsh (Debian package gmsh)",
-    );
-    let text = format!(
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(
-        out.status.success(),
-        "gmsh {args:?} failed: {}\n{text}",
-        out.status
-    );
-    assert!(
-        !text.contains("Error"),
-        "gmsh {args:?} reported an error:\n{text}"
-    );
+    let out = run(Command::new("gmsh").args(args).current_dir(dir), "gmsh (Debian package gmsh)");
+    let text = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert!(out.status.success(), "gmsh {args:?} failed: {}\n{text}", out.status);
+    assert!(!text.contains("Error"), "gmsh {args:?} reported an error:\n{text}");
     text
 }
 
@@ -234,10 +149,7 @@ pub fn gmsh(args: &[&str], dir: &std::path::Path) -> String {
 /// parses the JSON it prints.
 pub fn meshio(script: &str, dir: &std::path::Path) -> serde_json::Value {
     let out = run(
-        Command::new("/usr/bin/python3")
-            .arg("-c")
-            .arg(script)
-            .current_dir(dir),
+        Command::new("/usr/bin/python3").arg("-c").arg(script).current_dir(dir),
         "/usr/bin/python3 with meshio (Debian package python3-meshio)",
     );
     let stderr = String::from_utf8_lossy(&out.stderr);
@@ -245,15 +157,7 @@ pub fn meshio(script: &str, dir: &std::path::Path) -> serde_json::Value {
         !stderr.contains("No module named 'meshio'"),
         "Debian's meshio is missing: run `make deps` to install python3-meshio\n{stderr}"
     );
-    assert!(
-        out.status.success(),
-        "python failed: {}\n{stderr}",
-        out.status
-    );
-    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
-        panic!(
-            "python printed no JSON ({e}):\n{}\n{stderr}",
-            String::from_utf8_lossy(&out.stdout)
-        )
-    })
+    assert!(out.status.success(), "python failed: {}\n{stderr}", out.status);
+    serde_json::from_slice(&out.stdout)
+        .unwrap_or_else(|e| panic!("python printed no JSON ({e}):\n{}\n{stderr}", String::from_utf8_lossy(&out.stdout)))
 }

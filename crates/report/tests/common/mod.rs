@@ -88,7 +88,12 @@ impl FrameSpec {
     /// At rest, nothing broken.
     pub fn rest(model: &Model, time: f64) -> Self {
         let n = model.nodes.len();
-        FrameSpec { time, displacement: vec![[0.0; 2]; n], velocity: vec![[0.0; 2]; n], state: vec![0; model.bonds.len()] }
+        FrameSpec {
+            time,
+            displacement: vec![[0.0; 2]; n],
+            velocity: vec![[0.0; 2]; n],
+            state: vec![0; model.bonds.len()],
+        }
     }
 
     /// Move some nodes rigidly with velocity `v` since time 0: `u = v t`.
@@ -107,13 +112,8 @@ pub fn dynamic_msh(model_mesh: &Mesh, model: &Model, frames: &[FrameSpec]) -> Ve
     let mesh = Mesh { node_data: vec![], element_data: vec![], ..model_mesh.clone() };
     let mut out = Vec::new();
     msh::write(&mesh, &mut out).expect("write mesh");
-    let bond_of: std::collections::HashMap<usize, usize> = model_mesh
-        .elements
-        .iter()
-        .filter(|e| e.entity_dim == 1)
-        .enumerate()
-        .map(|(k, e)| (e.tag, k))
-        .collect();
+    let bond_of: std::collections::HashMap<usize, usize> =
+        model_mesh.elements.iter().filter(|e| e.entity_dim == 1).enumerate().map(|(k, e)| (e.tag, k)).collect();
     for (index, f) in frames.iter().enumerate() {
         let index = index as i64;
         let mut u = DataBlock::new("displacement", f.time, index, 3);

@@ -32,9 +32,7 @@ fn vm_hwm_bytes() -> Option<u64> {
 }
 
 fn parse_list(s: &str) -> Result<Vec<f64>, String> {
-    s.split(',')
-        .map(|t| t.trim().parse::<f64>().map_err(|e| format!("`{t}`: {e}")))
-        .collect()
+    s.split(',').map(|t| t.trim().parse::<f64>().map_err(|e| format!("`{t}`: {e}"))).collect()
 }
 
 /// Squares per side so that a right-triangle plate has about `bonds` bonds (3 n^2 + 2 n).
@@ -42,38 +40,21 @@ fn side_for(bonds: f64) -> usize {
     (((4.0 + 12.0 * bonds).sqrt() - 2.0) / 6.0).round().max(2.0) as usize
 }
 
-fn child(
-    bonds: f64,
-    threads: usize,
-    steps: u64,
-    warmup: u64,
-    blocks: usize,
-) -> Result<String, String> {
+fn child(bonds: f64, threads: usize, steps: u64, warmup: u64, blocks: usize) -> Result<String, String> {
     let n = side_for(bonds);
     let mut plate = Plate::new(n, n, 1.0, 1.0);
-    plate.block_splits_x = (1..blocks.max(1))
-        .map(|k| k as f64 / blocks as f64 + 0.5 / n as f64)
-        .collect();
+    plate.block_splits_x = (1..blocks.max(1)).map(|k| k as f64 / blocks as f64 + 0.5 / n as f64).collect();
     let model = plate.build();
     let model_peak = vm_hwm_bytes().unwrap_or(0);
     use std::f64::consts::PI;
     let v: Vec<[f64; 2]> = model
         .nodes
         .iter()
-        .map(|p| {
-            [
-                (PI * p[0]).sin() * (PI * p[1]).cos(),
-                (PI * p[0]).cos() * (2.0 * PI * p[1]).sin(),
-            ]
-        })
+        .map(|p| [(PI * p[0]).sin() * (PI * p[1]).cos(), (PI * p[0]).cos() * (2.0 * PI * p[1]).sin()])
         .collect();
     let laws = vec![
         BondLaw::Elastobrittle { beta: Some(1.01) },
-        BondLaw::Exponential {
-            dc: 0.01,
-            cap: Some(1.0),
-            failure: 10.0,
-        },
+        BondLaw::Exponential { dc: 0.01, cap: Some(1.0), failure: 10.0 },
     ];
     let opts = ExplicitOptions {
         dt: TimeStep::Auto { fraction: 0.9 },
@@ -141,11 +122,9 @@ fn main() {
     let mut it = args.iter().skip(1);
     while let Some(a) = it.next() {
         let r = match a.as_str() {
-            "--sizes" => it
-                .next()
-                .ok_or("--sizes needs a value".to_string())
-                .and_then(|v| parse_list(v))
-                .map(|v| sizes = v),
+            "--sizes" => {
+                it.next().ok_or("--sizes needs a value".to_string()).and_then(|v| parse_list(v)).map(|v| sizes = v)
+            }
             "--threads" => it
                 .next()
                 .ok_or("--threads needs a value".to_string())
@@ -188,16 +167,7 @@ fn main() {
     if !json {
         println!(
             "{:>9} {:>8} {:>3} {:>6} {:>9} {:>12} {:>12} {:>9} {:>8} {:>9}",
-            "bonds",
-            "nodes",
-            "thr",
-            "steps",
-            "wall s",
-            "best upd/s",
-            "median upd/s",
-            "ns/bond",
-            "B/bond",
-            "model B/b"
+            "bonds", "nodes", "thr", "steps", "wall s", "best upd/s", "median upd/s", "ns/bond", "B/bond", "model B/b"
         );
     }
     for &size in &sizes {
@@ -218,9 +188,7 @@ fn main() {
                     ])
                     .output();
                 match out {
-                    Ok(o) if o.status.success() => {
-                        lines.push(String::from_utf8_lossy(&o.stdout).trim().to_string())
-                    }
+                    Ok(o) if o.status.success() => lines.push(String::from_utf8_lossy(&o.stdout).trim().to_string()),
                     Ok(o) => eprintln!(
                         "bench-kernel: size {size} threads {t} failed: {}",
                         String::from_utf8_lossy(&o.stderr)
@@ -237,9 +205,7 @@ fn main() {
                 }
                 continue;
             }
-            lines.sort_by(|a, b| {
-                field(b, "bond_updates_per_second").total_cmp(&field(a, "bond_updates_per_second"))
-            });
+            lines.sort_by(|a, b| field(b, "bond_updates_per_second").total_cmp(&field(a, "bond_updates_per_second")));
             let best = &lines[0];
             let median = field(&lines[lines.len() / 2], "bond_updates_per_second");
             println!(

@@ -29,11 +29,7 @@ pub fn laws(beta: Option<f64>, inter: BondLaw) -> Vec<BondLaw> {
 }
 
 pub fn capped_inter() -> BondLaw {
-    BondLaw::Exponential {
-        dc: 0.01,
-        cap: Some(1.0),
-        failure: 10.0,
-    }
+    BondLaw::Exponential { dc: 0.01, cap: Some(1.0), failure: 10.0 }
 }
 
 pub fn elastic() -> Vec<BondLaw> {
@@ -42,15 +38,8 @@ pub fn elastic() -> Vec<BondLaw> {
 
 /// The stable bound of a model under `laws` (built with a tiny dt that is always accepted).
 pub fn bound(model: &Model, laws: &[BondLaw]) -> f64 {
-    let opts = ExplicitOptions {
-        dt: TimeStep::Fixed(1e-300),
-        ..Default::default()
-    };
-    ExplicitSolver::new(model.clone(), laws.to_vec(), opts)
-        .unwrap()
-        .stable_dt()
-        .dt()
-        .unwrap()
+    let opts = ExplicitOptions { dt: TimeStep::Fixed(1e-300), ..Default::default() };
+    ExplicitSolver::new(model.clone(), laws.to_vec(), opts).unwrap().stable_dt().dt().unwrap()
 }
 
 /// A smooth deformation velocity field: v = v0 (sin(pi x / W) cos(pi y / H),
@@ -84,18 +73,10 @@ pub fn notch(model: &mut Model, x: f64, depth: f64) {
 pub fn pull_ends(model: &Model, l: f64, v0: f64) -> Vec<FixedDof> {
     let mut fixed = Vec::new();
     for n in nodes_where(model, |p| p[0] < 1e-9) {
-        fixed.push(FixedDof {
-            node: n,
-            component: 0,
-            velocity: -v0,
-        });
+        fixed.push(FixedDof { node: n, component: 0, velocity: -v0 });
     }
     for n in nodes_where(model, |p| p[0] > l - 1e-9) {
-        fixed.push(FixedDof {
-            node: n,
-            component: 0,
-            velocity: v0,
-        });
+        fixed.push(FixedDof { node: n, component: 0, velocity: v0 });
     }
     fixed
 }
