@@ -49,6 +49,7 @@
 mod error;
 mod model;
 mod read;
+mod read_binary;
 mod write;
 
 pub use error::MshError;
@@ -56,5 +57,5 @@ pub use model::{
     DataBlock, DataSection, Element, Entity, HEX8, LINE2, Mesh, Node, POINT, PhysicalName, QUAD4, TET4, TRI3, TagIndex,
     nodes_per_element,
 };
-pub use read::{read, read_from};
+pub use read::{read, read_bytes, read_from};
 pub use write::{write, write_data_block};

@@ -1,9 +1,13 @@
-//! Reading MSH 4.1 ASCII, line by line.
+//! Reading MSH 4.1, ASCII line by line (binary files go to [`crate::read_binary`]).
 //!
-//! Every record of the format sits on its own line in what gmsh writes, so the reader works on
-//! lines: a line holds exactly one record, and an error names the line and what it should
-//! hold. Counts read from the file never size an allocation beyond what the rest of the input
-//! could hold.
+//! Every record of the ASCII format sits on its own line in what gmsh writes, so the reader
+//! works on lines: a line holds exactly one record, and an error names the line and what it
+//! should hold. Counts read from the file never size an allocation beyond what the rest of the
+//! input could hold.
+//!
+//! The text parts of a binary file (`$PhysicalNames`, the tags of `$NodeData`, the `$End`
+//! lines) are read by the same functions, generic over [`TextLines`], so that both formats
+//! check them alike; only the position in an error differs ([`At`]).
 
 use std::io::Read;
 use std::str::{FromStr, SplitAsciiWhitespace};
@@ -11,27 +15,117 @@ use std::str::{FromStr, SplitAsciiWhitespace};
 use crate::model::nodes_per_element;
 use crate::{DataBlock, DataSection, Element, Entity, Mesh, MshError, Node, PhysicalName};
 
-/// Reads a whole MSH 4.1 ASCII file from a reader (e.g. a `File`); see [`read()`].
+/// Reads a whole MSH 4.1 file, ASCII or binary, from a reader (e.g. a `File`); see
+/// [`read_bytes`].
 pub fn read_from<R: Read>(mut reader: R) -> Result<Mesh, MshError> {
-    let mut text = String::new();
-    reader.read_to_string(&mut text)?;
-    read(&text)
+    let mut bytes = Vec::new();
+    reader.read_to_end(&mut bytes)?;
+    read_bytes(&bytes)
 }
 
-/// Parses the text of an MSH 4.1 ASCII file.
+/// Parses an MSH 4.1 file held in memory, ASCII (`4.1 0 8`) or binary (`4.1 1 8`), as
+/// `$MeshFormat` says.
 ///
-/// The file must start with `$MeshFormat` saying `4.1 0 8`; see the crate documentation for
-/// the sections read and skipped.
+/// An ASCII file must be UTF-8 ([`MshError::Io`] otherwise); a binary file holds bytes that
+/// are not text, and only its text lines (section headers, physical names, data tags) must be
+/// UTF-8. See the crate documentation for the sections read and skipped.
+pub fn read_bytes(bytes: &[u8]) -> Result<Mesh, MshError> {
+    let header = header(bytes)?;
+    if header.binary {
+        return crate::read_binary::read(bytes, header.end, header.size);
+    }
+    let text = std::str::from_utf8(bytes).map_err(|e| {
+        let at = e.valid_up_to();
+        let line = 1 + bytes[..at].iter().filter(|&&b| b == b'\n').count();
+        MshError::Io(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("line {line} is not UTF-8 text (byte {at}), which an ASCII MSH file must be"),
+        ))
+    })?;
+    read_ascii(text, &header)
+}
+
+/// Parses an MSH 4.1 file held as text: ASCII, or binary when it happens to be valid UTF-8 (as
+/// [`read_bytes`] does).
+///
+/// The file must start with `$MeshFormat` saying `4.1 0 8` (or `4.1 1 8`); see the crate
+/// documentation for the sections read and skipped.
 pub fn read(text: &str) -> Result<Mesh, MshError> {
-    let mut lines = Lines { rest: text, line: 0 };
-    let mut mesh = Mesh::default();
-    match lines.next() {
-        Some("$MeshFormat") => read_format(&mut lines)?,
-        Some(other) => return Err(syntax(lines.line, "$MeshFormat first", quote(other))),
-        None => {
-            return Err(MshError::UnexpectedEof { section: "$MeshFormat".into(), line: lines.line + 1 });
+    let header = header(text.as_bytes())?;
+    if header.binary {
+        return crate::read_binary::read(text.as_bytes(), header.end, header.size);
+    }
+    read_ascii(text, &header)
+}
+
+/// What the first two lines of a file (`$MeshFormat` and its format line) say.
+struct Header {
+    binary: bool,
+    /// The data size (`sizeof(size_t)` of the writer): the width of counts and tags in a
+    /// binary file.
+    size: usize,
+    /// Byte offset just after the format line's `\n`.
+    end: usize,
+    /// 1-based number of the format line.
+    line: usize,
+}
+
+/// Reads `$MeshFormat` and the format line at the start of `bytes`, reporting by line: the
+/// header is text in both formats.
+fn header(bytes: &[u8]) -> Result<Header, MshError> {
+    let mut pos = 0;
+    let mut line = 0;
+    let mut text = |what: &str| -> Result<&str, MshError> {
+        match next_line(bytes, &mut pos, &mut line) {
+            None => Err(MshError::UnexpectedEof { section: "$MeshFormat".into(), line: line + 1 }),
+            Some((_, l)) => std::str::from_utf8(l).map_err(|_| {
+                MshError::Io(std::io::Error::new(
+                    std::io::ErrorKind::InvalidData,
+                    format!("line {line} is not UTF-8 text: expected {what}"),
+                ))
+            }),
+        }
+    };
+    let first = text("$MeshFormat")?;
+    if first != "$MeshFormat" {
+        return Err(syntax(At::Line(line), "$MeshFormat first", quote(first)));
+    }
+    let format = text("the format line of $MeshFormat")?;
+    let (binary, size) = parse_format(format, At::Line(line))?;
+    if binary && size != 8 && size != 4 {
+        return Err(MshError::Unsupported {
+            line,
+            what: format!("binary MSH with data size {size} is not supported: sizeof(size_t) must be 8 (or 4)"),
+        });
+    }
+    Ok(Header { binary, size, end: pos, line })
+}
+
+/// The next non-blank line of `data` from `*pos`, without surrounding whitespace, and the
+/// offset where it starts; `*pos` moves past its `\n` and `*line` counts the lines passed.
+pub(crate) fn next_line<'a>(data: &'a [u8], pos: &mut usize, line: &mut usize) -> Option<(usize, &'a [u8])> {
+    while *pos < data.len() {
+        let rest = &data[*pos..];
+        let (text, advance) = match rest.iter().position(|&b| b == b'\n') {
+            Some(i) => (&rest[..i], i + 1),
+            None => (rest, rest.len()),
+        };
+        let start = *pos;
+        *pos += advance;
+        *line += 1;
+        let lead = text.iter().take_while(|b| b.is_ascii_whitespace()).count();
+        let trimmed = text[lead..].trim_ascii_end();
+        if !trimmed.is_empty() {
+            return Some((start + lead, trimmed));
         }
     }
+    None
+}
+
+fn read_ascii(text: &str, header: &Header) -> Result<Mesh, MshError> {
+    let mut lines = Lines { rest: &text[header.end..], line: header.line };
+    let mut mesh = Mesh::default();
+    expect_end(&mut lines, "$MeshFormat")?;
     while let Some(header) = lines.next() {
         match header {
             "$MeshFormat" => read_format(&mut lines)?,
@@ -48,6 +142,39 @@ pub fn read(text: &str) -> Result<Mesh, MshError> {
         }
     }
     Ok(mesh)
+}
+
+/// Where a problem is: a line of an ASCII file, or a byte of a section of a binary one.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum At {
+    /// 1-based line number.
+    Line(usize),
+    /// 0-based byte offset, in `section`.
+    Byte { section: &'static str, offset: usize },
+}
+
+impl From<usize> for At {
+    fn from(line: usize) -> Self {
+        At::Line(line)
+    }
+}
+
+/// The text lines of a file, as the functions that read text records see them: the lines of an
+/// ASCII file, or the text lines between the binary parts of a binary one.
+pub(crate) trait TextLines<'a> {
+    /// The next non-blank line, without surrounding whitespace, which `section` requires.
+    fn expect(&mut self, section: &str) -> Result<&'a str, MshError>;
+    /// Where the line last returned is.
+    fn at(&self) -> At;
+}
+
+impl<'a> TextLines<'a> for Lines<'a> {
+    fn expect(&mut self, section: &str) -> Result<&'a str, MshError> {
+        Lines::expect(self, section)
+    }
+    fn at(&self) -> At {
+        At::Line(self.line)
+    }
 }
 
 /// The lines of the input, blank ones left out.
@@ -86,12 +213,16 @@ impl<'a> Lines<'a> {
     }
 }
 
-fn syntax(line: usize, expected: impl Into<String>, found: impl Into<String>) -> MshError {
-    MshError::Syntax { line, expected: expected.into(), found: found.into() }
+pub(crate) fn syntax(at: impl Into<At>, expected: impl Into<String>, found: impl Into<String>) -> MshError {
+    let (expected, found) = (expected.into(), found.into());
+    match at.into() {
+        At::Line(line) => MshError::Syntax { line, expected, found },
+        At::Byte { section, offset } => MshError::BinarySyntax { section: section.into(), offset, expected, found },
+    }
 }
 
 /// A token or line as an error message shows it: quoted, and cut if long.
-fn quote(text: &str) -> String {
+pub(crate) fn quote(text: &str) -> String {
     const MAX: usize = 60;
     match text.char_indices().nth(MAX) {
         Some((cut, _)) => format!("'{}...'", &text[..cut]),
@@ -100,13 +231,13 @@ fn quote(text: &str) -> String {
 }
 
 /// `expected N {what}, found {found}`.
-fn count_error(line: usize, expected: usize, what: &str, found: usize) -> MshError {
-    syntax(line, format!("{expected} {what}"), found.to_string())
+fn count_error(at: impl Into<At>, expected: usize, what: &str, found: usize) -> MshError {
+    syntax(at, format!("{expected} {what}"), found.to_string())
 }
 
 /// Parses one token.
-fn num<T: FromStr>(token: &str, line: usize, what: &str) -> Result<T, MshError> {
-    token.parse().map_err(|_| syntax(line, what, quote(token)))
+fn num<T: FromStr>(token: &str, at: impl Into<At>, what: &str) -> Result<T, MshError> {
+    token.parse().map_err(|_| syntax(at, what, quote(token)))
 }
 
 /// Parses a node or element tag: an integer >= 1.
@@ -118,31 +249,33 @@ fn parse_tag(token: &str, line: usize, what: &str) -> Result<usize, MshError> {
 }
 
 /// Parses an entity dimension: 0 to 3.
-fn dim(token: &str, line: usize) -> Result<i32, MshError> {
+fn dim(token: &str, at: impl Into<At>) -> Result<i32, MshError> {
     match token.parse::<i32>() {
         Ok(d) if (0..=3).contains(&d) => Ok(d),
-        _ => Err(syntax(line, "an entity dimension (0 to 3)", quote(token))),
+        _ => Err(syntax(at, "an entity dimension (0 to 3)", quote(token))),
     }
 }
 
 /// Parses a line that holds a single number.
-fn one<T: FromStr>(text: &str, line: usize, what: &str) -> Result<T, MshError> {
+fn one<T: FromStr>(text: &str, at: impl Into<At>, what: &str) -> Result<T, MshError> {
+    let at = at.into();
     if text.contains(|c: char| c.is_ascii_whitespace()) {
-        return Err(syntax(line, format!("{what} alone on the line"), quote(text)));
+        return Err(syntax(at, format!("{what} alone on the line"), quote(text)));
     }
-    num(text, line, what)
+    num(text, at, what)
 }
 
 /// Splits a line into exactly `N` tokens.
-fn exactly<'a, const N: usize>(text: &'a str, line: usize, what: &str) -> Result<[&'a str; N], MshError> {
+fn exactly<'a, const N: usize>(text: &'a str, at: impl Into<At>, what: &str) -> Result<[&'a str; N], MshError> {
+    let at = at.into();
     let mut tokens = text.split_ascii_whitespace();
     let mut out = [""; N];
     for (i, slot) in out.iter_mut().enumerate() {
-        *slot = tokens.next().ok_or_else(|| count_error(line, N, what, i))?;
+        *slot = tokens.next().ok_or_else(|| count_error(at, N, what, i))?;
     }
     match tokens.count() {
         0 => Ok(out),
-        extra => Err(count_error(line, N, what, N + extra)),
+        extra => Err(count_error(at, N, what, N + extra)),
     }
 }
 
@@ -191,12 +324,12 @@ fn split_first(text: &str) -> (&str, &str) {
 }
 
 /// Reads the `$End...` line of `section` (given as `$Name`).
-fn expect_end(lines: &mut Lines, section: &str) -> Result<(), MshError> {
+pub(crate) fn expect_end<'a>(lines: &mut impl TextLines<'a>, section: &str) -> Result<(), MshError> {
     let text = lines.expect(section)?;
     if text.strip_prefix("$End") == section.strip_prefix('$') {
         Ok(())
     } else {
-        Err(syntax(lines.line, format!("$End{}", &section[1..]), quote(text)))
+        Err(syntax(lines.at(), format!("$End{}", &section[1..]), quote(text)))
     }
 }
 
@@ -209,41 +342,47 @@ fn skip_section(lines: &mut Lines, header: &str) -> Result<(), MshError> {
     }
 }
 
+/// A `$MeshFormat` after the first one: it must say ASCII too.
 fn read_format(lines: &mut Lines) -> Result<(), MshError> {
     const S: &str = "$MeshFormat";
     let text = lines.expect(S)?;
-    let line = lines.line;
-    let [version, file_type, data_size] =
-        exactly::<3>(text, line, "numbers in $MeshFormat (version file-type data-size)")?;
-    let v: f64 = num(version, line, "an MSH version number")?;
-    if v != 4.1 {
-        return Err(MshError::Unsupported {
-            line,
-            what: format!("MSH version {version} is not supported: this reader reads MSH 4.1 (gmsh -format msh41)"),
-        });
+    if parse_format(text, At::Line(lines.line))?.0 {
+        return Err(syntax(lines.line, "file type 0 (ASCII), as the first $MeshFormat says", "'1' (binary)"));
     }
-    match file_type {
-        "0" => {}
-        "1" => {
-            return Err(MshError::Unsupported {
-                line,
-                what: "binary MSH is not supported: write ASCII MSH 4.1 (gmsh -format msh41, without -bin)".into(),
-            });
-        }
-        _ => {
-            return Err(syntax(line, "file type 0 (ASCII) or 1 (binary)", quote(file_type)));
-        }
-    }
-    let _: usize = num(data_size, line, "a data size")?;
     expect_end(lines, S)
 }
 
-fn read_physical_names(lines: &mut Lines, names: &mut Vec<PhysicalName>) -> Result<(), MshError> {
+/// Parses the line `version file-type data-size` of `$MeshFormat`: whether the file is binary,
+/// and its data size.
+pub(crate) fn parse_format(text: &str, at: At) -> Result<(bool, usize), MshError> {
+    let [version, file_type, data_size] =
+        exactly::<3>(text, at, "numbers in $MeshFormat (version file-type data-size)")?;
+    let v: f64 = num(version, at, "an MSH version number")?;
+    if v != 4.1 {
+        let what = format!("MSH version {version} is not supported: this reader reads MSH 4.1 (gmsh -format msh41)");
+        return Err(match at {
+            At::Line(line) => MshError::Unsupported { line, what },
+            At::Byte { .. } => syntax(at, "MSH version 4.1", what),
+        });
+    }
+    let binary = match file_type {
+        "0" => false,
+        "1" => true,
+        _ => return Err(syntax(at, "file type 0 (ASCII) or 1 (binary)", quote(file_type))),
+    };
+    let size: usize = num(data_size, at, "a data size")?;
+    Ok((binary, size))
+}
+
+pub(crate) fn read_physical_names<'a>(
+    lines: &mut impl TextLines<'a>,
+    names: &mut Vec<PhysicalName>,
+) -> Result<(), MshError> {
     const S: &str = "$PhysicalNames";
-    let count: usize = one(lines.expect(S)?, lines.line, "the number of physical names")?;
+    let count: usize = one(lines.expect(S)?, lines.at(), "the number of physical names")?;
     for _ in 0..count {
         let text = lines.expect(S)?;
-        let line = lines.line;
+        let line = lines.at();
         // `dim tag "name"`, where the name may hold spaces.
         let (dim_token, rest) = split_first(text);
         let (tag_token, name) = split_first(rest);
@@ -434,12 +573,26 @@ fn read_elements(lines: &mut Lines, elements: &mut Vec<Element>) -> Result<(), M
     expect_end(lines, S)
 }
 
-fn read_data(lines: &mut Lines, section: DataSection) -> Result<DataBlock, MshError> {
-    let s = match section {
+/// The tags of a `$NodeData` / `$ElementData` block, before its entries.
+pub(crate) struct DataHeader<'a> {
+    pub(crate) name: &'a str,
+    pub(crate) time: f64,
+    pub(crate) step: i64,
+    pub(crate) components: usize,
+    pub(crate) count: usize,
+}
+
+/// The section header of `section`, e.g. `$NodeData`.
+pub(crate) fn data_header_name(section: DataSection) -> &'static str {
+    match section {
         DataSection::Node => "$NodeData",
         DataSection::Element => "$ElementData",
-    };
-    let strings: usize = one(lines.expect(s)?, lines.line, "the number of string tags")?;
+    }
+}
+
+/// Reads the string, real and integer tags of a data block (text in both formats).
+pub(crate) fn read_data_header<'a>(lines: &mut impl TextLines<'a>, s: &str) -> Result<DataHeader<'a>, MshError> {
+    let strings: usize = one(lines.expect(s)?, lines.at(), "the number of string tags")?;
     let mut name = "";
     for i in 0..strings {
         let text = lines.expect(s)?;
@@ -447,34 +600,40 @@ fn read_data(lines: &mut Lines, section: DataSection) -> Result<DataBlock, MshEr
             name = unquote(text);
         }
     }
-    let reals: usize = one(lines.expect(s)?, lines.line, "the number of real tags")?;
+    let reals: usize = one(lines.expect(s)?, lines.at(), "the number of real tags")?;
     let mut time = 0.0;
     for i in 0..reals {
-        let v: f64 = one(lines.expect(s)?, lines.line, "a real tag (a number)")?;
+        let v: f64 = one(lines.expect(s)?, lines.at(), "a real tag (a number)")?;
         if i == 0 {
             time = v;
         }
     }
-    let integers: usize = one(lines.expect(s)?, lines.line, "the number of integer tags")?;
+    let integers: usize = one(lines.expect(s)?, lines.at(), "the number of integer tags")?;
     if integers < 3 {
         return Err(syntax(
-            lines.line,
+            lines.at(),
             "at least 3 integer tags (time step, number of components, number of entries)",
             integers.to_string(),
         ));
     }
-    let step: i64 = one(lines.expect(s)?, lines.line, "a time step index (an integer)")?;
-    let components = match one::<usize>(lines.expect(s)?, lines.line, "a number of components (an integer >= 1)")? {
+    let step: i64 = one(lines.expect(s)?, lines.at(), "a time step index (an integer)")?;
+    let components = match one::<usize>(lines.expect(s)?, lines.at(), "a number of components (an integer >= 1)")? {
         0 => {
-            return Err(syntax(lines.line, "a number of components (an integer >= 1)", "'0'"));
+            return Err(syntax(lines.at(), "a number of components (an integer >= 1)", "'0'"));
         }
         c => c,
     };
-    let count: usize = one(lines.expect(s)?, lines.line, "a number of entries")?;
+    let count: usize = one(lines.expect(s)?, lines.at(), "a number of entries")?;
     for _ in 3..integers {
         // The partition index, or tags this reader does not use.
-        let _: i64 = one(lines.expect(s)?, lines.line, "an integer tag")?;
+        let _: i64 = one(lines.expect(s)?, lines.at(), "an integer tag")?;
     }
+    Ok(DataHeader { name, time, step, components, count })
+}
+
+fn read_data(lines: &mut Lines, section: DataSection) -> Result<DataBlock, MshError> {
+    let s = data_header_name(section);
+    let DataHeader { name, time, step, components, count } = read_data_header(lines, s)?;
     let mut block = DataBlock::new(name, time, step, components);
     // An entry takes at least 2 bytes per value and 2 for the tag.
     let left = lines.bytes_left();

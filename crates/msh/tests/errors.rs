@@ -94,12 +94,15 @@ fn error(text: &str) -> String {
 const HEAD: &str = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n";
 
 #[test]
-fn binary_files_are_refused_clearly() {
-    let mut text = "$MeshFormat\n4.1 1 8\n".to_string();
-    text.push_str("\u{1}\0\0\0\n$EndMeshFormat\n");
-    let e = msh::read(&text).unwrap_err();
-    assert!(matches!(e, MshError::Unsupported { line: 2, .. }), "{e:?}");
-    assert!(e.to_string().contains("binary MSH is not supported"), "{e}");
+fn binary_files_are_read_and_their_header_errors_name_the_line() {
+    // Binary files are read (tests/binary.rs); the header is text, so its errors name the line.
+    let text = "$MeshFormat\n4.1 1 8\n\u{1}\0\0\0\n$EndMeshFormat\n";
+    assert_eq!(msh::read(text).unwrap(), msh::Mesh::default());
+    assert_eq!(error("$MeshFormat\n4.1 2 8\n"), "line 2: expected file type 0 (ASCII) or 1 (binary), found '2'");
+    assert_eq!(
+        error("$MeshFormat\n4.0 1 8\n"),
+        "line 2: MSH version 4.0 is not supported: this reader reads MSH 4.1 (gmsh -format msh41)"
+    );
 }
 
 #[test]
