@@ -58,4 +58,4 @@ pub use model::{
     nodes_per_element,
 };
 pub use read::{read, read_bytes, read_from};
-pub use write::{write, write_data_block};
+pub use write::{Format, write, write_data_block, write_data_block_with, write_with};
