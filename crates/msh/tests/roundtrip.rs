@@ -1,8 +1,9 @@
-//! Write -> read gives back the same mesh, every float bit for bit; writing is deterministic.
+//! Write -> read gives back the same mesh, every float bit for bit, in ASCII and in binary;
+//! writing is deterministic.
 
 mod common;
 
-use common::{AWKWARD, assert_bit_equal, sample_mesh, to_text};
+use common::{AWKWARD, assert_binary_round_trip, assert_bit_equal, sample_mesh, to_binary, to_text};
 use msh::{DataBlock, DataSection, Element, Entity, Mesh, Node};
 
 #[test]
@@ -15,6 +16,34 @@ fn sample_mesh_round_trips_bit_exact() {
     assert_eq!(back.physical_name(2, 2), Some("body/zone"));
     assert_eq!(back.entity_physical_names(1, 10), vec!["intra"]);
     assert_eq!(back.element_data.iter().filter(|b| b.name == "state").count(), 2);
+    assert_binary_round_trip(&mesh);
+}
+
+#[test]
+fn ascii_to_binary_to_read_gives_the_original_mesh() {
+    // The sample has node data at one step and element data at two steps; add more frames.
+    let mut mesh = sample_mesh();
+    for step in 2..6 {
+        let mut state = DataBlock::new("state", step as f64 * 0.25, step, 1);
+        let mut u = DataBlock::new("displacement", step as f64 * 0.25, step, 3);
+        for (k, e) in mesh.elements.iter().enumerate() {
+            state.push(e.tag, &[(k as f64 + 0.1) / step as f64]);
+        }
+        for n in &mesh.nodes {
+            u.push(n.tag, &[n.xyz[0] / step as f64, -n.xyz[1] * 1e-7, AWKWARD[step as usize]]);
+        }
+        mesh.element_data.push(state);
+        mesh.node_data.push(u);
+    }
+    let from_ascii = msh::read(&to_text(&mesh)).unwrap();
+    let bytes = to_binary(&from_ascii);
+    assert!(std::str::from_utf8(&bytes).is_err(), "a binary file is not text");
+    let back = msh::read_bytes(&bytes).unwrap();
+    assert_bit_equal(&mesh, &back);
+    assert_eq!(back, from_ascii);
+    assert_eq!(msh::read_from(&bytes[..]).unwrap(), mesh);
+    // And back to ASCII: the same text.
+    assert_eq!(to_text(&back), to_text(&mesh));
 }
 
 #[test]
@@ -23,6 +52,9 @@ fn writing_is_deterministic_and_a_fixed_point() {
     let a = to_text(&mesh);
     assert_eq!(a, to_text(&mesh.clone()));
     assert_eq!(a, to_text(&msh::read(&a).unwrap()));
+    let b = to_binary(&mesh);
+    assert_eq!(b, to_binary(&mesh.clone()));
+    assert_eq!(b, to_binary(&msh::read_bytes(&b).unwrap()));
 }
 
 #[test]
@@ -42,6 +74,7 @@ fn awkward_floats_round_trip_in_coordinates_time_and_values() {
     }
     let back = msh::read(&to_text(&mesh)).unwrap();
     assert_bit_equal(&mesh, &back);
+    assert_binary_round_trip(&mesh);
 }
 
 #[test]
@@ -54,6 +87,14 @@ fn non_finite_values_are_written_and_read() {
     assert!(text.contains("1 NaN inf -inf\n"), "{text}");
     let v = msh::read(&text).unwrap().element_data[0].values.clone();
     assert!(v[0].is_nan() && v[1] == f64::INFINITY && v[2] == f64::NEG_INFINITY);
+
+    // Binary keeps every bit, a NaN's payload and sign included.
+    let payload = f64::from_bits(0xfff8_0000_dead_beef);
+    mesh.element_data[0].values[0] = payload;
+    mesh.element_data[0].time = f64::NAN;
+    let back = msh::read_bytes(&to_binary(&mesh)).unwrap();
+    assert_eq!(back.element_data[0].values[0].to_bits(), payload.to_bits());
+    assert!(back.element_data[0].time.is_nan(), "the time is text, NaN stays NaN");
 }
 
 /// A small random generator, so that the property test needs no dependency.
@@ -131,6 +172,7 @@ fn random_meshes_with_random_bit_patterns_round_trip() {
         let text = to_text(&mesh);
         let back = msh::read(&text).unwrap_or_else(|e| panic!("case {case}: {e}\n{text}"));
         assert_bit_equal(&mesh, &back);
+        assert_binary_round_trip(&mesh);
     }
 }
 
@@ -149,6 +191,16 @@ fn streamed_data_blocks_read_like_a_whole_write() {
         msh::write_data_block(&mut bytes, DataSection::Element, b).unwrap();
     }
     assert_eq!(String::from_utf8(bytes).unwrap(), to_text(&mesh));
+
+    let mut bytes = Vec::new();
+    msh::write_with(&geometry, &mut bytes, msh::Format::Binary).unwrap();
+    for b in &mesh.node_data {
+        msh::write_data_block_with(&mut bytes, DataSection::Node, b, msh::Format::Binary).unwrap();
+    }
+    for b in &mesh.element_data {
+        msh::write_data_block_with(&mut bytes, DataSection::Element, b, msh::Format::Binary).unwrap();
+    }
+    assert_eq!(bytes, to_binary(&mesh));
 }
 
 #[test]
@@ -199,6 +251,7 @@ fn writer_refuses_what_cannot_be_read_back() {
 fn empty_mesh_round_trips() {
     let text = to_text(&Mesh::default());
     assert_eq!(msh::read(&text).unwrap(), Mesh::default());
+    assert_binary_round_trip(&Mesh::default());
 }
 
 #[test]
@@ -213,5 +266,6 @@ fn tags_above_i64_max_round_trip() {
     let written = to_text(&mesh);
     assert!(written.contains("\n1 1 18446744073709551615 18446744073709551615\n"), "{written}");
     let back = msh::read(&written).unwrap();
-    assert_eq!((back.nodes, back.elements), (mesh.nodes, mesh.elements));
+    assert_eq!((&back.nodes, &back.elements), (&mesh.nodes, &mesh.elements));
+    assert_binary_round_trip(&back);
 }

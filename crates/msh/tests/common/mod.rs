@@ -120,6 +120,20 @@ pub fn to_text(mesh: &Mesh) -> String {
     String::from_utf8(bytes).expect("UTF-8")
 }
 
+/// `mesh` as a binary MSH file.
+pub fn to_binary(mesh: &Mesh) -> Vec<u8> {
+    let mut bytes = Vec::new();
+    msh::write_with(mesh, &mut bytes, msh::Format::Binary).expect("write to memory");
+    bytes
+}
+
+/// Writes `mesh` in binary and reads it back, checking that it comes back bit for bit.
+pub fn assert_binary_round_trip(mesh: &Mesh) {
+    let bytes = to_binary(mesh);
+    let back = msh::read_bytes(&bytes).unwrap_or_else(|e| panic!("binary file refused: {e}"));
+    assert_bit_equal(mesh, &back);
+}
+
 /// A fresh, empty scratch folder for one test.
 pub fn scratch(name: &str) -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("msh-tests").join(name);
@@ -160,4 +174,141 @@ pub fn meshio(script: &str, dir: &std::path::Path) -> serde_json::Value {
     assert!(out.status.success(), "python failed: {}\n{stderr}", out.status);
     serde_json::from_slice(&out.stdout)
         .unwrap_or_else(|e| panic!("python printed no JSON ({e}):\n{}\n{stderr}", String::from_utf8_lossy(&out.stdout)))
+}
+
+/// Builds a binary MSH file by hand, field by field, in either byte order and with a 4- or
+/// 8-byte `size_t`, so that tests pin the layout independently of the writer.
+pub struct BinFile {
+    pub bytes: Vec<u8>,
+    pub big: bool,
+    pub size_t: usize,
+}
+
+impl BinFile {
+    /// A file holding `$MeshFormat` (with the integer 1 in the chosen byte order).
+    pub fn new(big: bool, size_t: usize) -> Self {
+        let mut f = BinFile { bytes: Vec::new(), big, size_t };
+        f.text(&format!("$MeshFormat\n4.1 1 {size_t}\n")).int(1).text("\n$EndMeshFormat\n");
+        f
+    }
+    pub fn text(&mut self, t: &str) -> &mut Self {
+        self.bytes.extend_from_slice(t.as_bytes());
+        self
+    }
+    pub fn int(&mut self, x: i32) -> &mut Self {
+        let b = if self.big { x.to_be_bytes() } else { x.to_le_bytes() };
+        self.bytes.extend_from_slice(&b);
+        self
+    }
+    pub fn size(&mut self, x: u64) -> &mut Self {
+        if self.size_t == 4 {
+            let x = u32::try_from(x).expect("fits a 4-byte size_t");
+            self.bytes.extend_from_slice(&if self.big { x.to_be_bytes() } else { x.to_le_bytes() });
+        } else {
+            self.bytes.extend_from_slice(&if self.big { x.to_be_bytes() } else { x.to_le_bytes() });
+        }
+        self
+    }
+    pub fn double(&mut self, x: f64) -> &mut Self {
+        let b = if self.big { x.to_bits().to_be_bytes() } else { x.to_bits().to_le_bytes() };
+        self.bytes.extend_from_slice(&b);
+        self
+    }
+    /// The offset of the next byte.
+    pub fn at(&self) -> usize {
+        self.bytes.len()
+    }
+}
+
+/// The mesh that [`tiny_binary`] holds: group `bond` on curve 7, two nodes, one line, a
+/// node field at step 2.
+pub fn tiny_mesh() -> Mesh {
+    let mut mesh = Mesh {
+        physical_names: vec![PhysicalName { dim: 1, tag: 1, name: "bond".into() }],
+        entities: vec![Entity { dim: 1, tag: 7, physical_tags: vec![1] }],
+        ..Mesh::default()
+    };
+    mesh.nodes.push(Node { tag: 1, entity_dim: 1, entity_tag: 7, xyz: [0.0, 0.0, 0.0] });
+    mesh.nodes.push(Node { tag: 2, entity_dim: 1, entity_tag: 7, xyz: [0.5, 0.0, 0.0] });
+    mesh.elements.push(Element { tag: 3, element_type: msh::LINE2, entity_dim: 1, entity_tag: 7, nodes: vec![1, 2] });
+    let mut u = DataBlock::new("u", 0.25, 2, 1);
+    u.push(1, &[1.5]);
+    u.push(2, &[-2.0]);
+    mesh.node_data.push(u);
+    mesh
+}
+
+/// Offsets of some fields of [`tiny_binary`], for tests that corrupt them.
+#[derive(Debug, Clone, Copy)]
+pub struct TinyOffsets {
+    pub one: usize,
+    pub entity_count: usize,
+    pub physical_tag_count: usize,
+    pub node_header: usize,
+    pub node_dim: usize,
+    pub node_parametric: usize,
+    pub node_count: usize,
+    pub node_tag: usize,
+    pub element_header: usize,
+    pub element_type: usize,
+    pub element_count: usize,
+    pub element_node: usize,
+    pub data_tag: usize,
+}
+
+/// [`tiny_mesh`] as gmsh lays it out in binary, written field by field.
+pub fn tiny_binary(big: bool, size_t: usize) -> (BinFile, TinyOffsets) {
+    let mut f = BinFile::new(big, size_t);
+    let one = f.at() - "\n$EndMeshFormat\n".len() - 4;
+    f.text("$PhysicalNames\n1\n1 1 \"bond\"\n$EndPhysicalNames\n");
+    f.text("$Entities\n");
+    let entity_count = f.at();
+    f.size(0).size(1).size(0).size(0);
+    // Curve 7: the bounding box of its nodes, 1 physical tag, no bounding entities.
+    f.int(7).double(0.0).double(0.0).double(0.0).double(0.5).double(0.0).double(0.0);
+    let physical_tag_count = f.at();
+    f.size(1).int(1).size(0);
+    f.text("\n$EndEntities\n$Nodes\n");
+    let node_header = f.at();
+    f.size(1).size(2).size(1).size(2);
+    let node_dim = f.at();
+    f.int(1).int(7);
+    let node_parametric = f.at();
+    f.int(0);
+    let node_count = f.at();
+    f.size(2);
+    let node_tag = f.at();
+    f.size(1).size(2);
+    f.double(0.0).double(0.0).double(0.0).double(0.5).double(0.0).double(0.0);
+    f.text("\n$EndNodes\n$Elements\n");
+    let element_header = f.at();
+    f.size(1).size(1).size(3).size(3);
+    f.int(1).int(7);
+    let element_type = f.at();
+    f.int(msh::LINE2);
+    let element_count = f.at();
+    f.size(1);
+    f.size(3);
+    let element_node = f.at();
+    f.size(1).size(2);
+    f.text("\n$EndElements\n$NodeData\n1\n\"u\"\n1\n0.25\n3\n2\n1\n2\n");
+    let data_tag = f.at();
+    f.int(1).double(1.5).int(2).double(-2.0);
+    f.text("\n$EndNodeData\n");
+    let offsets = TinyOffsets {
+        one,
+        entity_count,
+        physical_tag_count,
+        node_header,
+        node_dim,
+        node_parametric,
+        node_count,
+        node_tag,
+        element_header,
+        element_type,
+        element_count,
+        element_node,
+        data_tag,
+    };
+    (f, offsets)
 }
