@@ -1,13 +1,13 @@
 //! The files are exchanged with gmsh and meshio: we read what gmsh writes, gmsh and meshio read
-//! what we write. These tests fail (they do not skip) when gmsh or Debian's meshio is missing:
-//! `make deps` installs them.
+//! what we write, in ASCII and in binary. These tests fail (they do not skip) when gmsh or
+//! Debian's meshio is missing: `make deps` installs them.
 
 mod common;
 
 use std::collections::HashMap;
 use std::path::Path;
 
-use common::{gmsh, meshio, sample_mesh, scratch, to_text};
+use common::{gmsh, meshio, sample_mesh, scratch, to_binary, to_text};
 use msh::Mesh;
 use serde_json::Value;
 
@@ -163,9 +163,13 @@ fn meshio_reads_what_we_write() {
     std::fs::write(dir.join("ours.msh"), to_text(&mesh)).unwrap();
     let dump = meshio_dump(&dir, "ours.msh");
     assert_meshio_sees_the_same_mesh(&mesh, &dump);
+    assert_meshio_sees_the_same_data(&mesh, &dump);
+}
 
-    // meshio keeps the last block of each name and ignores the tags (the sample lists every
-    // node and every element in file order).
+/// Checks meshio's point data, cell data, field data and physical tags against ours, bit for bit.
+fn assert_meshio_sees_the_same_data(mesh: &Mesh, dump: &Value) {
+    // meshio keeps the last block of each name and, in ASCII, ignores the tags (the sample
+    // lists every node and every element in file order; in binary meshio wants tags 1..n).
     let mut last: HashMap<&str, &msh::DataBlock> = HashMap::new();
     for b in &mesh.node_data {
         last.insert(&b.name, b);
@@ -209,4 +213,140 @@ fn meshio_reads_what_we_write() {
         .map(|e| mesh.entity(e.entity_dim, e.entity_tag).unwrap().physical_tags[0].into())
         .collect();
     assert_eq!(physical, ours);
+}
+
+#[test]
+fn reads_what_gmsh_writes_in_binary() {
+    let dir = scratch("gmsh-writes-binary");
+    std::fs::write(dir.join("x.geo"), SQUARE_WITH_ZONE).unwrap();
+    let mut counts = Vec::new();
+    // gmsh saves the elements of physical groups, or every element with -save_all.
+    for extra in [&[][..], &["-save_all"][..]] {
+        let args = [&["-2", "x.geo", "-format", "msh41"][..], extra].concat();
+        gmsh(&[&args[..], &["-o", "a.msh"]].concat(), &dir);
+        let log = gmsh(&[&args[..], &["-bin", "-o", "b.msh"]].concat(), &dir);
+        let bytes = std::fs::read(dir.join("b.msh")).unwrap();
+        assert!(bytes.starts_with(b"$MeshFormat\n4.1 1 8\n"), "gmsh -bin wrote another format");
+        let a = msh::read(&std::fs::read_to_string(dir.join("a.msh")).unwrap()).unwrap();
+        let b = msh::read_bytes(&bytes).unwrap_or_else(|e| panic!("{e}\n{log}"));
+        b.validate().unwrap();
+
+        // The same mesh as gmsh's ASCII file, whose 16 significant digits need not give the
+        // same doubles back.
+        assert_eq!(b.physical_names, a.physical_names);
+        assert_eq!(b.entities, a.entities);
+        assert_eq!(b.elements, a.elements);
+        assert_eq!(b.nodes.len(), a.nodes.len());
+        for (m, n) in b.nodes.iter().zip(&a.nodes) {
+            assert_eq!((m.tag, m.entity_dim, m.entity_tag), (n.tag, n.entity_dim, n.entity_tag));
+            for k in 0..3 {
+                assert!((m.xyz[k] - n.xyz[k]).abs() <= 1e-15, "node {}: {:?} vs {:?}", m.tag, m.xyz, n.xyz);
+            }
+        }
+        counts.push(b.elements.len());
+        if extra.is_empty() {
+            // meshio reads gmsh's binary file as we do, every coordinate bit for bit.
+            assert_meshio_sees_the_same_mesh(&b, &meshio_dump(&dir, "b.msh"));
+            assert_eq!(b.physical_tag(2, "body/zone"), Some(2));
+        }
+    }
+    assert!(counts[1] > counts[0], "-save_all saves the curves inside too: {counts:?}");
+}
+
+#[test]
+fn gmsh_reads_what_we_write_in_binary() {
+    let dir = scratch("gmsh-reads-binary");
+    let mesh = sample_mesh();
+    std::fs::write(dir.join("ours.msh"), to_binary(&mesh)).unwrap();
+
+    // gmsh re-saves the mesh in binary: the same nodes, bit for bit, and the same elements.
+    let log = gmsh(&["ours.msh", "-0", "-o", "reread.msh", "-format", "msh41", "-bin"], &dir);
+    assert!(log.contains("12 nodes") && log.contains("18 elements"), "{log}");
+    let bytes = std::fs::read(dir.join("reread.msh")).unwrap();
+    assert!(bytes.starts_with(b"$MeshFormat\n4.1 1 8\n"));
+    let back = msh::read_bytes(&bytes).unwrap();
+    let mut names = mesh.physical_names.clone();
+    names.sort_by_key(|p| p.dim);
+    assert_eq!(back.physical_names, names);
+    assert_eq!(back.nodes.len(), mesh.nodes.len());
+    let index = back.node_index();
+    for n in &mesh.nodes {
+        let m = &back.nodes[index.get(n.tag).expect("gmsh keeps the node tags")];
+        assert_eq!(m.xyz.map(f64::to_bits), n.xyz.map(f64::to_bits), "node {}", n.tag);
+    }
+    let index = back.element_index();
+    assert_eq!(back.elements.len(), mesh.elements.len());
+    for e in &mesh.elements {
+        let f = &back.elements[index.get(e.tag).expect("gmsh keeps the element tags")];
+        assert_eq!(
+            (f.element_type, f.entity_dim, f.entity_tag, &f.nodes),
+            (e.element_type, e.entity_dim, e.entity_tag, &e.nodes)
+        );
+    }
+
+    // The data blocks become views, one per name, one time step per step index...
+    let script = r#"Merge "ours.msh";
+For i In {0:PostProcessing.NbViews-1}
+  Printf(StrCat("view ", View[i].Name, Sprintf(" steps %g", View[i].NbTimeStep)));
+EndFor
+"#;
+    std::fs::write(dir.join("views.geo"), script).unwrap();
+    let log = gmsh(&["views.geo", "-0"], &dir);
+    let views: Vec<&str> = log.lines().filter(|l| l.starts_with("view ")).collect();
+    assert_eq!(
+        views,
+        ["view mass steps 1", "view displacement steps 1", "view state steps 2", "view stress steps 2"],
+        "{log}"
+    );
+
+    // ... whose values are ours: gmsh saves each view in binary, and every value, tag, time
+    // and step comes back bit for bit.
+    let script = r#"Merge "ours.msh";
+Mesh.Binary = 1;
+PostProcessing.SaveMesh = 0;
+For i In {0:PostProcessing.NbViews-1}
+  Save View[i] Sprintf("view%g.msh", i);
+EndFor
+"#;
+    std::fs::write(dir.join("save.geo"), script).unwrap();
+    gmsh(&["save.geo", "-0"], &dir);
+    let mut theirs = Mesh::default();
+    for i in 0..4 {
+        let bytes = std::fs::read(dir.join(format!("view{i}.msh"))).unwrap();
+        assert!(bytes.starts_with(b"$MeshFormat\n4.1 1 8\n"), "view {i} is not binary MSH 4.1");
+        let view = msh::read_bytes(&bytes).unwrap_or_else(|e| panic!("view {i}: {e}"));
+        theirs.node_data.extend(view.node_data);
+        theirs.element_data.extend(view.element_data);
+    }
+    for (ours, theirs) in [(&mesh.node_data, &theirs.node_data), (&mesh.element_data, &theirs.element_data)] {
+        assert_eq!(theirs.len(), ours.len());
+        for (a, b) in ours.iter().zip(theirs) {
+            assert_eq!((&a.name, a.step, a.components, &a.tags), (&b.name, b.step, b.components, &b.tags));
+            assert_eq!(a.time.to_bits(), b.time.to_bits());
+            assert_eq!(bits(&a.values), bits(&b.values), "view {} step {}", a.name, a.step);
+        }
+    }
+}
+
+#[test]
+fn meshio_reads_what_we_write_in_binary() {
+    let dir = scratch("meshio-reads-binary");
+    // In binary meshio reads data blocks only when their tags are 1, 2, ..., n: number the
+    // elements so (the nodes already are).
+    let mut mesh = sample_mesh();
+    let renumber: HashMap<usize, usize> = mesh.elements.iter().enumerate().map(|(i, e)| (e.tag, i + 1)).collect();
+    for e in &mut mesh.elements {
+        e.tag = renumber[&e.tag];
+    }
+    for b in &mut mesh.element_data {
+        for t in &mut b.tags {
+            *t = renumber[t];
+        }
+    }
+    assert!(mesh.nodes.iter().enumerate().all(|(i, n)| n.tag == i + 1));
+    mesh.validate().unwrap();
+    std::fs::write(dir.join("ours.msh"), to_binary(&mesh)).unwrap();
+    let dump = meshio_dump(&dir, "ours.msh");
+    assert_meshio_sees_the_same_mesh(&mesh, &dump);
+    assert_meshio_sees_the_same_data(&mesh, &dump);
 }
