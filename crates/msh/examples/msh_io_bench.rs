@@ -1,13 +1,17 @@
-//! Times writing and reading a model-sized file: 1e6 two-node bonds on a 1000 x 1000 node grid,
-//! with the bond fields of model.msh (`kind`, `l0`, `stiffness`, `cell`) and a 3-component
-//! node field.
+//! Times writing and reading a model-sized file, in ASCII and in binary: 1e6 two-node bonds on
+//! a 1000 x 1000 node grid, with the bond fields of model.msh (`kind`, `l0`, `stiffness`,
+//! `cell`) and a 3-component node field, then `FRAMES` frames as the explicit solver appends
+//! them (`displacement` on the nodes, `damage` on the bonds, one block each per frame, with
+//! [`msh::write_data_block_with`]).
 //!
 //! `cargo run --release -p msh --example msh_io_bench [-- PATH]` (default: a file in the temp folder).
 
-use std::io::BufWriter;
+use std::io::{BufWriter, Write};
 use std::time::Instant;
 
-use msh::{DataBlock, Element, Entity, Mesh, Node, PhysicalName};
+use msh::{DataBlock, DataSection, Element, Entity, Format, Mesh, Node, PhysicalName};
+
+const FRAMES: usize = 5;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let path = std::env::args().nth(1).map(std::path::PathBuf::from);
@@ -58,31 +62,76 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         mesh.element_data.push(b);
     }
 
-    let t = Instant::now();
-    msh::write(&mesh, BufWriter::new(std::fs::File::create(&path)?))?;
-    let write_s = t.elapsed().as_secs_f64();
-    let bytes = std::fs::metadata(&path)?.len() as f64;
-
-    let t = Instant::now();
-    let text = std::fs::read_to_string(&path)?;
-    let load_s = t.elapsed().as_secs_f64();
-    let t = Instant::now();
-    let back = msh::read(&text)?;
-    let parse_s = t.elapsed().as_secs_f64();
-    assert_eq!(back, mesh);
-
-    let mb = bytes / 1e6;
+    let mut frames = Vec::new();
+    for f in 0..FRAMES {
+        let time = f as f64 * 2.5e-5;
+        let mut u = DataBlock::new("displacement", time, f as i64, 3);
+        for n in &mesh.nodes {
+            u.push(n.tag, &[n.xyz[0] * time * 0.1, -n.xyz[1] * time / 3.0, 0.0]);
+        }
+        let mut d = DataBlock::new("damage", time, f as i64, 1);
+        for e in &mesh.elements {
+            d.push(e.tag, &[((e.tag * (f + 1)) % 11) as f64 / 11.0]);
+        }
+        frames.push((DataSection::Node, u));
+        frames.push((DataSection::Element, d));
+    }
+    let mut expected = mesh.clone();
+    for (section, block) in &frames {
+        match section {
+            DataSection::Node => expected.node_data.push(block.clone()),
+            DataSection::Element => expected.element_data.push(block.clone()),
+        }
+    }
     println!(
-        "{} nodes, {} line elements, 1 node field (3 components), 4 element fields: {mb:.1} MB",
+        "{} nodes, {} line elements, 1 node field (3 components), 4 element fields, then {FRAMES} frames of \
+         a node field (3 components) and an element field (1)",
         mesh.nodes.len(),
         mesh.elements.len()
     );
-    println!("write: {write_s:.3} s ({:.0} MB/s)", mb / write_s);
+
+    let mut times = Vec::new();
+    for format in [Format::Ascii, Format::Binary] {
+        let t = Instant::now();
+        let mut w = BufWriter::new(std::fs::File::create(&path)?);
+        msh::write_with(&mesh, &mut w, format)?;
+        let mesh_s = t.elapsed().as_secs_f64();
+        for (section, block) in &frames {
+            msh::write_data_block_with(&mut w, *section, block, format)?;
+        }
+        w.flush()?;
+        drop(w);
+        let write_s = t.elapsed().as_secs_f64();
+        let mb = std::fs::metadata(&path)?.len() as f64 / 1e6;
+
+        let t = Instant::now();
+        let bytes = std::fs::read(&path)?;
+        let load_s = t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let back = msh::read_bytes(&bytes)?;
+        let parse_s = t.elapsed().as_secs_f64();
+        drop(bytes);
+        assert!(back == expected, "{format:?}: the file does not read back as written");
+        drop(back);
+
+        let read_s = load_s + parse_s;
+        println!(
+            "{format:?}: {mb:.1} MB; write {write_s:.3} s ({:.0} MB/s; mesh {mesh_s:.3} s, frames {:.3} s); \
+             read {read_s:.3} s ({:.0} MB/s; load {load_s:.3} s, parse {parse_s:.3} s)",
+            mb / write_s,
+            write_s - mesh_s,
+            mb / read_s
+        );
+        times.push((mb, write_s, read_s, parse_s));
+        std::fs::remove_file(&path)?;
+    }
+    let (a, b) = (times[0], times[1]);
     println!(
-        "read:  {:.3} s ({:.0} MB/s): load {load_s:.3} s, parse {parse_s:.3} s",
-        load_s + parse_s,
-        mb / (load_s + parse_s)
+        "ASCII / binary: size {:.2}, write {:.1}x, read {:.1}x (parse alone {:.1}x)",
+        a.0 / b.0,
+        a.1 / b.1,
+        a.2 / b.2,
+        a.3 / b.3
     );
-    std::fs::remove_file(&path)?;
     Ok(())
 }
