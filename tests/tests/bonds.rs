@@ -9,7 +9,7 @@ fn check_model(scene: &Path, dir_name: &str, rule_cell: bool) -> dvib::Model {
     let dir = scratch(dir_name);
     let c = geometry_chain(scene, &dir);
     let s = chain_tests::scenario(scene);
-    let m = model_io::from_msh(&mesh(&c.model), s.thickness).expect("model.msh reads back");
+    let m = chain_files::from_msh(&mesh(&c.model), s.thickness).expect("model.msh reads back");
     let materials = s.material_list();
     check_bond_calibration(&s, &m, rule_cell);
     if !rule_cell {

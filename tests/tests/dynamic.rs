@@ -73,7 +73,7 @@ fn impact(scene: &str, name: &str) -> (u64, u64, Option<f64>, serde_json::Value,
     let last = summary["history"].as_array().unwrap().last().unwrap().clone();
     let (bi, fi) = (last["broken_intra"].as_u64().unwrap(), last["failed_inter"].as_u64().unwrap());
     // Where did intra bonds break? The state of the last frame, over the model's bonds.
-    let model = model_io::from_msh(&mesh(&c.model), 1.0).unwrap();
+    let model = chain_files::from_msh(&mesh(&c.model), 1.0).unwrap();
     let states = mesh(&out);
     let state = states.element_data.iter().rfind(|b| b.name == "state").unwrap();
     let index = states.element_index();
@@ -121,7 +121,7 @@ fn elastic_twins_break_no_intra_block_bond() {
 
 /// No flyer node inside a (deformed) target cell at any frame.
 fn no_overlap(c: &Chain, out: &Path) {
-    let model = model_io::from_msh(&mesh(&c.model), 1.0).unwrap();
+    let model = chain_files::from_msh(&mesh(&c.model), 1.0).unwrap();
     let frames = mesh(out);
     let index = frames.node_index();
     for disp in frames.node_data.iter().filter(|b| b.name == "displacement") {

@@ -421,7 +421,7 @@ fn dt_at_half_nine_tenths_and_eleven_tenths_of_the_bound() {
 /// a-priori contacts; k_p = stiffness_factor x the median bond stiffness), dt = 2 / omega_max.
 /// Returns the bound and, at the node that sets it, the share of the inter bonds in the sum.
 fn bound_from_model(model: &Path, cap: f64, stiffness_factor: f64) -> (f64, f64) {
-    let m = model_io::from_msh(&mesh(model), 1.0).unwrap();
+    let m = chain_files::from_msh(&mesh(model), 1.0).unwrap();
     let n = m.nodes.len();
     let (mut intra, mut inter) = (vec![0.0; n], vec![0.0; n]);
     for b in &m.bonds {

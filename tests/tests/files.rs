@@ -50,7 +50,7 @@ fn meshio_and_gmsh_read_mesh_and_model() {
     let dir = scratch("files-impact");
     let c = geometry_chain(&root().join("pipelines/impact/impact.json"), &dir);
     let ours = mesh(&c.model);
-    let model = model_io::from_msh(&ours, 1.0).unwrap();
+    let model = chain_files::from_msh(&ours, 1.0).unwrap();
 
     let r = meshio_report(&c.mesh);
     assert_eq!(get(&r, "points"), ours.nodes.len().to_string(), "meshio sees every node of mesh.msh");

@@ -1,7 +1,7 @@
 //! Property-based fuzzing (proptest) of the two readers every stage trusts with user files
 //! (issue 6): the scenario reader, `scenario::parse` (deserialize and validate, as
 //! `stage::read_scenario` calls it), and the MSH reader, `msh::read`, followed by
-//! `Mesh::validate` and `model_io::from_msh` (as `plot-model` and `solve-dynamic` read a
+//! `Mesh::validate` and `chain_files::from_msh` (as `plot-model` and `solve-dynamic` read a
 //! model.msh). Every input must give `Ok` or `Err`; a panic fails the test. Two more checks ride
 //! along: `parse` agrees with `validate`, and whatever `msh::read` accepts, `msh::write` writes
 //! (or refuses) without a panic and canonically: write, read, write gives the same bytes.
@@ -202,7 +202,7 @@ fn check_msh(test: &str, text: &str) -> Result<usize, TestCaseError> {
                 msh::write(&back, &mut again).expect("what was written once writes again");
                 assert!(again == text.as_bytes(), "write, read, write differs from write");
             }
-            match model_io::from_msh(&mesh, 1.0) {
+            match chain_files::from_msh(&mesh, 1.0) {
                 Ok(model) => {
                     assert!(!model.cells.is_empty());
                     2
@@ -1644,7 +1644,7 @@ fn msh_mutated() {
 /// Every file of tests/fuzz-corpus/<reader>/: the inputs that found bugs (`found-*`) and
 /// hand-made nasty ones. Each must be refused cleanly (an `Err` with a message, no panic) at
 /// the step its folder names: `scenario/` by `scenario::parse`; `msh/` by `msh::read`;
-/// `model-io/` by `model_io::from_msh`, after `msh::read` accepted it and `msh::write` wrote it
+/// `model-io/` by `chain_files::from_msh`, after `msh::read` accepted it and `msh::write` wrote it
 /// back canonically.
 #[test]
 fn the_corpus_gives_clean_errors() {

@@ -127,7 +127,7 @@ fn check_graded(scene_name: &str) {
 /// node pair with its kind, of lambda E V_c / N_c (as tests/tests/bonds.rs checks on uniform
 /// meshes), the bond lengths span the field's sizes, and the lumped mass is rho A t.
 fn check_calibration(s: &Scenario, model: &Path) {
-    let m = model_io::from_msh(&mesh(model), s.thickness).expect("model.msh reads back");
+    let m = chain_files::from_msh(&mesh(model), s.thickness).expect("model.msh reads back");
     check_bond_calibration(s, &m, false);
     let field = s.bodies[0].mesh_size.field().unwrap();
     let (lo, hi) = m.bonds.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), b| (lo.min(b.l0), hi.max(b.l0)));

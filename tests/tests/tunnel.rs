@@ -29,7 +29,7 @@ fn tunnel(elastic: bool, name: &str) -> (u64, u64, f64) {
     run_ok("fragment-report", &[&c.scenario, &c.model, &dy, &c.blocks, o, &report]);
     let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
     let total: f64 = r["fragments"]["list"].as_array().unwrap().iter().map(|f| f["mass"].as_f64().unwrap()).sum();
-    let model = model_io::from_msh(&mesh(&c.model), 1.0).unwrap();
+    let model = chain_files::from_msh(&mesh(&c.model), 1.0).unwrap();
     let whole: f64 = model.mass.iter().sum();
     assert!(total < whole && total > 0.8 * whole, "fragments hold the remaining mass: {total} of {whole} kg");
     let summary: serde_json::Value =

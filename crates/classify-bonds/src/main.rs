@@ -45,11 +45,8 @@ fn run(args: Args) -> Result<(), StageError> {
     let mesh_text = stage::read_text(&args.mesh)?;
     let mesh = msh::read(&mesh_text).map_err(|e| StageError::input(&args.mesh, e))?;
     drop(mesh_text);
-    let blocks_text = stage::read_text(&args.blocks)?;
-    let de = &mut serde_json::Deserializer::from_str(&blocks_text);
-    let blocks: geometry::BlockSet = serde_path_to_error::deserialize(de)
-        .map_err(|e| StageError::input(&args.blocks, format!("{}: {}", e.path(), e.inner())))?;
-    geometry::blocks::check(&s, &blocks).map_err(|e| StageError::input(&args.blocks, e))?;
+    let blocks = geometry::blocks::parse(&stage::read_text(&args.blocks)?, &s)
+        .map_err(|e| StageError::input(&args.blocks, e))?;
     let read = started.elapsed();
 
     let scene = geometry::mesh::cells(&s, &mesh).map_err(|e| StageError::input(&args.mesh, e))?;
@@ -57,7 +54,7 @@ fn run(args: Args) -> Result<(), StageError> {
         .map_err(|(file, e)| StageError::input(if file == 0 { &args.mesh } else { &args.blocks }, e))?;
     let built = started.elapsed();
 
-    let out = model_io::to_msh(&mesh, &model);
+    let out = chain_files::to_msh(&mesh, &model);
     stage::write_atomic(&args.output, |w| msh::write(&out, w))?;
     let json = model_file::summary_json(&s, &model, &summary, &blocks);
     let mut text = serde_json::to_string_pretty(&json).map_err(StageError::run)?;

@@ -1,42 +1,10 @@
 //! From scenario, mesh and blocks to the model, and from the model to model.msh / model.json.
 
-use dvib::calibrate::{self, CalibrationSummary, CellSpec, MaterialConstants, Rule};
+use dvib::calibrate::{self, CalibrationSummary, CellSpec};
 use dvib::{BondKind, Model};
 use geometry::BlockSet;
 use geometry::mesh::SceneMesh;
 use scenario::{InterBlockRule, Scenario};
-
-/// Calibration constants per material (sorted names), with law keys that tell identical laws.
-pub fn material_constants(s: &Scenario) -> Vec<MaterialConstants> {
-    let mut intra_laws: Vec<u64> = Vec::new();
-    let mut inter_laws: Vec<[u64; 3]> = Vec::new();
-    s.materials
-        .values()
-        .map(|m| {
-            let intra = m.intra.beta.map_or(u64::MAX, f64::to_bits);
-            let inter = m.inter.as_ref().map_or([u64::MAX; 3], |i| {
-                [i.b.to_bits(), i.compression_cap.map_or(u64::MAX, f64::to_bits), i.failure_factor.to_bits()]
-            });
-            MaterialConstants {
-                density: m.density,
-                e_intra: m.intra.e,
-                e_inter: m.inter.as_ref().map(|i| i.e),
-                law_key: [key_of(&mut intra_laws, intra), key_of(&mut inter_laws, inter)],
-            }
-        })
-        .collect()
-}
-
-/// Index of `v` in `list`, appending it when new.
-fn key_of<T: PartialEq>(list: &mut Vec<T>, v: T) -> u64 {
-    match list.iter().position(|x| *x == v) {
-        Some(i) => i as u64,
-        None => {
-            list.push(v);
-            list.len() as u64 - 1
-        }
-    }
-}
 
 /// Build the model; an error says which input (0 mesh, 1 blocks) it concerns.
 pub fn build(s: &Scenario, scene: &SceneMesh, blocks: &BlockSet) -> Result<(Model, CalibrationSummary), (u8, String)> {
@@ -71,19 +39,15 @@ pub fn build(s: &Scenario, scene: &SceneMesh, blocks: &BlockSet) -> Result<(Mode
             CellSpec { tag: c.tag, nodes: c.nodes.clone(), body: c.body, material: s.material_index(name).unwrap_or(0) }
         })
         .collect();
-    let rule = match s.inter_block_rule {
-        InterBlockRule::Bond => Rule::Bond,
-        InterBlockRule::Cell => Rule::Cell,
-    };
     calibrate::calibrate(
         &scene.points,
         scene.node_tags.clone(),
         block,
         &cells,
-        &material_constants(s),
+        &setup::material_constants(s),
         s.plane.lambda(),
         s.thickness,
-        rule,
+        setup::rule(s),
     )
     .map_err(|e| (0, e.to_string()))
 }

@@ -60,8 +60,32 @@ pub struct CalibrationSummary {
     pub merged: usize,
 }
 
-/// One cell's bond before merging: nodes i < j, kind, law key, l0, k, cell tag, material.
-type RawBond = (usize, usize, BondKind, u64, f64, f64, usize, usize);
+/// One bond of one cell, before merging: what calibration gives a node pair of a cell.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CellBond {
+    /// Node indices, lower first.
+    pub nodes: [usize; 2],
+    pub kind: BondKind,
+    /// The merge key of its law ([`MaterialConstants::law_key`] of its kind).
+    pub law_key: u64,
+    /// Initial length (m).
+    pub l0: f64,
+    /// Its share of the stiffness, `lambda E V_c / (N_c l0^2)` (N/m).
+    pub stiffness: f64,
+}
+
+impl CellBond {
+    /// What identifies the model bond this share belongs to: two shares merge exactly when
+    /// their keys are equal (same node pair, kind and law).
+    pub fn key(&self) -> (usize, usize, BondKind, u64) {
+        (self.nodes[0], self.nodes[1], self.kind, self.law_key)
+    }
+}
+
+/// The mass each node of a cell receives (kg): `rho V_c / N_c`, the lumping every stage uses.
+pub fn node_mass_share(density: f64, volume: f64, nodes: usize) -> f64 {
+    density * volume / nodes as f64
+}
 
 /// Signed area (m^2) of a cell's polygon.
 pub fn polygon_area(points: &[[f64; 2]], nodes: &[usize]) -> f64 {
@@ -73,6 +97,56 @@ pub fn polygon_area(points: &[[f64; 2]], nodes: &[usize]) -> f64 {
         twice += x0 * y1 - x1 * y0;
     }
     0.5 * twice
+}
+
+/// Whether a cell's nodes lie in two or more blocks.
+fn is_cut(block: &[i64], nodes: &[usize]) -> bool {
+    nodes.iter().any(|&i| block[i] != block[nodes[0]])
+}
+
+/// Calls `f` with every bond of one cell: each node pair, in the cell's node order (a < b),
+/// its kind by `rule`, and its calibrated share `k = lambda E V_c / (N_c l0^2)` with the `E` of
+/// its kind (docs/physics.md, section 1). `nodes` in the order the model keeps
+/// (counter-clockwise); `tag` names the cell in errors.
+#[allow(clippy::too_many_arguments)]
+pub fn for_each_cell_bond(
+    points: &[[f64; 2]],
+    block: &[i64],
+    tag: usize,
+    nodes: &[usize],
+    volume: f64,
+    material: &MaterialConstants,
+    material_index: usize,
+    lambda: f64,
+    rule: Rule,
+    mut f: impl FnMut(CellBond),
+) -> Result<(), CalibrationError> {
+    let nc = nodes.len();
+    let pairs = nc * (nc - 1) / 2;
+    let cut = is_cut(block, nodes);
+    for a in 0..nc {
+        for b in a + 1..nc {
+            let (i, j) = (nodes[a].min(nodes[b]), nodes[a].max(nodes[b]));
+            let kind = match rule {
+                Rule::Bond if block[i] != block[j] => BondKind::Inter,
+                Rule::Cell if cut => BondKind::Inter,
+                _ => BondKind::Intra,
+            };
+            let e = match kind {
+                BondKind::Intra => material.e_intra,
+                BondKind::Inter => {
+                    material.e_inter.ok_or(CalibrationError::MissingInterLaw { tag, material: material_index })?
+                }
+            };
+            let l0 = (points[j][0] - points[i][0]).hypot(points[j][1] - points[i][1]);
+            if !(l0 > 0.0) {
+                return Err(CalibrationError::ZeroLengthBond { tag });
+            }
+            let stiffness = lambda * e * volume / (pairs as f64 * l0 * l0);
+            f(CellBond { nodes: [i, j], kind, law_key: material.law_key[kind as usize], l0, stiffness });
+        }
+    }
+    Ok(())
 }
 
 /// Build the calibrated model. `block[i]`: the block of node i (-1 without blocks);
@@ -92,9 +166,9 @@ pub fn calibrate(
     let mut mass = vec![0.0; n];
     let mut body = vec![usize::MAX; n];
     let mut model_cells = Vec::with_capacity(cells.len());
-    // Every cell's bonds, then merged by sorting: identical bonds (same node pair, kind and
-    // law) end up adjacent, in an order that does not depend on hashing.
-    let mut raw: Vec<RawBond> = Vec::with_capacity(cells.len() * 3);
+    // Every cell's bonds with their cell tag and material, then merged by sorting: identical
+    // bonds (same key) end up adjacent, in an order that does not depend on hashing.
+    let mut raw: Vec<(CellBond, usize, usize)> = Vec::with_capacity(cells.len() * 3);
     let mut summary = CalibrationSummary::default();
     for c in cells {
         if let Some(&node) = c.nodes.iter().find(|&&i| i >= n) {
@@ -115,40 +189,15 @@ pub fn calibrate(
             return Err(CalibrationError::DegenerateCell { tag: c.tag, area });
         }
         let volume = area * thickness;
-        let nc = nodes.len();
-        let pairs = nc * (nc - 1) / 2;
         for &i in &nodes {
-            mass[i] += m.density * volume / nc as f64;
+            mass[i] += node_mass_share(m.density, volume, nodes.len());
             if body[i] == usize::MAX {
                 body[i] = c.body;
             }
         }
-        let cut = {
-            let first = block[nodes[0]];
-            nodes.iter().any(|&i| block[i] != first)
-        };
-        for a in 0..nc {
-            for b in a + 1..nc {
-                let (i, j) = (nodes[a].min(nodes[b]), nodes[a].max(nodes[b]));
-                let kind = match rule {
-                    Rule::Bond if block[i] != block[j] => BondKind::Inter,
-                    Rule::Cell if cut => BondKind::Inter,
-                    _ => BondKind::Intra,
-                };
-                let e = match kind {
-                    BondKind::Intra => m.e_intra,
-                    BondKind::Inter => {
-                        m.e_inter.ok_or(CalibrationError::MissingInterLaw { tag: c.tag, material: c.material })?
-                    }
-                };
-                let l0 = (points[j][0] - points[i][0]).hypot(points[j][1] - points[i][1]);
-                if !(l0 > 0.0) {
-                    return Err(CalibrationError::ZeroLengthBond { tag: c.tag });
-                }
-                let k = lambda * e * volume / (pairs as f64 * l0 * l0);
-                raw.push((i, j, kind, m.law_key[kind as usize], l0, k, c.tag, c.material));
-            }
-        }
+        for_each_cell_bond(points, &block, c.tag, &nodes, volume, m, c.material, lambda, rule, |b| {
+            raw.push((b, c.tag, c.material))
+        })?;
         model_cells.push(Cell { tag: c.tag, nodes, body: c.body, material: c.material, volume });
     }
     summary.cell_bonds = raw.len();
@@ -156,21 +205,21 @@ pub fn calibrate(
     // the bond; the position makes the unstable sort deterministic.
     let mut order: Vec<u32> = (0..raw.len() as u32).collect();
     order.sort_unstable_by_key(|&r| {
-        let b = &raw[r as usize];
-        (b.0, b.1, b.2 as u8, b.3, r)
+        let (i, j, kind, key) = raw[r as usize].0.key();
+        (i, j, kind as u8, key, r)
     });
     let mut bonds: Vec<Bond> = Vec::with_capacity(raw.len() / 2 + 1);
-    let mut last: Option<(usize, usize, BondKind, u64)> = None;
+    let mut last = None;
     for r in order {
-        let (i, j, kind, key, l0, k, cell, material) = raw[r as usize];
-        if last == Some((i, j, kind, key)) {
-            if let Some(b) = bonds.last_mut() {
-                b.stiffness += k;
+        let (b, cell, material) = raw[r as usize];
+        if last == Some(b.key()) {
+            if let Some(m) = bonds.last_mut() {
+                m.stiffness += b.stiffness;
             }
             summary.merged += 1;
         } else {
-            bonds.push(Bond { nodes: [i, j], kind, l0, stiffness: k, cell, material });
-            last = Some((i, j, kind, key));
+            bonds.push(Bond { nodes: b.nodes, kind: b.kind, l0: b.l0, stiffness: b.stiffness, cell, material });
+            last = Some(b.key());
         }
     }
     let body = body.into_iter().map(|b| if b == usize::MAX { 0 } else { b }).collect();

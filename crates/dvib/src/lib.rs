@@ -1,9 +1,13 @@
-//! The discretized virtual internal bond (DVIB) model: bond cells, their calibration, and the
-//! bond potentials of PHYSICS.md. No I/O: the stages read and write files around it.
+//! The discretized virtual internal bond (DVIB) model: bond cells and their calibration, the
+//! removal of cells (excavation), the bond laws and their registry, and the virial cell
+//! stress (docs/physics.md). No I/O: the stages read and write files around it.
 
 pub mod calibrate;
+pub mod laws;
 pub mod model;
-pub mod potential;
+pub mod remove;
+pub mod stress;
 
-pub use model::{Bond, BondKind, BondLaw, Cell, Model};
-pub use potential::{BondPotential, BondState, Elastobrittle, Exponential};
+pub use laws::{BondLaw, BondPotential, BondState, Elastobrittle, Exponential, History};
+pub use model::{Bond, BondKind, Cell, FixedDof, Model, law_slot};
+pub use stress::CellStress;

@@ -10,16 +10,21 @@ pub enum BondKind {
     Inter = 1,
 }
 
-/// The parameters of a bond's force law (PHYSICS.md section 3); the stiffness k and l0 are
-/// per bond, these are shared by every bond of one material and kind.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum BondLaw {
-    /// f = k l0 D while D <= beta - 1, then broken (compression only). `beta: None` is linear
-    /// elastic and unbreakable.
-    Elastobrittle { beta: Option<f64> },
-    /// f = k l0 D exp(-D/dc), dc = B - 1; linear continuation below D = -cap*dc (`cap: None`
-    /// keeps the pure exponential); failed (compression only) once D >= failure*dc.
-    Exponential { dc: f64, cap: Option<f64>, failure: f64 },
+/// The index of a bond's law among a model's law slots: `2 * material + kind` (0 intra, 1
+/// inter), materials in the order of the scenario's sorted names. Every solver and stage uses
+/// this one numbering.
+pub fn law_slot(material: usize, kind: BondKind) -> usize {
+    2 * material + kind as usize
+}
+
+/// A displacement component held at zero (a roller when only one component of a node is
+/// fixed): what a support is to both solvers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct FixedDof {
+    /// Node index (into `Model::nodes`).
+    pub node: usize,
+    /// 0 for x, 1 for y.
+    pub component: usize,
 }
 
 /// One bond cell (a mesh element): its nodes, owner and size.
@@ -68,66 +73,4 @@ pub struct Model {
     pub block: Vec<i64>,
     pub cells: Vec<Cell>,
     pub bonds: Vec<Bond>,
-}
-
-impl Model {
-    /// How each bond's virial enters the cell stress: per bond, the (cell index, weight)
-    /// pairs. A merged bond (the only bond of its node pair, held by several cells) is shared
-    /// by those cells in proportion to their stiffness shares V_c / N_c (exact where they
-    /// have one modulus): the stress of the unmerged model. Any other bond counts in its
-    /// owning cell (`cell`) with weight 1.
-    pub fn stress_shares(&self) -> Vec<Vec<(usize, f64)>> {
-        let mut holders: Vec<([usize; 2], usize, f64)> = Vec::new();
-        for (ci, c) in self.cells.iter().enumerate() {
-            let n = c.nodes.len();
-            for a in 0..n {
-                for b in a + 1..n {
-                    let (i, j) = (c.nodes[a].min(c.nodes[b]), c.nodes[a].max(c.nodes[b]));
-                    holders.push(([i, j], ci, c.volume / (n * (n - 1) / 2) as f64));
-                }
-            }
-        }
-        holders.sort_by(|x, y| x.0.cmp(&y.0).then(x.1.cmp(&y.1)));
-        let mut per_pair: std::collections::HashMap<[usize; 2], usize> = std::collections::HashMap::new();
-        for b in &self.bonds {
-            *per_pair.entry(b.nodes).or_default() += 1;
-        }
-        let index: std::collections::HashMap<usize, usize> =
-            self.cells.iter().enumerate().map(|(i, c)| (c.tag, i)).collect();
-        self.bonds
-            .iter()
-            .map(|bond| {
-                let start = holders.partition_point(|x| x.0 < bond.nodes);
-                let end = holders.partition_point(|x| x.0 <= bond.nodes);
-                let h = &holders[start..end];
-                if per_pair[&bond.nodes] == 1 && h.len() > 1 {
-                    let total: f64 = h.iter().map(|x| x.2).sum();
-                    h.iter().map(|x| (x.1, x.2 / total)).collect()
-                } else {
-                    index.get(&bond.cell).map(|&c| vec![(c, 1.0)]).unwrap_or_default()
-                }
-            })
-            .collect()
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_merged_bond_is_shared_by_its_cells() {
-        // Two triangles of areas 0.5 and 1.0 sharing the edge 0-2, merged into one bond.
-        let cell = |tag, nodes: Vec<usize>, volume| Cell { tag, nodes, body: 0, material: 0, volume };
-        let bond = |nodes, cell| Bond { nodes, kind: BondKind::Intra, l0: 1.0, stiffness: 1.0, cell, material: 0 };
-        let m = Model {
-            cells: vec![cell(1, vec![0, 1, 2], 0.5), cell(2, vec![0, 2, 3], 1.0)],
-            bonds: vec![bond([0, 1], 1), bond([0, 2], 1), bond([1, 2], 1), bond([2, 3], 2), bond([0, 3], 2)],
-            ..Model::default()
-        };
-        let s = m.stress_shares();
-        assert_eq!(s[0], vec![(0, 1.0)]);
-        assert_eq!(s[1], vec![(0, 1.0 / 3.0), (1, 2.0 / 3.0)]);
-        assert_eq!(s[3], vec![(1, 1.0)]);
-    }
 }

@@ -7,7 +7,7 @@
 //! force scale `k l0 max(|D|, dc)`; we allow 1e-7 of that scale (relative plus a floor), which
 //! leaves three orders of margin and still catches a wrong factor, sign or branch.
 
-use dvib::{BondLaw, BondPotential, BondState, Elastobrittle, Exponential};
+use dvib::{BondLaw, BondPotential, BondState, Elastobrittle, Exponential, History};
 
 const K: f64 = 3.7e9; // N/m, an unround calibrated stiffness
 const L0: f64 = 0.013; // m
@@ -21,12 +21,12 @@ fn strain(l: f64) -> f64 {
 fn check_derivatives(law: &dyn BondPotential, d: f64, state: BondState, scale: f64) {
     let l = L0 * (1.0 + d);
     let h = 1e-6 * L0;
-    let e = |l: f64| law.energy(K, L0, strain(l), state);
-    let f = |l: f64| law.force(K, L0, strain(l), state);
+    let e = |l: f64| law.energy(K, L0, strain(l), state.into());
+    let f = |l: f64| law.force(K, L0, strain(l), state.into());
     let fd_force = (e(l + h) - e(l - h)) / (2.0 * h);
     let fd_tangent = (f(l + h) - f(l - h)) / (2.0 * h);
-    let force = law.force(K, L0, d, state);
-    let tangent = law.tangent(K, L0, d, state);
+    let force = law.force(K, L0, d, state.into());
+    let tangent = law.tangent(K, L0, d, state.into());
     let fscale = K * L0 * d.abs().max(scale);
     let tol_f = 1e-7 * (force.abs() + fscale);
     assert!((fd_force - force).abs() <= tol_f, "force != dE/dl at D = {d} ({state:?}): {force} vs {fd_force}");
@@ -38,7 +38,7 @@ fn check_derivatives(law: &dyn BondPotential, d: f64, state: BondState, scale: f
 }
 
 fn exp_law(dc: f64, cap: Option<f64>, failure: f64) -> BondLaw {
-    BondLaw::Exponential { dc, cap, failure }
+    BondLaw::Exponential(Exponential { dc, cap, failure })
 }
 
 #[test]
@@ -68,7 +68,10 @@ fn exponential_derivatives_across_peak_cap_and_failure() {
 #[test]
 fn elastobrittle_derivatives_near_breakage() {
     let beta = 1.001;
-    for law in [BondLaw::Elastobrittle { beta: Some(beta) }, BondLaw::Elastobrittle { beta: None }] {
+    for law in [
+        BondLaw::Elastobrittle(Elastobrittle { beta: Some(beta) }),
+        BondLaw::Elastobrittle(Elastobrittle { beta: None }),
+    ] {
         for d in [-0.01, -1e-4, 1e-4, 0.5e-3, 0.999e-3, 0.9999e-3] {
             check_derivatives(&law, d, BondState::Intact, 1e-3);
         }
@@ -82,7 +85,7 @@ fn elastobrittle_derivatives_near_breakage() {
 fn exponential_peak_is_at_dc_with_fmax_k_l0_dc_over_e() {
     for dc in [0.003, 0.02, 0.5] {
         let law = exp_law(dc, Some(1.0), 10.0);
-        let f = |d: f64| law.force(K, L0, d, BondState::Intact);
+        let f = |d: f64| law.force(K, L0, d, BondState::Intact.into());
         // Dense scan, then golden-section refinement of the bracket.
         let n = 10_000;
         let (mut best, mut best_d) = (f64::MIN, 0.0);
@@ -117,7 +120,7 @@ fn exponential_cohesive_energy_is_k_l0_squared_dc_squared() {
     let dc = 0.02;
     // failure far out so that the intact branch is integrated to (numerical) infinity.
     let law = exp_law(dc, Some(1.0), 1e9);
-    let f = |d: f64| law.force(K, L0, d, BondState::Intact);
+    let f = |d: f64| law.force(K, L0, d, BondState::Intact.into());
     // Composite Simpson on D in [0, 60 dc], l = l0 (1 + D): dl = l0 dD. The tail beyond 60 dc
     // is 61 e^-60 ~ 6e-25 of the total; Simpson's error with 60000 intervals is ~1e-15.
     let (a, b, n) = (0.0, 60.0 * dc, 60_000usize);
@@ -132,9 +135,9 @@ fn exponential_cohesive_energy_is_k_l0_squared_dc_squared() {
     assert!((integral / expected - 1.0).abs() < 1e-9, "{integral} vs {expected}");
     // The energy function agrees at the far end, and at the failure strain n = 10 it has
     // released 1 - 11 e^-10 = 99.95 % of it.
-    let e60 = law.energy(K, L0, b, BondState::Intact);
+    let e60 = law.energy(K, L0, b, BondState::Intact.into());
     assert!((e60 / expected - 1.0).abs() < 1e-12);
-    let e10 = law.energy(K, L0, 10.0 * dc, BondState::Intact) / expected;
+    let e10 = law.energy(K, L0, 10.0 * dc, BondState::Intact.into()) / expected;
     assert!((e10 - (1.0 - 11.0 * (-10f64).exp())).abs() < 1e-14 && e10 > 0.9995);
 }
 
@@ -145,7 +148,7 @@ fn energy_has_no_cancellation_at_small_strain() {
     let law = Exponential { dc: 0.02, cap: Some(1.0), failure: 10.0 };
     for x in [1e-8, 1e-4, -1e-4, 0.049, 0.051, -0.049, -0.051] {
         let d = x * 0.02;
-        let g = law.energy_factor(d, BondState::Intact);
+        let g = law.energy_factor(d, L0, BondState::Intact.into());
         // Reference: the series to x^4 where x^5 / 30 is negligible (|x| <= 1e-4: 1e-14
         // relative), else the closed form with expm1 (cancellation error ~ 2 eps / x < 1e-13).
         let reference = if x.abs() <= 1e-4 {
@@ -164,8 +167,12 @@ fn cap_is_c1_and_bounds_the_tangent() {
         let law = exp_law(dc, Some(m), 10.0);
         let d = -m * dc;
         let eps = 1e-9 * dc;
-        let (fl, fr) = (law.force(K, L0, d - eps, BondState::Intact), law.force(K, L0, d + eps, BondState::Intact));
-        let (tl, tr) = (law.tangent(K, L0, d - eps, BondState::Intact), law.tangent(K, L0, d + eps, BondState::Intact));
+        let (fl, fr) =
+            (law.force(K, L0, d - eps, BondState::Intact.into()), law.force(K, L0, d + eps, BondState::Intact.into()));
+        let (tl, tr) = (
+            law.tangent(K, L0, d - eps, BondState::Intact.into()),
+            law.tangent(K, L0, d + eps, BondState::Intact.into()),
+        );
         // Force jumps by at most tangent * 2 eps; tangent by at most |g''| * 2 eps ~ 1e-9.
         assert!((fl - fr).abs() <= 3.0 * eps * L0 * tl.abs().max(K));
         assert!((tl - tr).abs() <= 1e-7 * tl.abs().max(K), "tangent jump at the cap m = {m}: {tl} vs {tr}");
@@ -175,28 +182,28 @@ fn cap_is_c1_and_bounds_the_tangent() {
         for i in 0..=20_000 {
             let d = -50.0 * dc + i as f64 * 0.003 * dc;
             for s in [BondState::Intact, BondState::Failed] {
-                assert!(law.tangent(K, L0, d, s) <= kmax * (1.0 + 1e-14));
+                assert!(law.tangent(K, L0, d, s.into()) <= kmax * (1.0 + 1e-14));
             }
         }
     }
     assert_eq!(exp_law(dc, None, 10.0).max_tangent(K), None);
-    assert_eq!(BondLaw::Elastobrittle { beta: Some(1.01) }.max_tangent(K), Some(K));
-    assert_eq!(BondLaw::Elastobrittle { beta: None }.max_tangent(K), Some(K));
+    assert_eq!(BondLaw::Elastobrittle(Elastobrittle { beta: Some(1.01) }).max_tangent(K), Some(K));
+    assert_eq!(BondLaw::Elastobrittle(Elastobrittle { beta: None }).max_tangent(K), Some(K));
 }
 
 /// Drives one bond through a strain history with `step` (the solvers' path) and returns the
 /// forces.
 fn drive(law: &dyn BondPotential, history: &[f64]) -> (Vec<f64>, BondState) {
-    let mut state = BondState::Intact;
-    let f = history.iter().map(|&d| K * L0 * law.step(d, &mut state)).collect();
-    (f, state)
+    let mut h = History::default();
+    let f = history.iter().map(|&d| K * L0 * law.step(d, L0, &mut h)).collect();
+    (f, h.state)
 }
 
 #[test]
 fn broken_and_failed_bonds_never_carry_tension_again() {
     let dc = 0.01;
     let cases: [(BondLaw, f64, BondState); 2] = [
-        (BondLaw::Elastobrittle { beta: Some(1.002) }, 0.0021, BondState::Broken),
+        (BondLaw::Elastobrittle(Elastobrittle { beta: Some(1.002) }), 0.0021, BondState::Broken),
         (exp_law(dc, Some(1.0), 10.0), 10.0 * dc, BondState::Failed),
     ];
     for (law, past, expected) in cases {
@@ -211,51 +218,51 @@ fn broken_and_failed_bonds_never_carry_tension_again() {
             } else {
                 assert!(f[i] < 0.0, "compression must still be resisted at D = {d}");
                 // ... with the intact law's compressive branch.
-                let intact = law.force(K, L0, d, BondState::Intact);
+                let intact = law.force(K, L0, d, BondState::Intact.into());
                 assert_eq!(f[i], intact);
             }
         }
         // Energy: nothing stored in tension after breakage.
-        assert_eq!(law.energy(K, L0, 0.5 * past, state), 0.0);
+        assert_eq!(law.energy(K, L0, 0.5 * past, state.into()), 0.0);
     }
 }
 
 #[test]
 fn elastobrittle_breaks_strictly_past_beta_minus_one_and_exponential_at_n_dc() {
     let law = Elastobrittle { beta: Some(1.5) };
-    assert_eq!(law.update_state(0.5, BondState::Intact), BondState::Intact);
-    assert_eq!(law.update_state(0.5 + 1e-12, BondState::Intact), BondState::Broken);
+    assert_eq!(law.update(0.5, L0, BondState::Intact.into()).state, BondState::Intact);
+    assert_eq!(law.update(0.5 + 1e-12, L0, BondState::Intact.into()).state, BondState::Broken);
     let law = Exponential { dc: 0.1, cap: Some(1.0), failure: 10.0 };
     let nd = 10.0 * 0.1;
-    assert_eq!(law.update_state(nd * (1.0 - 1e-12), BondState::Intact), BondState::Intact);
-    assert_eq!(law.update_state(nd, BondState::Intact), BondState::Failed);
+    assert_eq!(law.update(nd * (1.0 - 1e-12), L0, BondState::Intact.into()).state, BondState::Intact);
+    assert_eq!(law.update(nd, L0, BondState::Intact.into()).state, BondState::Failed);
     // Irreversible: never back to intact.
     for s in [BondState::Broken, BondState::Failed] {
-        assert_eq!(law.update_state(-0.5, s), s);
-        assert_eq!(Elastobrittle { beta: Some(1.5) }.update_state(-0.5, s), s);
+        assert_eq!(law.update(-0.5, L0, s.into()).state, s);
+        assert_eq!(Elastobrittle { beta: Some(1.5) }.update(-0.5, L0, s.into()).state, s);
     }
 }
 
 #[test]
 fn beta_none_never_breaks_at_any_strain() {
-    let law = BondLaw::Elastobrittle { beta: None };
-    let mut state = BondState::Intact;
+    let law = BondLaw::Elastobrittle(Elastobrittle { beta: None });
+    let mut h = History::default();
     for i in 0..=4000 {
         // -1 < D up to 1e6, log-spaced in tension.
         let d = if i < 1000 { -0.999 + i as f64 * 1e-3 } else { 10f64.powf((i - 2000) as f64 / 333.0) };
-        let g = law.step(d, &mut state);
-        assert_eq!(state, BondState::Intact, "broke at D = {d}");
+        let g = law.step(d, L0, &mut h);
+        assert_eq!(h.state, BondState::Intact, "broke at D = {d}");
         assert_eq!(g, d);
     }
-    assert_eq!(law.step(f64::MAX, &mut state), f64::MAX);
-    assert_eq!(state, BondState::Intact);
+    assert_eq!(law.step(f64::MAX, L0, &mut h), f64::MAX);
+    assert_eq!(h.state, BondState::Intact);
 }
 
 #[test]
 fn step_equals_update_then_force() {
     let laws = [
-        BondLaw::Elastobrittle { beta: Some(1.01) },
-        BondLaw::Elastobrittle { beta: None },
+        BondLaw::Elastobrittle(Elastobrittle { beta: Some(1.01) }),
+        BondLaw::Elastobrittle(Elastobrittle { beta: None }),
         exp_law(0.02, Some(1.0), 10.0),
         exp_law(0.02, None, 3.0),
     ];
@@ -263,11 +270,11 @@ fn step_equals_update_then_force() {
         for s0 in [BondState::Intact, BondState::Broken, BondState::Failed] {
             for i in 0..200 {
                 let d = -0.5 + i as f64 * 0.005;
-                let mut s = s0;
-                let g = law.step(d, &mut s);
-                let s2 = law.update_state(d, s0);
+                let mut s = History::from(s0);
+                let g = law.step(d, L0, &mut s);
+                let s2 = law.update(d, L0, s0.into());
                 assert_eq!(s, s2);
-                assert_eq!(g.to_bits(), law.force_factor(d, s2).to_bits());
+                assert_eq!(g.to_bits(), law.force_factor(d, L0, s2).to_bits());
             }
         }
     }
@@ -275,12 +282,15 @@ fn step_equals_update_then_force() {
 
 #[test]
 fn validation_names_bad_parameters() {
-    assert!(BondLaw::Elastobrittle { beta: Some(0.9) }.validate().unwrap_err().contains("beta"));
-    assert!(BondLaw::Elastobrittle { beta: Some(f64::NAN) }.validate().is_err());
-    assert!(BondLaw::Elastobrittle { beta: None }.validate().is_ok());
+    assert!(BondLaw::Elastobrittle(Elastobrittle { beta: Some(0.9) }).validate().unwrap_err().contains("beta"));
+    assert!(BondLaw::Elastobrittle(Elastobrittle { beta: Some(f64::NAN) }).validate().is_err());
+    assert!(BondLaw::Elastobrittle(Elastobrittle { beta: None }).validate().is_ok());
     assert!(exp_law(0.0, Some(1.0), 10.0).validate().unwrap_err().contains("dc"));
     assert!(exp_law(0.1, Some(-1.0), 10.0).validate().unwrap_err().contains("compression_cap"));
     assert!(exp_law(0.1, Some(1.0), 0.0).validate().unwrap_err().contains("failure_factor"));
+    // Failure must lie past the peak (n = 1).
+    assert!(exp_law(0.1, Some(1.0), 1.0).validate().unwrap_err().contains("failure_factor"));
+    assert!(exp_law(0.1, Some(1.0), 1.0001).validate().is_ok());
     assert!(exp_law(0.1, None, 10.0).validate().is_ok());
     assert_eq!(BondState::from_code(2), Some(BondState::Failed));
     assert_eq!(BondState::from_code(3), None);
@@ -289,26 +299,26 @@ fn validation_names_bad_parameters() {
 #[test]
 fn linear_intact_limit_is_kept() {
     let laws = [
-        BondLaw::Elastobrittle { beta: Some(1.01) },
-        BondLaw::Elastobrittle { beta: None },
+        BondLaw::Elastobrittle(Elastobrittle { beta: Some(1.01) }),
+        BondLaw::Elastobrittle(Elastobrittle { beta: None }),
         exp_law(0.02, Some(1.0), 10.0),
     ];
     for law in laws {
         let Some(t) = law.linear_intact_limit() else {
-            assert!(matches!(law, BondLaw::Exponential { .. }));
+            assert!(matches!(law, BondLaw::Exponential(_)));
             continue;
         };
         for i in 0..=1000 {
             let d = (-0.9 + i as f64 * 0.001).min(t);
-            let mut s = BondState::Intact;
-            assert_eq!(law.step(d, &mut s), d);
-            assert_eq!(s, BondState::Intact);
+            let mut s = History::default();
+            assert_eq!(law.step(d, L0, &mut s), d);
+            assert_eq!(s.state, BondState::Intact);
         }
         // And just past it (when finite), the law does change state.
         if t.is_finite() {
-            let mut s = BondState::Intact;
-            law.step(t + 1e-12, &mut s);
-            assert_eq!(s, BondState::Broken);
+            let mut s = History::default();
+            law.step(t + 1e-12, L0, &mut s);
+            assert_eq!(s.state, BondState::Broken);
         }
     }
 }

@@ -87,7 +87,7 @@ pub struct Layout {
 
 impl Layout {
     /// The layout of model.msh, whose bonds are its 2-node lines in file order (as
-    /// `model_io::from_msh` reads them).
+    /// `chain_files::from_msh` reads them).
     pub fn new(model_mesh: &Mesh) -> Self {
         let node_tags: Vec<usize> = model_mesh.nodes.iter().map(|n| n.tag).collect();
         let bond_tags: Vec<usize> = model_mesh

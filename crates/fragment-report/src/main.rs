@@ -118,7 +118,7 @@ fn run(args: Args) -> Result<(), StageError> {
     drop(text);
     // After an excavation the state holds a part of the model: report on that part.
     let (model_mesh, excavated) = frames::restrict_to_state(model_mesh, &state_mesh);
-    let mut model = model_io::from_msh(&model_mesh, s.thickness).map_err(|e| StageError::input(&args.model, e))?;
+    let mut model = chain_files::from_msh(&model_mesh, s.thickness).map_err(|e| StageError::input(&args.model, e))?;
     if excavated {
         frames::lump_masses(&mut model, &s);
     }

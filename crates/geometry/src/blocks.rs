@@ -43,6 +43,15 @@ pub struct BlockSet {
     pub bodies: Vec<BodyBlocks>,
 }
 
+/// blocks.json's text read and checked against the scenario (every stage that reads
+/// blocks.json reads it here): a JSON error names the key path; see [`check`] for the rest.
+pub fn parse(text: &str, s: &Scenario) -> Result<BlockSet, String> {
+    let de = &mut serde_json::Deserializer::from_str(text);
+    let blocks: BlockSet = serde_path_to_error::deserialize(de).map_err(|e| format!("{}: {}", e.path(), e.inner()))?;
+    check(s, &blocks).map_err(|e| e.to_string())?;
+    Ok(blocks)
+}
+
 /// Make the blocks of every body of a scenario (voronoi-gen).
 pub fn generate(s: &Scenario) -> Result<BlockSet, GeometryError> {
     let mut next_id = 0;

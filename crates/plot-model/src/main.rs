@@ -36,7 +36,7 @@ fn run(args: Args) -> Result<(), StageError> {
     let s = stage::read_scenario(&args.scenario)?;
     let text = stage::read_text(&args.model)?;
     let mesh = msh::read(&text).map_err(|e| StageError::input(&args.model, e))?;
-    let model = model_io::from_msh(&mesh, s.thickness).map_err(|e| StageError::input(&args.model, e))?;
+    let model = chain_files::from_msh(&mesh, s.thickness).map_err(|e| StageError::input(&args.model, e))?;
     let text = stage::read_text(&args.blocks)?;
     let de = &mut serde_json::Deserializer::from_str(&text);
     let blocks: geometry::BlockSet = serde_path_to_error::deserialize(de)

@@ -1,68 +1,34 @@
-//! dynamic.msh and dynamic.json: the model mesh once, then per frame the fields of DESIGN.md
-//! as MSH data blocks (real tag = time, integer tag = frame index, as gmsh numbers steps).
-//! Element data covers every element in file order (meshio reads it by position): cells get
-//! -1 for `state` and 0 for `force`, bonds 0 for `stress`.
+//! dynamic.msh and dynamic.json: the frames streamed into a state file
+//! (`chain_files::state`), and the run's summary.
 
-use msh::{DataBlock, DataSection, Mesh};
-use solve::{ExplicitSolver, SolveError};
+use chain_files::{FrameFields, StateLayout};
+use dvib::{CellStress, Model};
+use explicit::{ExplicitSolver, SolveError};
+use msh::{Format, Mesh};
 use stage::StageError;
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
-/// Element tags of the model's cells and bonds, in model order (= file order).
-pub struct FileLayout {
-    node_tags: Vec<usize>,
-    cell_tags: Vec<usize>,
-    bond_tags: Vec<usize>,
-    /// Per bond its nodes and its (cell, weight) shares of the cell stress, per cell V_c.
+/// What the frames need to compute the cell stress: the model's shares and bond nodes.
+pub struct StressOfFrames {
+    stress: CellStress,
     bond_nodes: Vec<[usize; 2]>,
-    shares: Vec<Vec<(usize, f64)>>,
-    volumes: Vec<f64>,
 }
 
-impl FileLayout {
-    /// `bond_tags`: the element tag of each model bond, model order.
-    pub fn new(model: &dvib::Model, bond_tags: Vec<usize>) -> Self {
-        FileLayout {
-            node_tags: model.node_tags.clone(),
-            cell_tags: model.cells.iter().map(|c| c.tag).collect(),
-            bond_tags,
-            bond_nodes: model.bonds.iter().map(|b| b.nodes).collect(),
-            shares: model.stress_shares(),
-            volumes: model.cells.iter().map(|c| c.volume).collect(),
-        }
+impl StressOfFrames {
+    pub fn new(model: &Model) -> Self {
+        StressOfFrames { stress: CellStress::new(model), bond_nodes: model.bonds.iter().map(|b| b.nodes).collect() }
     }
 
-    /// Virial cell stress (Pa) `(1 / V_c) sum_b w_bc f_b l_b n (x) n`, merged bonds shared by
-    /// their cells (`Model::stress_shares`), as static.msh writes it: [xx, xy, yy] per cell.
-    fn cell_stress(&self, x: &[[f64; 2]], force: &[f64]) -> Vec<[f64; 3]> {
-        let mut sigma = vec![[0.0; 3]; self.volumes.len()];
-        for ((&[i, j], w), &f) in self.bond_nodes.iter().zip(&self.shares).zip(force) {
+    /// The virial cell stress (Pa) at positions `x` (m) with bond forces `force` (N).
+    fn compute(&self, x: &[[f64; 2]], force: &[f64]) -> Vec<[[f64; 2]; 2]> {
+        self.stress.compute(|b| {
+            let [i, j] = self.bond_nodes[b];
             let d = [x[j][0] - x[i][0], x[j][1] - x[i][1]];
-            let l = d[0].hypot(d[1]);
-            if !(l > 0.0) {
-                continue;
-            }
-            let g = f / l;
-            for &(c, weight) in w {
-                sigma[c][0] += weight * g * d[0] * d[0];
-                sigma[c][1] += weight * g * d[0] * d[1];
-                sigma[c][2] += weight * g * d[1] * d[1];
-            }
-        }
-        for (s, v) in sigma.iter_mut().zip(&self.volumes) {
-            for c in s.iter_mut() {
-                *c /= v;
-            }
-        }
-        sigma
+            (d, d[0].hypot(d[1]), force[b])
+        })
     }
-}
-
-/// The element tags of the bonds of a model file, in file (= model) order.
-pub fn bond_tags(mesh: &Mesh) -> Vec<usize> {
-    mesh.elements.iter().filter(|e| e.entity_dim == 1).map(|e| e.tag).collect()
 }
 
 /// The time of each frame: 0, interval, 2 interval, ..., and the end of the run.
@@ -80,6 +46,9 @@ pub struct FrameWriter {
     tmp: PathBuf,
     /// None once finished.
     w: Option<BufWriter<File>>,
+    layout: StateLayout,
+    stress: StressOfFrames,
+    format: Format,
 }
 
 fn io(path: &Path) -> impl Fn(std::io::Error) -> StageError + '_ {
@@ -87,62 +56,38 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> StageError + '_ {
 }
 
 impl FrameWriter {
-    /// Write the mesh (nodes, cells, bonds, groups; no model data) to a temporary file: the
-    /// nodes and elements of the layout only (an excavation removes some), in file order.
-    pub fn create(output: &Path, model_mesh: &Mesh, l: &FileLayout) -> Result<Self, StageError> {
+    /// Writes the state file's mesh (the layout's part of the model mesh) to a temporary file
+    /// beside `output`.
+    pub fn create(
+        output: &Path,
+        model_mesh: &Mesh,
+        layout: StateLayout,
+        stress: StressOfFrames,
+        format: Format,
+    ) -> Result<Self, StageError> {
         let tmp = stage::temporary_beside(output);
         let file = File::create(&tmp).map_err(io(&tmp))?;
         let mut w = BufWriter::with_capacity(1 << 20, file);
-        let nodes: std::collections::HashSet<usize> = l.node_tags.iter().copied().collect();
-        let elements: std::collections::HashSet<usize> = l.cell_tags.iter().chain(&l.bond_tags).copied().collect();
-        let mesh = Mesh {
-            node_data: vec![],
-            element_data: vec![],
-            nodes: model_mesh.nodes.iter().filter(|n| nodes.contains(&n.tag)).cloned().collect(),
-            elements: model_mesh.elements.iter().filter(|e| elements.contains(&e.tag)).cloned().collect(),
-            ..model_mesh.clone()
-        };
-        msh::write(&mesh, &mut w).map_err(io(&tmp))?;
-        Ok(FrameWriter { tmp, w: Some(w) })
+        msh::write_with(&layout.mesh(model_mesh), &mut w, format).map_err(io(&tmp))?;
+        Ok(FrameWriter { tmp, w: Some(w), layout, stress, format })
     }
 
-    /// Append one frame of the solver's current state.
-    pub fn frame(&mut self, l: &FileLayout, s: &ExplicitSolver, index: i64) -> Result<(), StageError> {
-        let t = s.time();
-        let tmp = self.tmp.clone();
+    /// Appends the solver's current state as frame `index`.
+    pub fn frame(&mut self, s: &ExplicitSolver, index: i64) -> Result<(), StageError> {
         let Some(w) = self.w.as_mut() else { return Err(StageError::run("frame after finish")) };
-        let node_vec = |name: &str, v: Vec<[f64; 2]>| {
-            let mut b = DataBlock::new(name, t, index, 3);
-            for (tag, x) in l.node_tags.iter().zip(v) {
-                b.push(*tag, &[x[0], x[1], 0.0]);
-            }
-            b
+        let frame = s.frame();
+        let force = s.bond_forces();
+        let stress = self.stress.compute(&s.positions(), &force);
+        let fields = FrameFields {
+            time: frame.time,
+            index,
+            displacement: &frame.displacement,
+            velocity: &frame.velocity,
+            history: &frame.history,
+            force: &force,
+            stress: &stress,
         };
-        let blocks = [
-            (DataSection::Node, node_vec("displacement", s.displacements())),
-            (DataSection::Node, node_vec("velocity", s.velocities())),
-        ];
-        for (section, b) in &blocks {
-            msh::write_data_block(&mut *w, *section, b).map_err(io(&tmp))?;
-        }
-        let mut state = DataBlock::new("state", t, index, 1);
-        let mut force = DataBlock::new("force", t, index, 1);
-        let mut stress = DataBlock::new("stress", t, index, 9);
-        let forces = s.bond_forces();
-        for (&tag, sig) in l.cell_tags.iter().zip(l.cell_stress(&s.positions(), &forces)) {
-            state.push(tag, &[-1.0]);
-            force.push(tag, &[0.0]);
-            stress.push(tag, &[sig[0], sig[1], 0.0, sig[1], sig[2], 0.0, 0.0, 0.0, 0.0]);
-        }
-        for ((&tag, st), f) in l.bond_tags.iter().zip(s.bond_states()).zip(forces) {
-            state.push(tag, &[st.code() as f64]);
-            force.push(tag, &[f]);
-            stress.push(tag, &[0.0; 9]);
-        }
-        for b in [&state, &force, &stress] {
-            msh::write_data_block(&mut *w, DataSection::Element, b).map_err(io(&tmp))?;
-        }
-        Ok(())
+        chain_files::write_frame(w, &self.layout, &fields, self.format).map_err(io(&self.tmp))
     }
 
     /// Flush and rename the file to `path`.
@@ -164,7 +109,7 @@ impl Drop for FrameWriter {
     }
 }
 
-/// dynamic.json (DESIGN.md keys), plus the energy balance error and, after a failure, why.
+/// dynamic.json (docs/files.md), with the energy balance error and, after a failure, why.
 pub fn summary(
     s: &ExplicitSolver,
     dt: f64,
@@ -175,7 +120,7 @@ pub fn summary(
     failure: Option<&SolveError>,
 ) -> serde_json::Value {
     let history = s.history();
-    let total = |r: &solve::HistoryRecord| r.kinetic + r.strain + r.contact + r.dissipated - r.external_work;
+    let total = |r: &explicit::HistoryRecord| r.kinetic + r.strain + r.contact + r.dissipated - r.external_work;
     // The balance error relative to the largest energy the run held or received.
     let scale =
         history.iter().map(|r| r.kinetic.abs().max(r.strain.abs()).max(r.external_work.abs())).fold(0.0f64, f64::max);
@@ -185,7 +130,6 @@ pub fn summary(
         _ => 0.0,
     };
     let updates = s.steps() as f64 * bonds as f64;
-    let _ = dt;
     serde_json::json!({
         "dt": dt,
         "dt_final": s.dt(),

@@ -1,65 +1,25 @@
 //! static.msh, static.json and the stress picture.
 //!
-//! static.msh holds the model's mesh (nodes, cells, bonds, physical groups; not the model's
-//! own fields, which stay in model.msh) and the *final* state only, as one time step (real
-//! tag = load factor 1, integer tag = the number of load steps): readers that keep one step
-//! per field (meshio keeps the last, `model_io::field` the first) then agree. The history of
-//! the solve is in static.json. Element data covers every element in file order: cells get
-//! -1 for `state` and 0 for `force`, bonds 0 for `stress`.
+//! static.msh is a state file (`chain_files::state`) holding the *final* state only, as one
+//! time step (real tag = load factor 1, integer tag = the number of load steps): readers that
+//! keep one step per field (meshio keeps the last, `chain_files::field` the first) then
+//! agree. The history of the solve is in static.json.
 
 use crate::Component;
-use dvib::{BondLaw, BondState};
-use loads::Loads;
-use msh::{DataBlock, Mesh};
+use chain_files::{FrameFields, StateLayout};
+use dvib::BondLaw;
+use msh::Mesh;
 use report::field_picture::{FieldScene, render_field_png};
 use scenario::Scenario;
+use setup::Loads;
 use stage::StageError;
-use statics::{StaticOptions, StaticSolver, StepRecord, StepTimes};
+use statics::{StaticSolver, StepRecord, StepTimes};
 use std::path::Path;
 
-/// What each element of the file is, in file order.
-#[derive(Clone, Copy)]
-enum Slot {
-    Cell(usize),
-    Bond(usize),
-}
-
-/// Element tags of the file with the model index behind each.
-pub struct Layout {
-    node_tags: Vec<usize>,
-    elements: Vec<(usize, Slot)>,
-}
-
-impl Layout {
-    /// Cells are the 2D elements and bonds the 1D ones, both in file order (as
-    /// `model_io::from_msh` reads them).
-    pub fn new(mesh: &Mesh, model: &dvib::Model) -> Result<Self, String> {
-        let (mut c, mut b) = (0, 0);
-        let mut elements = Vec::with_capacity(mesh.elements.len());
-        for e in &mesh.elements {
-            if e.entity_dim == 2 {
-                elements.push((e.tag, Slot::Cell(c)));
-                c += 1;
-            } else {
-                elements.push((e.tag, Slot::Bond(b)));
-                b += 1;
-            }
-        }
-        if c != model.cells.len() || b != model.bonds.len() {
-            return Err(format!(
-                "{c} cells and {b} bonds in the file, {} and {} in the model",
-                model.cells.len(),
-                model.bonds.len()
-            ));
-        }
-        Ok(Layout { node_tags: model.node_tags.clone(), elements })
-    }
-}
-
-/// The final state's fields.
+/// The final state's fields, in model order.
 pub struct Fields {
     pub displacement: Vec<[f64; 2]>,
-    pub states: Vec<BondState>,
+    pub history: Vec<dvib::History>,
     pub forces: Vec<f64>,
     pub stress: Vec<[[f64; 2]; 2]>,
 }
@@ -68,46 +28,38 @@ impl Fields {
     pub fn of(s: &StaticSolver<BondLaw>) -> Self {
         Fields {
             displacement: s.displacements(),
-            states: s.bond_states().to_vec(),
+            history: s.bond_histories().to_vec(),
             forces: s.bond_forces(),
             // The unmerged model's stress: merged bonds shared by their cells (the owner rule
             // of the `cell` field scatters single-cell values by tens of percent).
-            stress: s.cell_stress_shared(),
+            stress: s.cell_stress(),
         }
     }
 }
 
-/// Write static.msh atomically.
-pub fn write_msh(path: &Path, mesh: &Mesh, l: &Layout, f: &Fields, load_steps: usize) -> Result<(), StageError> {
-    let (t, step) = (1.0, load_steps as i64);
-    let mut out = Mesh { node_data: vec![], element_data: vec![], ..mesh.clone() };
-    let mut disp = DataBlock::new("displacement", t, step, 3);
-    let mut vel = DataBlock::new("velocity", t, step, 3);
-    for (tag, u) in l.node_tags.iter().zip(&f.displacement) {
-        disp.push(*tag, &[u[0], u[1], 0.0]);
-        vel.push(*tag, &[0.0; 3]);
-    }
-    let mut state = DataBlock::new("state", t, step, 1);
-    let mut force = DataBlock::new("force", t, step, 1);
-    let mut stress = DataBlock::new("stress", t, step, 9);
-    for &(tag, slot) in &l.elements {
-        match slot {
-            Slot::Cell(c) => {
-                let s = f.stress[c];
-                state.push(tag, &[-1.0]);
-                force.push(tag, &[0.0]);
-                stress.push(tag, &[s[0][0], s[0][1], 0.0, s[1][0], s[1][1], 0.0, 0.0, 0.0, 0.0]);
-            }
-            Slot::Bond(b) => {
-                state.push(tag, &[f.states[b].code() as f64]);
-                force.push(tag, &[f.forces[b]]);
-                stress.push(tag, &[0.0; 9]);
-            }
-        }
-    }
-    out.node_data = vec![disp, vel];
-    out.element_data = vec![state, force, stress];
-    stage::write_atomic(path, |w| msh::write(&out, w))
+/// Writes static.msh atomically: the model's mesh and the final state as one frame (real
+/// tag = load factor 1, integer tag = the number of load steps).
+pub fn write_msh(
+    path: &Path,
+    mesh: &Mesh,
+    layout: &StateLayout,
+    f: &Fields,
+    load_steps: usize,
+) -> Result<(), StageError> {
+    let velocity = vec![[0.0; 2]; f.displacement.len()];
+    let frame = FrameFields {
+        time: 1.0,
+        index: load_steps as i64,
+        displacement: &f.displacement,
+        velocity: &velocity,
+        history: &f.history,
+        force: &f.forces,
+        stress: &f.stress,
+    };
+    stage::write_atomic(path, |mut w| {
+        msh::write(&layout.mesh(mesh), &mut w)?;
+        chain_files::write_frame(&mut w, layout, &frame, msh::Format::Ascii)
+    })
 }
 
 /// The force of every `boundary` rule at the current load factor (N): for `fix` the sum of
@@ -155,14 +107,8 @@ fn times_json(t: &StepTimes) -> serde_json::Value {
 }
 
 /// static.json: the run's parameters, one entry per load step, and totals.
-pub fn summary(
-    s: &Scenario,
-    solver: &StaticSolver<BondLaw>,
-    loads: &Loads,
-    options: &StaticOptions,
-    steps: &[(StepRecord, Vec<serde_json::Value>)],
-    wall: f64,
-) -> serde_json::Value {
+pub fn summary(s: &Scenario, solved: &crate::Solved, wall: f64) -> serde_json::Value {
+    let (solver, loads, options, steps) = (&solved.solver, &solved.loads, &solved.options, &solved.steps);
     let (free, nnz) = solver.system_size();
     let model = solver.model();
     let mut total = StepTimes::default();
@@ -239,9 +185,8 @@ pub fn picture(
     steps: &[(StepRecord, Vec<serde_json::Value>)],
 ) -> Result<Vec<u8>, report::picture::PictureError> {
     let model = solver.model();
-    let _ = f;
-    let shared = solver.cell_stress_shared();
-    let raw: Vec<f64> = shared
+    let raw: Vec<f64> = f
+        .stress
         .iter()
         .map(|t| match component {
             Component::Mean => 0.5 * (t[0][0] + t[1][1]),

@@ -59,6 +59,20 @@ pub fn read_scenario(path: &Path) -> Result<scenario::Scenario, StageError> {
     scenario::parse(&text).map_err(|e| StageError::input(path, e))
 }
 
+/// Read an MSH 4.1 file (ASCII or binary); a missing, unreadable or invalid file is an input
+/// error naming the line or section.
+pub fn read_msh(path: &Path) -> Result<msh::Mesh, StageError> {
+    let bytes = fs::read(path).map_err(|e| StageError::input(path, format!("cannot read: {e}")))?;
+    msh::read_bytes(&bytes).map_err(|e| StageError::input(path, e))
+}
+
+/// Write a JSON document atomically, pretty-printed with a final newline.
+pub fn write_json_atomic(path: &Path, value: &serde_json::Value) -> Result<(), StageError> {
+    let mut text = serde_json::to_string_pretty(value).map_err(StageError::run)?;
+    text.push('\n');
+    write_bytes_atomic(path, text.as_bytes())
+}
+
 /// Write `path` atomically: the content goes to a temporary file beside it, which is renamed
 /// over `path` only once fully written, so a failed or killed stage leaves no half-written
 /// output for make to take as up to date.

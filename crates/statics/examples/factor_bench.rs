@@ -78,7 +78,7 @@ fn run(nx: usize, with_lu: bool) -> Row {
     for i in 0..nx {
         fixed.push(FixedDof { node: i, component: 1 }); // ymin: y
     }
-    let laws = vec![BondLaw::Elastobrittle { beta: None }; 2];
+    let laws = vec![BondLaw::Elastobrittle(dvib::Elastobrittle { beta: None }); 2];
     let t = Instant::now();
     let mut solver = StaticSolver::new(model, laws, &fixed, load).expect("a supported plate");
     let build = t.elapsed().as_secs_f64();

@@ -15,7 +15,7 @@
 //! free components, relative to the whole load vector at that level).
 //!
 //! Breakage: after a converged level the bond states are updated (irreversibly, through
-//! [`BondPotential::update_state`]); if any bond broke (or failed), the same level is solved
+//! [`dvib::BondPotential::update`]); if any bond broke (or failed), the same level is solved
 //! again, until none breaks. Each such solve is a *round* of the step.
 //!
 //! No I/O here: the `solve-static` stage reads the files and writes the results.
@@ -36,20 +36,4 @@ pub use newton::{LineSearch, Round, StaticOptions, StaticSolver, StepRecord, Ste
 pub use supports::{check_supports, components};
 pub use system::System;
 
-use dvib::BondKind;
-
-/// The law slot of a bond: `2 * material + kind` (materials in the scenario's sorted-name
-/// order; kind 0 intra, 1 inter). The same rule as the dynamic stage's.
-pub fn law_slot(material: usize, kind: BondKind) -> usize {
-    2 * material + kind as usize
-}
-
-/// A displacement component held at zero (a roller when only one component of a node is
-/// fixed).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub struct FixedDof {
-    /// Node index (into `Model::nodes`).
-    pub node: usize,
-    /// 0 for x, 1 for y.
-    pub component: usize,
-}
+pub use dvib::{FixedDof, law_slot};

@@ -5,7 +5,7 @@ use crate::linear::{LinearSolver, LinearTimes, Method};
 use crate::supports::check_supports;
 use crate::system::{Bonds, FIXED, System, reference_lengths};
 use crate::{FixedDof, law_slot};
-use dvib::{BondPotential, BondState, Model};
+use dvib::{BondPotential, BondState, History, Model};
 use std::time::Instant;
 
 /// Backtracking on the residual norm: the step `alpha du` is accepted when
@@ -127,7 +127,7 @@ pub struct StaticSolver<L: BondPotential> {
     /// Reference load R at load factor 1, per global dof (N).
     load: Vec<f64>,
     u: Vec<f64>,
-    states: Vec<BondState>,
+    states: Vec<History>,
     sys: System,
     lin: LinearSolver,
     values: Vec<f64>,
@@ -193,7 +193,7 @@ impl<L: BondPotential> StaticSolver<L> {
         let size = (hi[0] - lo[0]).hypot(hi[1] - lo[1]);
         let nnz = sys.nonzeros();
         Ok(StaticSolver {
-            states: vec![BondState::Intact; model.bonds.len()],
+            states: vec![History::default(); model.bonds.len()],
             u: vec![0.0; 2 * n],
             f_int: vec![0.0; 2 * n],
             values: vec![0.0; nnz],
@@ -259,15 +259,18 @@ impl<L: BondPotential> StaticSolver<L> {
             {
                 let bonds = Bonds { model: &self.model, laws: &self.laws, law: &self.law, ref_len: &self.ref_len };
                 for b in 0..self.states.len() {
-                    let d = bonds.eval(b, &self.u, self.states[b]).d;
-                    let new = self.laws[self.law[b] as usize].update_state(d, self.states[b]);
-                    if new != self.states[b] {
-                        match new {
+                    let (old, l0) = (self.states[b], self.model.bonds[b].l0);
+                    let d = bonds.eval(b, &self.u, old).d;
+                    let new = self.laws[self.law[b] as usize].update(d, l0, old);
+                    // A new round only when a bond leaves the intact state: a history value
+                    // that grows (a joint past its peak) changes no force at this strain.
+                    if new.state != old.state {
+                        match new.state {
                             BondState::Failed => failed += 1,
                             _ => broken += 1,
                         }
-                        self.states[b] = new;
                     }
+                    self.states[b] = new;
                 }
             }
             times.residual += t.elapsed().as_secs_f64();
@@ -310,7 +313,7 @@ impl<L: BondPotential> StaticSolver<L> {
     }
 
     fn broken_so_far(&self) -> usize {
-        self.states.iter().filter(|s| !s.is_intact()).count()
+        self.states.iter().filter(|s| !s.state.is_intact()).count()
     }
 
     fn newton(
@@ -455,9 +458,14 @@ impl<L: BondPotential> StaticSolver<L> {
         self.u.chunks_exact(2).map(|c| [c[0], c[1]]).collect()
     }
 
-    /// Bond states, in model order.
-    pub fn bond_states(&self) -> &[BondState] {
+    /// Bond histories (state and law value), in model order.
+    pub fn bond_histories(&self) -> &[History] {
         &self.states
+    }
+
+    /// Bond states, in model order.
+    pub fn bond_states(&self) -> Vec<BondState> {
+        self.states.iter().map(|h| h.state).collect()
     }
 
     /// Bond forces (N, tension positive), in model order.
@@ -496,62 +504,14 @@ impl<L: BondPotential> StaticSolver<L> {
             .collect()
     }
 
-    /// Virial stress of every cell (Pa), `sigma_c = (1 / V_c) sum f l n (x) n` over the bonds
-    /// the cell owns (a merged bond counts in its owning cell), in the current configuration.
+    /// The virial stress of every cell (Pa) in the current configuration, merged bonds shared
+    /// by their cells ([`dvib::CellStress`]).
     pub fn cell_stress(&self) -> Vec<[[f64; 2]; 2]> {
-        let index: std::collections::HashMap<usize, usize> =
-            self.model.cells.iter().enumerate().map(|(i, c)| (c.tag, i)).collect();
-        let mut out = vec![[[0.0; 2]; 2]; self.model.cells.len()];
-        let b = self.bonds();
-        for (i, bond) in self.model.bonds.iter().enumerate() {
-            let Some(&c) = index.get(&bond.cell) else { continue };
-            let e = b.eval(i, &self.u, self.states[i]);
-            let g = e.f / e.l;
-            for p in 0..2 {
-                for q in 0..2 {
-                    out[c][p][q] += g * e.dx[p] * e.dx[q];
-                }
-            }
-        }
-        for (s, c) in out.iter_mut().zip(&self.model.cells) {
-            for row in s.iter_mut() {
-                for v in row.iter_mut() {
-                    *v /= c.volume;
-                }
-            }
-        }
-        out
-    }
-
-    /// Virial cell stress (Pa) with every merged bond shared by the cells that hold its node
-    /// pair, in proportion to their stiffness shares `V_c / N_c` (exact where the cells have
-    /// the same modulus): the stress of the unmerged model. The owner rule of
-    /// [`StaticSolver::cell_stress`] (the file contract) puts a merged bond's whole force in
-    /// one of its two cells, which scatters single-cell values by tens of percent; this one
-    /// is smooth. A node pair with several bonds (not merged) keeps the owner rule.
-    pub fn cell_stress_shared(&self) -> Vec<[[f64; 2]; 2]> {
-        let shares = self.model.stress_shares();
-        let mut out = vec![[[0.0; 2]; 2]; self.model.cells.len()];
         let ev = self.bonds();
-        for (i, w) in shares.iter().enumerate() {
-            let e = ev.eval(i, &self.u, self.states[i]);
-            let g = e.f / e.l;
-            for &(c, weight) in w {
-                for p in 0..2 {
-                    for q in 0..2 {
-                        out[c][p][q] += weight * g * e.dx[p] * e.dx[q];
-                    }
-                }
-            }
-        }
-        for (s, c) in out.iter_mut().zip(&self.model.cells) {
-            for row in s.iter_mut() {
-                for v in row.iter_mut() {
-                    *v /= c.volume;
-                }
-            }
-        }
-        out
+        dvib::CellStress::new(&self.model).compute(|b| {
+            let e = ev.eval(b, &self.u, self.states[b]);
+            (e.dx, e.l, e.f)
+        })
     }
 
     /// Set the displacements (m) of every node; fixed components are set to zero.

@@ -9,7 +9,7 @@
 //! (PHYSICS.md section 4) into the pattern's value array through positions computed once.
 
 use crate::error::StaticError;
-use dvib::{BondPotential, BondState, Model};
+use dvib::{BondPotential, History, Model};
 
 /// No equation: a fixed component.
 pub(crate) const FIXED: u32 = u32::MAX;
@@ -174,7 +174,7 @@ impl<L: BondPotential> Bonds<'_, L> {
     /// strains of statics (1e-4) the difference of two nearly equal lengths would lose four
     /// digits, and the Newton residual would stall near 1e-11 of the load instead of 1e-15.
     #[inline]
-    pub fn eval(&self, b: usize, u: &[f64], state: BondState) -> BondEval {
+    pub fn eval(&self, b: usize, u: &[f64], state: History) -> BondEval {
         let bond = &self.model.bonds[b];
         let [i, j] = bond.nodes;
         let (pi, pj) = (self.model.nodes[i], self.model.nodes[j]);
@@ -191,7 +191,7 @@ impl<L: BondPotential> Bonds<'_, L> {
 
     /// Internal forces `F_int(u)` at every global dof (N). Errors on a zero-length bond or a
     /// non-finite force (the bond index).
-    pub fn internal_forces(&self, u: &[f64], states: &[BondState], out: &mut [f64]) -> Result<(), usize> {
+    pub fn internal_forces(&self, u: &[f64], states: &[History], out: &mut [f64]) -> Result<(), usize> {
         out.fill(0.0);
         for b in 0..self.model.bonds.len() {
             let e = self.eval(b, u, states[b]);
@@ -213,7 +213,7 @@ impl<L: BondPotential> Bonds<'_, L> {
         &self,
         sys: &System,
         u: &[f64],
-        states: &[BondState],
+        states: &[History],
         forces: &mut [f64],
         values: &mut [f64],
     ) -> Result<(), usize> {

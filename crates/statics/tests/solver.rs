@@ -50,7 +50,10 @@ fn rollers(m: &Model) -> Vec<FixedDof> {
 }
 
 fn laws() -> Vec<BondLaw> {
-    vec![BondLaw::Elastobrittle { beta: Some(1.0005) }, BondLaw::Exponential { dc: 1e-3, cap: None, failure: 10.0 }]
+    vec![
+        BondLaw::Elastobrittle(dvib::Elastobrittle { beta: Some(1.0005) }),
+        BondLaw::Exponential(dvib::Exponential { dc: 1e-3, cap: None, failure: 10.0 }),
+    ]
 }
 
 /// The assembled tangent equals the derivative of the assembled internal forces, to 1e-6 of
@@ -191,10 +194,10 @@ fn breakage_is_irreversible_and_broken_bonds_still_push() {
         bonds: vec![bond(0), bond(1)],
     };
     let laws = vec![
-        BondLaw::Elastobrittle { beta: Some(1.001) },
-        BondLaw::Elastobrittle { beta: Some(1.001) },
-        BondLaw::Elastobrittle { beta: None },
-        BondLaw::Elastobrittle { beta: None },
+        BondLaw::Elastobrittle(dvib::Elastobrittle { beta: Some(1.001) }),
+        BondLaw::Elastobrittle(dvib::Elastobrittle { beta: Some(1.001) }),
+        BondLaw::Elastobrittle(dvib::Elastobrittle { beta: None }),
+        BondLaw::Elastobrittle(dvib::Elastobrittle { beta: None }),
     ];
     let fixed =
         [FixedDof { node: 0, component: 0 }, FixedDof { node: 0, component: 1 }, FixedDof { node: 1, component: 1 }];

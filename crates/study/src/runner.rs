@@ -66,7 +66,7 @@ impl Run {
 
     pub fn model(&self, thickness: f64) -> Result<dvib::Model> {
         let m = self.msh("model.msh")?;
-        model_io::from_msh(&m, thickness).map_err(|e| anyhow::anyhow!("model.msh: {e}"))
+        chain_files::from_msh(&m, thickness).map_err(|e| anyhow::anyhow!("model.msh: {e}"))
     }
 
     /// Total wall time of the named stages (s).

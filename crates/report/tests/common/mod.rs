@@ -27,7 +27,7 @@ pub fn small() -> Small {
     let dir = root().join("data/golden/small");
     let text = std::fs::read_to_string(dir.join("model.msh")).expect("data/golden/small/model.msh");
     let mesh = msh::read(&text).expect("model.msh reads");
-    let model = model_io::from_msh(&mesh, 1.0).expect("model.msh is a model");
+    let model = chain_files::from_msh(&mesh, 1.0).expect("model.msh is a model");
     let blocks = (model.block.iter().copied().max().unwrap_or(-1) + 1) as usize;
     Small { dir, mesh, model, blocks }
 }

@@ -1,0 +1,298 @@
+//! State files, static.msh and dynamic.msh (docs/files.md): the one writer and reader of the
+//! frames every stage exchanges.
+//!
+//! A state file holds the model's mesh as model.msh lists it (its nodes, cells and bonds, and
+//! their physical groups; not the model's own fields, which stay in model.msh), restricted to
+//! what remains of the model (an excavation removes cells, bonds and nodes), then one frame
+//! per time step: real tag = time (s), integer tag = frame index. Per frame:
+//! - node data [`DISPLACEMENT`] (m) and [`VELOCITY`] (m/s), 3 components (z = 0 in 2D);
+//! - element data on every element in file order (meshio assigns element data by position):
+//!   [`STATE`] (bonds 0 intact, 1 broken, 2 failed; cells -1), [`FORCE`] (bonds, N, tension
+//!   positive; cells 0) and [`STRESS`] (cells, 9 components, Pa; bonds 0).
+
+use std::collections::HashSet;
+use std::io::{self, Write};
+
+use dvib::{BondState, History};
+use msh::{DataBlock, DataSection, Format, Mesh, TagIndex};
+
+/// Node field: displacement from the reference position (m).
+pub const DISPLACEMENT: &str = "displacement";
+/// Node field: velocity (m/s).
+pub const VELOCITY: &str = "velocity";
+/// Element field: bond state (0 intact, 1 broken, 2 failed; -1 on cells).
+pub const STATE: &str = "state";
+/// Element field: bond force (N, tension positive; 0 on cells).
+pub const FORCE: &str = "force";
+/// Element field: cell stress (Pa, 9 components, tension positive; 0 on bonds).
+pub const STRESS: &str = "stress";
+
+/// Which of a model file's nodes and elements a state holds, in model order: node tags per
+/// model node, element tags per model cell and per model bond.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StateLayout {
+    pub node_tags: Vec<usize>,
+    pub cell_tags: Vec<usize>,
+    pub bond_tags: Vec<usize>,
+}
+
+impl StateLayout {
+    /// The layout of a model read from `model_mesh` by [`crate::from_msh`]: its nodes in file
+    /// order, its cells (the 2D elements) and bonds (the 1D ones) in file order.
+    pub fn of_model_file(model_mesh: &Mesh) -> Self {
+        let tags = |dim: i32| model_mesh.elements.iter().filter(|e| e.entity_dim == dim).map(|e| e.tag).collect();
+        StateLayout {
+            node_tags: model_mesh.nodes.iter().map(|n| n.tag).collect(),
+            cell_tags: tags(2),
+            bond_tags: tags(1),
+        }
+    }
+
+    /// What remains after a removal (an excavation) of the model this layout is of.
+    pub fn after(&self, removal: &dvib::remove::Removal) -> Self {
+        StateLayout {
+            node_tags: removal.node_of.iter().map(|&i| self.node_tags[i]).collect(),
+            cell_tags: removal.model.cells.iter().map(|c| c.tag).collect(),
+            bond_tags: removal.bond_of.iter().map(|&b| self.bond_tags[b]).collect(),
+        }
+    }
+
+    /// The state file's mesh: `model_mesh` restricted to this layout's nodes and elements,
+    /// without data.
+    pub fn mesh(&self, model_mesh: &Mesh) -> Mesh {
+        let nodes: HashSet<usize> = self.node_tags.iter().copied().collect();
+        let elements: HashSet<usize> = self.cell_tags.iter().chain(&self.bond_tags).copied().collect();
+        Mesh {
+            node_data: vec![],
+            element_data: vec![],
+            nodes: model_mesh.nodes.iter().filter(|n| nodes.contains(&n.tag)).cloned().collect(),
+            elements: model_mesh.elements.iter().filter(|e| elements.contains(&e.tag)).cloned().collect(),
+            ..model_mesh.clone()
+        }
+    }
+}
+
+/// The fields of one frame, in model order, as a stage writes them.
+pub struct FrameFields<'a> {
+    /// Time (s) and frame index.
+    pub time: f64,
+    pub index: i64,
+    /// Per node (m, m/s).
+    pub displacement: &'a [[f64; 2]],
+    pub velocity: &'a [[f64; 2]],
+    /// Per bond.
+    pub history: &'a [History],
+    /// Per bond (N).
+    pub force: &'a [f64],
+    /// Per cell (Pa).
+    pub stress: &'a [[[f64; 2]; 2]],
+}
+
+/// Appends one frame to a state file whose mesh is `layout.mesh(..)`.
+pub fn write_frame(mut w: impl Write, layout: &StateLayout, f: &FrameFields, format: Format) -> io::Result<()> {
+    let (t, k) = (f.time, f.index);
+    let node_vec = |name: &str, v: &[[f64; 2]]| {
+        let mut b = DataBlock::new(name, t, k, 3);
+        for (tag, x) in layout.node_tags.iter().zip(v) {
+            b.push(*tag, &[x[0], x[1], 0.0]);
+        }
+        b
+    };
+    for b in [node_vec(DISPLACEMENT, f.displacement), node_vec(VELOCITY, f.velocity)] {
+        msh::write_data_block_with(&mut w, DataSection::Node, &b, format)?;
+    }
+    let mut state = DataBlock::new(STATE, t, k, 1);
+    let mut force = DataBlock::new(FORCE, t, k, 1);
+    let mut stress = DataBlock::new(STRESS, t, k, 9);
+    for (&tag, s) in layout.cell_tags.iter().zip(f.stress) {
+        state.push(tag, &[-1.0]);
+        force.push(tag, &[0.0]);
+        stress.push(tag, &[s[0][0], s[0][1], 0.0, s[1][0], s[1][1], 0.0, 0.0, 0.0, 0.0]);
+    }
+    for ((&tag, h), &fb) in layout.bond_tags.iter().zip(f.history).zip(f.force) {
+        state.push(tag, &[h.state.code() as f64]);
+        force.push(tag, &[fb]);
+        stress.push(tag, &[0.0; 9]);
+    }
+    for b in [&state, &force, &stress] {
+        msh::write_data_block_with(&mut w, DataSection::Element, b, format)?;
+    }
+    Ok(())
+}
+
+/// A frame read back, in model order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StateFrame {
+    /// The frame index (integer tag) and its time (s).
+    pub index: i64,
+    pub time: f64,
+    /// Per node (m, m/s).
+    pub displacement: Vec<[f64; 2]>,
+    pub velocity: Vec<[f64; 2]>,
+    /// Per bond.
+    pub history: Vec<History>,
+}
+
+impl StateFrame {
+    /// The bond states.
+    pub fn states(&self) -> Vec<BondState> {
+        self.history.iter().map(|h| h.state).collect()
+    }
+}
+
+/// Reads the frames of a state file against a layout (the model the state is of). Every check
+/// names what is wrong; the caller adds the file name.
+pub struct StateReader<'a> {
+    layout: &'a StateLayout,
+    state: &'a Mesh,
+    node_index: TagIndex,
+    element_index: TagIndex,
+    /// Per element of the state file, its bond index (usize::MAX for cells).
+    bond_of_element: Vec<usize>,
+}
+
+impl<'a> StateReader<'a> {
+    /// Checks that `state` holds the layout's mesh: the same node tags, and every bond of the
+    /// layout as an element with the same two nodes as in `model_mesh`.
+    pub fn new(layout: &'a StateLayout, model_mesh: &Mesh, state: &'a Mesh) -> Result<Self, String> {
+        let node_index = state.node_index();
+        if state.nodes.len() != layout.node_tags.len() || layout.node_tags.iter().any(|t| node_index.get(*t).is_none())
+        {
+            return Err(format!(
+                "holds {} nodes, but the model has {}: it is not a state of this model",
+                state.nodes.len(),
+                layout.node_tags.len()
+            ));
+        }
+        let element_index = state.element_index();
+        let model_elements = model_mesh.element_index();
+        let mut bond_of_element = vec![usize::MAX; state.elements.len()];
+        for (b, &t) in layout.bond_tags.iter().enumerate() {
+            let want = model_elements.get(t).map(|e| &model_mesh.elements[e].nodes);
+            match element_index.get(t) {
+                Some(e) if Some(&state.elements[e].nodes) == want => bond_of_element[e] = b,
+                Some(_) => {
+                    return Err(format!(
+                        "element {t} joins other nodes than bond {t} of the model: it is not a state of this model"
+                    ));
+                }
+                None => {
+                    return Err(format!(
+                        "has no element {t}, a bond of the model ({} elements, the model has {}): it is not a state \
+                         of this model",
+                        state.elements.len(),
+                        model_mesh.elements.len()
+                    ));
+                }
+            }
+        }
+        let node_index = TagIndex::new(layout.node_tags.iter().copied());
+        Ok(StateReader { layout, state, node_index, element_index, bond_of_element })
+    }
+
+    /// The frames: the distinct integer tags of the `state` blocks, ascending, with the time
+    /// of each.
+    pub fn frames(&self) -> Result<Vec<(i64, f64)>, String> {
+        frame_list(self.state)
+    }
+
+    /// The fields of frame `index`.
+    pub fn frame(&self, index: i64) -> Result<StateFrame, String> {
+        let s = block(&self.state.element_data, STATE, index, "ElementData")?;
+        let u = block(&self.state.node_data, DISPLACEMENT, index, "NodeData")?;
+        let v = block(&self.state.node_data, VELOCITY, index, "NodeData")?;
+        Ok(StateFrame {
+            index,
+            time: s.time,
+            displacement: self.node_vectors(u, index)?,
+            velocity: self.node_vectors(v, index)?,
+            history: self.bond_states(s, index)?.into_iter().map(History::from).collect(),
+        })
+    }
+
+    /// The last frame.
+    pub fn last_frame(&self) -> Result<StateFrame, String> {
+        let frames = self.frames()?;
+        let &(index, _) = frames.last().ok_or("no frame")?;
+        self.frame(index)
+    }
+
+    fn node_vectors(&self, b: &DataBlock, index: i64) -> Result<Vec<[f64; 2]>, String> {
+        if b.components < 2 {
+            return Err(format!("\"{}\" at frame {index} has {} components, expected 3", b.name, b.components));
+        }
+        let n = self.layout.node_tags.len();
+        let mut out = vec![[f64::NAN; 2]; n];
+        let mut seen = vec![false; n];
+        for (tag, v) in b.iter() {
+            let i = self.node_index.get(tag).ok_or_else(|| {
+                format!("\"{}\" at frame {index} names node {tag}, which the model does not have", b.name)
+            })?;
+            if !(v[0].is_finite() && v[1].is_finite()) {
+                return Err(format!("\"{}\" at frame {index} is not finite at node {tag}", b.name));
+            }
+            out[i] = [v[0], v[1]];
+            seen[i] = true;
+        }
+        if let Some(i) = seen.iter().position(|s| !s) {
+            return Err(format!(
+                "\"{}\" at frame {index} has {} entries but the model has {n} nodes (no value for node {})",
+                b.name,
+                b.len(),
+                self.layout.node_tags[i]
+            ));
+        }
+        Ok(out)
+    }
+
+    fn bond_states(&self, b: &DataBlock, index: i64) -> Result<Vec<BondState>, String> {
+        if b.components != 1 {
+            return Err(format!("\"state\" at frame {index} has {} components, expected 1", b.components));
+        }
+        let mut out = vec![None; self.layout.bond_tags.len()];
+        for (tag, v) in b.iter() {
+            let e = self.element_index.get(tag).ok_or_else(|| {
+                format!("\"state\" at frame {index} names element {tag}, which the model does not have")
+            })?;
+            let bond = self.bond_of_element[e];
+            if bond == usize::MAX {
+                continue; // a cell: -1
+            }
+            let x = v[0];
+            let code = if x == 0.0 || x == 1.0 || x == 2.0 { BondState::from_code(x as u8) } else { None };
+            out[bond] = Some(
+                code.ok_or_else(|| format!("\"state\" at frame {index} is {x} on bond {tag}, expected 0, 1 or 2"))?,
+            );
+        }
+        if let Some(k) = out.iter().position(Option::is_none) {
+            return Err(format!(
+                "\"state\" at frame {index} has no value for bond {} (the model has {} bonds)",
+                self.layout.bond_tags[k],
+                self.layout.bond_tags.len()
+            ));
+        }
+        Ok(out.into_iter().flatten().collect())
+    }
+}
+
+fn block<'a>(blocks: &'a [DataBlock], name: &str, index: i64, section: &str) -> Result<&'a DataBlock, String> {
+    blocks
+        .iter()
+        .find(|b| b.name == name && b.step == index)
+        .ok_or_else(|| format!("frame {index} has no ${section} \"{name}\""))
+}
+
+/// The frames of a state file: the distinct integer tags of its `state` blocks, ascending,
+/// with the time of each.
+pub fn frame_list(state: &Mesh) -> Result<Vec<(i64, f64)>, String> {
+    let mut frames: Vec<(i64, f64)> =
+        state.element_data.iter().filter(|b| b.name == STATE).map(|b| (b.step, b.time)).collect();
+    if frames.is_empty() {
+        return Err(
+            "no $ElementData \"state\": not a state file (solve-static and solve-dynamic write one per frame)".into()
+        );
+    }
+    frames.sort_by_key(|f| f.0);
+    frames.dedup_by_key(|f| f.0);
+    Ok(frames)
+}

@@ -1,0 +1,129 @@
+//! The inter-block exponential cohesion (the paper's Eq. 6, from Zhang's VIB work; the cap and
+//! the failure strain are ours; docs/physics.md, section 3).
+
+use super::{BondPotential, BondState, History};
+
+/// `g = D exp(-D / dc)`: peak `dc / e` at `D = dc`, cohesive energy `dc^2` (normalised). Below
+/// `D = -m dc` the force continues linearly with its tangent there, `e^m (1 + m)` (C1);
+/// failed once `D >= n dc`, after which `g = g(min(D, 0))`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Exponential {
+    /// `dc = B - 1`, the strain at the force peak (dimensionless, > 0).
+    pub dc: f64,
+    /// Compression cap `m` in units of `dc` (in [0, 700], default 1); `None` keeps the pure
+    /// exponential, which has no stable time step bound.
+    pub cap: Option<f64>,
+    /// Failure factor `n` in units of `dc` (> 1, default 10).
+    pub failure: f64,
+}
+
+impl Exponential {
+    /// Intact-branch normalised force.
+    #[inline]
+    fn g(&self, d: f64) -> f64 {
+        let dc = self.dc;
+        if let Some(m) = self.cap {
+            let dcap = -m * dc;
+            if d < dcap {
+                let em = m.exp();
+                return dcap * em + em * (1.0 + m) * (d - dcap);
+            }
+        }
+        d * (-d / dc).exp()
+    }
+
+    #[inline]
+    fn dg(&self, d: f64) -> f64 {
+        let dc = self.dc;
+        if let Some(m) = self.cap
+            && d < -m * dc
+        {
+            return m.exp() * (1.0 + m);
+        }
+        let x = d / dc;
+        (-x).exp() * (1.0 - x)
+    }
+
+    /// Pure exponential energy `dc^2 (1 - e^{-x} (1 + x))`, `x = D / dc`, without the
+    /// cancellation of the closed form at small `x`.
+    #[inline]
+    fn g_energy_pure(&self, d: f64) -> f64 {
+        let dc = self.dc;
+        let x = d / dc;
+        let e = if x.abs() < 0.05 {
+            // sum_{n>=2} (-1)^n (n - 1) x^n / n!, truncated after n = 11 (error < 1e-17 rel).
+            let mut term = x * x / 2.0; // x^n / n! at n = 2
+            let mut sum = term;
+            for n in 3..=11 {
+                term *= -x / n as f64;
+                sum += (n - 1) as f64 * term;
+            }
+            sum
+        } else {
+            -(-x).exp_m1() - x * (-x).exp()
+        };
+        dc * dc * e
+    }
+
+    #[inline]
+    fn big_g(&self, d: f64) -> f64 {
+        if let Some(m) = self.cap {
+            let dcap = -m * self.dc;
+            if d < dcap {
+                let em = m.exp();
+                let s = d - dcap;
+                return self.g_energy_pure(dcap) + dcap * em * s + 0.5 * em * (1.0 + m) * s * s;
+            }
+        }
+        self.g_energy_pure(d)
+    }
+
+    #[inline]
+    fn branch(d: f64, state: BondState) -> f64 {
+        if state.is_intact() { d } else { d.min(0.0) }
+    }
+}
+
+impl BondPotential for Exponential {
+    #[inline]
+    fn update(&self, d: f64, _l0: f64, h: History) -> History {
+        if h.state.is_intact() && d >= self.failure * self.dc { History { state: BondState::Failed, ..h } } else { h }
+    }
+
+    #[inline]
+    fn force_factor(&self, d: f64, _l0: f64, h: History) -> f64 {
+        self.g(Self::branch(d, h.state))
+    }
+
+    #[inline]
+    fn tangent_factor(&self, d: f64, _l0: f64, h: History) -> f64 {
+        if !h.state.is_intact() && d >= 0.0 { 0.0 } else { self.dg(d) }
+    }
+
+    #[inline]
+    fn energy_factor(&self, d: f64, _l0: f64, h: History) -> f64 {
+        self.big_g(Self::branch(d, h.state))
+    }
+
+    #[inline]
+    fn max_tangent_factor(&self) -> Option<f64> {
+        self.cap.map(|m| m.exp() * (1.0 + m))
+    }
+
+    fn validate(&self) -> Result<(), String> {
+        if !(self.dc.is_finite() && self.dc > 0.0) {
+            return Err(format!("B - 1 (dc) must be a finite number > 0, got {}", self.dc));
+        }
+        if let Some(m) = self.cap {
+            // e^m overflows past m ~ 709; anything near that is not a cap.
+            if !(m.is_finite() && (0.0..=700.0).contains(&m)) {
+                return Err(format!("compression_cap must be in [0, 700] (or null), got {m}"));
+            }
+        }
+        // Failure must lie past the force peak (n = 1), or the law has no softening branch.
+        if !(self.failure.is_finite() && self.failure > 1.0) {
+            return Err(format!("failure_factor must be a finite number > 1, got {}", self.failure));
+        }
+        Ok(())
+    }
+}

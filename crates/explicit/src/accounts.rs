@@ -1,0 +1,296 @@
+//! Energy accounts, the history records and the watchdog (docs/physics.md, sections 4 and 6).
+//!
+//! Kinetic and strain energy are evaluated at each record; the work of the constant loads
+//! (gravity, nodal forces) is `sum F . (u - u_start)`, which is what the trapezoid rule on
+//! force . displacement increments telescopes to for constant forces; the reactions of
+//! prescribed-velocity DOFs are integrated by the trapezoid rule per step. Damping, friction
+//! and fracture are accumulated by the passes that cause them. The watchdog checks the
+//! balance every `check_interval` steps and keeps the last state it accepted.
+
+use std::sync::atomic::Ordering::Relaxed;
+
+use dvib::BondPotential;
+use rayon::prelude::*;
+
+use crate::energy::{Energies, HistoryRecord};
+use crate::error::SolveError;
+use crate::kernel::{self, Damping};
+use crate::options::StableDt;
+use crate::solver::{Clock, ExplicitSolver, NODE_CHUNK};
+
+/// Accumulated accounts (J) and counters.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct Accounts {
+    pub damping: f64,
+    pub friction: f64,
+    pub fracture: f64,
+    pub reaction_work: f64,
+    pub broken_intra: u64,
+    pub failed_inter: u64,
+}
+
+/// The last state the watchdog accepted (internal order): everything a restore needs to
+/// stand exactly where the run stood then.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Snapshot {
+    pub clock: Option<Clock>,
+    pub damping: Option<Damping>,
+    pub x: Vec<[f64; 2]>,
+    pub v: Vec<[f64; 2]>,
+    /// Incidence history bytes and values.
+    pub state: Vec<u8>,
+    pub value: Vec<u64>,
+    pub accounts: Accounts,
+    pub reactions: Vec<f64>,
+}
+
+/// The watchdog's limits, its reference energies, the records and the last good state.
+pub(crate) struct Watch {
+    /// Steps between checks.
+    pub check_interval: u64,
+    /// The run stops when kinetic + strain + contact exceeds this times the budget.
+    pub runaway_factor: f64,
+    /// Energy floor of the budget (J).
+    pub floor: f64,
+    /// `load_work_raw` at the start (J).
+    pub load_work_offset: f64,
+    /// Kinetic + strain energy at the start (J).
+    pub initial_mechanical: f64,
+    pub history: Vec<HistoryRecord>,
+    pub last_good: Snapshot,
+    pub failure: Option<SolveError>,
+}
+
+impl Watch {
+    pub fn new(check_interval: u64, runaway_factor: f64, floor: f64) -> Self {
+        Watch {
+            check_interval,
+            runaway_factor,
+            floor,
+            load_work_offset: 0.0,
+            initial_mechanical: 0.0,
+            history: Vec::new(),
+            last_good: Snapshot::default(),
+            failure: None,
+        }
+    }
+}
+
+impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
+    /// At the end of construction: the reference energies, the first record, the first
+    /// snapshot.
+    pub(crate) fn start_accounts(&mut self) {
+        self.watch.load_work_offset = self.load_work_raw();
+        let e = self.energies();
+        self.watch.initial_mechanical = e.kinetic + e.strain;
+        self.watch.history.push(e.record());
+        self.take_snapshot();
+    }
+
+    /// Computes the energies now, runs the watchdog, and appends a history record.
+    pub fn record(&mut self) -> Result<HistoryRecord, SolveError> {
+        if let Some(e) = &self.watch.failure {
+            return Err(e.clone());
+        }
+        let e = self.check()?;
+        let r = e.record();
+        self.watch.history.push(r);
+        Ok(r)
+    }
+
+    /// The history records: one at construction, one per [`ExplicitSolver::record`].
+    pub fn history(&self) -> &[HistoryRecord] {
+        &self.watch.history
+    }
+
+    pub(crate) fn load_work_raw(&self) -> f64 {
+        let n = &self.nodes;
+        n.x.par_chunks(NODE_CHUNK)
+            .zip(n.x0.par_chunks(NODE_CHUNK))
+            .zip(n.fload.par_chunks(NODE_CHUNK))
+            .map(|((x, x0), fe)| {
+                x.iter().zip(x0).zip(fe).map(|((x, x0), f)| f[0] * (x[0] - x0[0]) + f[1] * (x[1] - x0[1])).sum::<f64>()
+            })
+            .collect::<Vec<f64>>()
+            .iter()
+            .sum()
+    }
+
+    fn kinetic(&self) -> f64 {
+        let n = &self.nodes;
+        n.v.par_chunks(NODE_CHUNK)
+            .zip(n.mass.par_chunks(NODE_CHUNK))
+            .map(|(v, m)| v.iter().zip(m).map(|(v, &m)| 0.5 * m * (v[0] * v[0] + v[1] * v[1])).sum::<f64>())
+            .collect::<Vec<f64>>()
+            .iter()
+            .sum()
+    }
+
+    fn strain(&self) -> f64 {
+        let data = self.force_data(false);
+        let n = self.nodes.x.len();
+        (0..n.div_ceil(NODE_CHUNK))
+            .into_par_iter()
+            .map(|c| kernel::strain_chunk(data, c * NODE_CHUNK, NODE_CHUNK.min(n - c * NODE_CHUNK)))
+            .collect::<Vec<f64>>()
+            .iter()
+            .sum()
+    }
+
+    /// The energy account now (J).
+    pub fn energies(&self) -> Energies {
+        let (kinetic, strain, load) = self.pool.install(|| (self.kinetic(), self.strain(), self.load_work_raw()));
+        Energies {
+            time: self.time(),
+            step: self.clock.steps,
+            kinetic,
+            strain,
+            contact: self.contact.as_ref().map_or(0.0, |c| c.energy),
+            load_work: load - self.watch.load_work_offset,
+            reaction_work: self.accounts.reaction_work,
+            damping: self.accounts.damping + self.accounts.friction,
+            fracture: self.accounts.fracture,
+            broken_intra: self.accounts.broken_intra,
+            failed_inter: self.accounts.failed_inter,
+        }
+    }
+
+    pub(crate) fn take_snapshot(&mut self) {
+        let snap = &mut self.watch.last_good;
+        snap.clock = Some(self.clock);
+        snap.damping = Some(self.damping);
+        snap.x.clone_from(&self.nodes.x);
+        snap.v.clone_from(&self.nodes.v);
+        snap.state.clear();
+        snap.state.extend(self.inc.state.iter().map(|s| s.load(Relaxed)));
+        snap.value.clear();
+        snap.value.extend(self.inc.value.iter().map(|s| s.load(Relaxed)));
+        snap.accounts = self.accounts;
+        snap.reactions = self.moving.iter().map(|m| m.reaction).collect();
+    }
+
+    /// The watchdog: energies now; an error on a non-finite value or a runaway, else a
+    /// snapshot as the last good state.
+    ///
+    /// The runaway test counts the contact (penalty) energy with kinetic and strain energy:
+    /// it is mechanical energy too, and the one that can appear from nothing, when nodes get
+    /// deep inside the contact distance of another piece at once (pieces split off from cells
+    /// thinner than d_c, a struck piece thinner than d_c). Regression (issue 6, a 0.01 degree
+    /// spike): with kinetic + strain alone, about 1e5 J of penalty energy, 200 times the
+    /// impact's, went unnoticed until it had become kinetic energy, and the message blamed
+    /// the bond laws.
+    pub(crate) fn check(&mut self) -> Result<Energies, SolveError> {
+        let e = self.energies();
+        let mechanical = e.kinetic + e.strain + e.contact;
+        let w = &self.watch;
+        let budget = w.initial_mechanical + e.external_work().abs() + w.floor;
+        let what = if !(mechanical.is_finite() && e.load_work.is_finite() && e.reaction_work.is_finite()) {
+            Some(format!(
+                "non-finite energy (kinetic {:e} J, strain {:e} J, contact {:e} J, external work {:e} J)",
+                e.kinetic,
+                e.strain,
+                e.contact,
+                e.external_work()
+            ))
+        } else if mechanical > w.runaway_factor * budget {
+            Some(format!(
+                "runaway energy: kinetic + strain + contact = {mechanical:e} J (contact {:e} J) exceeds {} x \
+                 (initial {:e} J + |external work| {:e} J + floor {:e} J)",
+                e.contact,
+                w.runaway_factor,
+                w.initial_mechanical,
+                e.external_work().abs(),
+                w.floor
+            ))
+        } else {
+            None
+        };
+        match what {
+            None => {
+                self.take_snapshot();
+                Ok(e)
+            }
+            Some(what) => {
+                let err = SolveError::Unstable {
+                    step: self.clock.steps,
+                    time: self.time(),
+                    what,
+                    cause: self.likely_cause(Some((e.contact, budget))),
+                    last_good_step: self.last_good_step(),
+                };
+                self.watch.failure = Some(err.clone());
+                Err(err)
+            }
+        }
+    }
+
+    /// The step of the last good state.
+    pub(crate) fn last_good_step(&self) -> u64 {
+        self.watch.last_good.clock.map_or(0, |c| c.steps)
+    }
+
+    /// The likely cause of a failure; `contact` is (the contact energy, the run's energy
+    /// budget) (J) at a watchdog check.
+    pub(crate) fn likely_cause(&self, contact: Option<(f64, f64)>) -> String {
+        let distance = self.contact.as_ref().map(|c| c.contact.params().distance);
+        let dt = self.clock.dt;
+        match (&self.bound, contact, distance) {
+            (StableDt::Bounded { dt: bound, node }, _, _) if dt > *bound => format!(
+                "dt = {dt:e} s is above the stable bound {bound:e} s (set by node {node}); the run was \
+                 forced with allow_unstable_dt"
+            ),
+            // A conservative run never holds more penalty energy than it started with and
+            // received: this much appeared from nothing.
+            (_, Some((energy, budget)), Some(d)) if energy > budget => format!(
+                "the contact energy ({energy:e} J) exceeds all the energy the run started with and \
+                 received ({budget:e} J): nodes got deep inside the contact distance d_c = {d:e} m \
+                 of another piece at once, as when a piece splits off from cells thinner than d_c \
+                 or a piece thinner than d_c is struck (a mesh with very small angles); refine the \
+                 mesh there or give a smaller contact.distance"
+            ),
+            (StableDt::Unbounded { reason, .. }, _, _) => format!(
+                "a bond law stiffening: {reason}; dt = {dt:e} s is too large for the compression \
+                 reached (cap the law or lower dt)"
+            ),
+            (StableDt::Bounded { .. }, _, _) => "dt is within the bound, so a bond law stiffening beyond \
+                 its max_tangent, an extra (contact) stiffness not declared through \
+                 set_extra_stiffness, or loads far beyond the model's strength"
+                .into(),
+        }
+    }
+
+    /// Goes back to the last good state (positions, velocities, bond histories, accounts, and
+    /// the clock: step, time and dt as they were) and clears a watchdog failure, so that the
+    /// caller can, e.g., write it or go on differently.
+    pub fn restore_last_good(&mut self) {
+        let snap = &self.watch.last_good;
+        if let Some(clock) = snap.clock {
+            self.clock = clock;
+        }
+        if let Some(damping) = snap.damping {
+            self.damping = damping;
+        }
+        self.nodes.x.copy_from_slice(&snap.x);
+        self.nodes.v.copy_from_slice(&snap.v);
+        for (s, &c) in self.inc.state.iter().zip(&snap.state) {
+            s.store(c, Relaxed);
+        }
+        for (s, &c) in self.inc.value.iter().zip(&snap.value) {
+            s.store(c, Relaxed);
+        }
+        for (m, &r) in self.moving.iter_mut().zip(&snap.reactions) {
+            m.reaction = r;
+        }
+        let accounts = snap.accounts;
+        let pool = self.pool.clone();
+        // The forces at an accepted state; re-evaluating them changes no state.
+        pool.install(|| self.force_pass::<{ kernel::FORCES }>(false));
+        self.accounts = accounts;
+        self.watch.failure = None;
+    }
+
+    /// The watchdog failure that stopped the run, if any.
+    pub fn failure(&self) -> Option<&SolveError> {
+        self.watch.failure.as_ref()
+    }
+}

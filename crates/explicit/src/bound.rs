@@ -1,0 +1,111 @@
+//! The stable time step (docs/physics.md, section 4): `omega_max^2 <= max_i 2 (sum_b k_max_b
+//! + extra_i) / m_i`, `dt <= 2 / omega_max`, with `k_max` the largest tangent each bond's law
+//! can reach and `extra` what else stiffens a node (contact), and the changes of dt it allows.
+
+use dvib::BondPotential;
+
+use crate::error::SolveError;
+use crate::options::{StableDt, opt_err};
+use crate::solver::ExplicitSolver;
+
+impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
+    /// The bound from the current extra stiffness.
+    pub(crate) fn compute_bound(&self) -> StableDt {
+        let (nodes, inc) = (&self.nodes, &self.inc);
+        let mut w2 = 0.0f64;
+        let mut node = 0usize;
+        for i in 0..nodes.x.len() {
+            let mut k = nodes.extra.get(i).copied().unwrap_or(0.0);
+            for p in inc.adj_off[i] as usize..inc.adj_off[i + 1] as usize {
+                match self.laws[inc.law[p] as usize].max_tangent(inc.kl0[p] * inc.l0inv[p]) {
+                    Some(t) => k += t,
+                    None => {
+                        let o = inc.other[p] as usize;
+                        let (a, b) = (nodes.node_of[i], nodes.node_of[o]);
+                        return StableDt::Unbounded {
+                            bond: self.bond_between(i, p),
+                            reason: format!(
+                                "the bond between nodes {} and {} has a law whose tangent is \
+                                 unbounded (an exponential bond without compression_cap stiffens \
+                                 without limit in compression)",
+                                a.min(b),
+                                a.max(b)
+                            ),
+                        };
+                    }
+                }
+            }
+            let w = 2.0 * k / nodes.mass[i];
+            if w > w2 {
+                w2 = w;
+                node = nodes.node_of[i] as usize;
+            }
+        }
+        let dt = if w2 > 0.0 { 2.0 / w2.sqrt() } else { f64::INFINITY };
+        StableDt::Bounded { dt, node }
+    }
+
+    /// The model bond of incidence `p` at internal node `i` (slow; for messages).
+    fn bond_between(&self, i: usize, p: usize) -> usize {
+        let o = self.inc.other[p] as usize;
+        let (lo, hi) = (i.min(o), i.max(o));
+        self.bonds
+            .pos
+            .iter()
+            .zip(&self.bonds.node)
+            .position(|(&q, &n)| n as usize == lo && self.inc.other[q as usize] as usize == hi)
+            .unwrap_or(0)
+    }
+
+    /// The stable time step bound, including the extra stiffness.
+    pub fn stable_dt(&self) -> &StableDt {
+        &self.bound
+    }
+
+    /// Sets an extra stiffness per model node (N/m), e.g. a contact stage's penalty stiffness,
+    /// that the stable bound counts like a bond's `k_max`; an empty slice clears it. Errors
+    /// when the current dt is then above the bound (unless `allow_unstable_dt`); the extra
+    /// stiffness stays set either way, so that the bound reported is the true one.
+    pub fn set_extra_stiffness(&mut self, per_node: &[f64]) -> Result<&StableDt, SolveError> {
+        let n = self.nodes.x.len();
+        if !per_node.is_empty() && per_node.len() != n {
+            return Err(opt_err("extra_stiffness", format!("{} entries for {n} nodes", per_node.len())));
+        }
+        if let Some(i) = per_node.iter().position(|k| !(k.is_finite() && *k >= 0.0)) {
+            return Err(opt_err("extra_stiffness", format!("node {i}: {} N/m must be finite and >= 0", per_node[i])));
+        }
+        self.nodes.extra = if per_node.is_empty() {
+            Vec::new()
+        } else {
+            self.nodes.node_of.iter().map(|&i| per_node[i as usize]).collect()
+        };
+        self.bound = self.compute_bound();
+        self.set_dt_checked(self.clock.dt)?;
+        Ok(&self.bound)
+    }
+
+    pub(crate) fn set_dt_checked(&mut self, dt: f64) -> Result<(), SolveError> {
+        if let StableDt::Bounded { dt: bound, node } = self.bound
+            && dt > bound
+            && !self.allow_unstable_dt
+        {
+            return Err(SolveError::DtAboveBound { dt, bound, node });
+        }
+        self.clock.dt = dt;
+        Ok(())
+    }
+
+    /// A new dt from the next step on (call it between steps: after a step's closing half
+    /// kick, before the next one's first): the time so far is kept, and the damping factors
+    /// that depend on dt follow.
+    pub(crate) fn change_dt(&mut self, dt: f64) {
+        let c = &mut self.clock;
+        c.time_offset = c.time();
+        c.steps_at_dt = c.steps;
+        let a = -(self.damping.mass.ln()) / (0.5 * c.dt);
+        let alpha = self.damping.local / (0.5 * c.dt);
+        c.dt = dt;
+        self.damping.mass = (-a * 0.5 * dt).exp();
+        self.damping.local = alpha * 0.5 * dt;
+    }
+}

@@ -1,0 +1,211 @@
+//! Contact between pieces (PHYSICS.md section 5) inside the explicit loop: the `contact`
+//! crate's penalty forces are added to the external force array before each force pass, the
+//! pieces are recomputed when bonds have broken, and the contact stiffness is counted in the
+//! stable bound after every rebuild of the candidate list. With one piece nothing is done.
+
+use contact::{Contact, ContactParams};
+use dvib::{BondPotential, BondState};
+
+use crate::error::SolveError;
+use crate::options::opt_err;
+use crate::solver::ExplicitSolver;
+
+/// Steps between two recomputations of the pieces while bonds keep breaking: a new piece
+/// only needs contact once it comes back towards its neighbours, so a short delay is harmless.
+const PIECE_INTERVAL: u64 = 10;
+
+/// Contacts a surface node is assumed to have before any is seen, for the stable bound printed
+/// at the start (each counts the penalty stiffness once, as `Contact::node_stiffness` does per
+/// candidate): a node against a face, with a neighbour's corner besides.
+pub const A_PRIORI_CONTACTS: f64 = 3.0;
+
+pub(crate) struct ContactStage {
+    pub contact: Contact,
+    /// The a-priori contact stiffness per node (N/m), internal order: A_PRIORI_CONTACTS k_p on
+    /// the initial surface nodes, so that the bound printed at the start already counts
+    /// contact; the bound after a rebuild counts the larger of this and the candidates'.
+    pub apriori: Vec<f64>,
+    /// Internal node indices of every bond, model order.
+    pub bonds: Vec<[usize; 2]>,
+    /// Contact forces of the last evaluation (N), internal order.
+    pub fc: Vec<[f64; 2]>,
+    /// Penalty energy at the last evaluation (J).
+    pub energy: f64,
+    /// Friction work dissipated so far (J).
+    pub friction: f64,
+    /// Deepest penetration seen (m).
+    pub deepest: f64,
+    /// Contact passes cut so far because they appeared deeper than motion explains.
+    pub cut: u64,
+    /// Broken + failed bonds when the pieces were last computed.
+    pub broken_seen: u64,
+    /// Step of the last piece computation.
+    pub pieces_step: u64,
+    /// Whether more than one piece exists.
+    pub active: bool,
+    /// Rebuilds whose bound fell below a fixed dt, and the lowest such bound (s).
+    pub above_bound: u64,
+    pub lowest_bound: f64,
+    /// A smaller automatic dt asked for by the last rebuild of the candidate list, to take
+    /// effect once the step in progress is complete (its drift used the old dt, so its
+    /// closing half kick must too).
+    pub pending_dt: Option<f64>,
+}
+
+impl ContactStage {
+    pub fn new(
+        reference: &[[f64; 2]],
+        cells: &[Vec<usize>],
+        mass: &[f64],
+        bonds: Vec<[usize; 2]>,
+        params: ContactParams,
+    ) -> Result<Self, contact::ContactError> {
+        let contact = Contact::new(reference, cells, mass, params)?;
+        Ok(ContactStage {
+            apriori: vec![0.0; reference.len()],
+            contact,
+            bonds,
+            fc: vec![[0.0; 2]; reference.len()],
+            energy: 0.0,
+            friction: 0.0,
+            deepest: 0.0,
+            cut: 0,
+            broken_seen: u64::MAX,
+            pieces_step: 0,
+            active: false,
+            pending_dt: None,
+            above_bound: 0,
+            lowest_bound: f64::INFINITY,
+        })
+    }
+
+    /// Recompute the pieces from the bonds' states (model order).
+    pub fn set_pieces(
+        &mut self,
+        states: &[BondState],
+        n: usize,
+        broken: u64,
+        step: u64,
+    ) -> Result<(), contact::ContactError> {
+        let intact = self.bonds.iter().zip(states).filter(|(_, s)| s.is_intact()).map(|(b, _)| *b);
+        let pieces = contact::pieces(n, intact)?;
+        self.active = pieces.iter().any(|&p| p != pieces[0]);
+        self.contact.set_pieces(&pieces)?;
+        if self.broken_seen == u64::MAX {
+            for &i in self.contact.surface_nodes() {
+                self.apriori[i as usize] = A_PRIORI_CONTACTS * kp_of(&self.contact);
+            }
+        }
+        self.broken_seen = broken;
+        self.pieces_step = step;
+        Ok(())
+    }
+
+    /// The a-priori stiffness where it is set, else nothing (an empty vector).
+    pub fn apriori_extra(&self) -> Vec<f64> {
+        if self.apriori.iter().any(|k| *k > 0.0) { self.apriori.clone() } else { Vec::new() }
+    }
+
+    /// Whether the pieces are due for recomputation.
+    pub fn pieces_due(&self, broken: u64, step: u64) -> bool {
+        broken != self.broken_seen && (self.broken_seen == u64::MAX || step >= self.pieces_step + PIECE_INTERVAL)
+    }
+}
+
+fn kp_of(c: &Contact) -> f64 {
+    c.params().stiffness
+}
+
+impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
+    /// Contact so far: (whether several pieces exist, deepest penetration (m), friction work
+    /// (J)); `None` without contact.
+    pub fn contact_summary(&self) -> Option<(bool, f64, f64)> {
+        self.contact.as_ref().map(|c| (c.active, c.deepest, c.friction))
+    }
+
+    /// Contact passes cut so far because they appeared deeper than the motion since the
+    /// last evaluation explains (they start at zero force; see the contact crate, "No energy
+    /// from nothing"); `None` without contact.
+    pub fn contact_passes_cut(&self) -> Option<u64> {
+        self.contact.as_ref().map(|c| c.cut)
+    }
+
+    /// For a fixed dt: how many rebuilds of the contact list put the bound (counting every
+    /// candidate) below dt, and the lowest such bound (s); `None` without contact.
+    pub fn contact_bound_exceeded(&self) -> Option<(u64, f64)> {
+        self.contact.as_ref().map(|c| (c.above_bound, c.lowest_bound))
+    }
+
+    /// Contact before a force pass: recompute the pieces when bonds have broken, evaluate the
+    /// penalty and friction forces at the current positions and half-step velocities, and
+    /// set the step's external force to the loads plus contact. After a rebuild of the
+    /// candidate list the contact stiffness enters the stable bound: an automatic dt follows
+    /// it down (from the next step on: the step in progress has drifted with the old dt and
+    /// ends with the old half kick, see `run`), a fixed dt above it is an error (unless
+    /// allowed).
+    pub(crate) fn contact_forces(&mut self) -> Result<(), SolveError> {
+        let Some(mut stage) = self.contact.take() else { return Ok(()) };
+        let result = self.contact_forces_with(&mut stage);
+        self.contact = Some(stage);
+        result
+    }
+
+    fn contact_forces_with(&mut self, stage: &mut ContactStage) -> Result<(), SolveError> {
+        let broken = self.accounts.broken_intra + self.accounts.failed_inter;
+        let steps = self.clock.steps;
+        if stage.pieces_due(broken, steps) {
+            let states = self.bond_states();
+            stage
+                .set_pieces(&states, self.nodes.x.len(), broken, steps)
+                .map_err(|e| opt_err("contact", e.to_string()))?;
+        }
+        if !stage.active {
+            return Ok(());
+        }
+        for f in stage.fc.iter_mut() {
+            *f = [0.0; 2];
+        }
+        let n = &self.nodes;
+        let step =
+            stage.contact.forces(&n.x, &n.v, self.clock.dt, &mut stage.fc).map_err(|e| SolveError::Unstable {
+                step: steps,
+                time: self.time(),
+                what: format!("contact: {e}"),
+                cause: self.likely_cause(None),
+                last_good_step: self.last_good_step(),
+            })?;
+        stage.energy = step.energy;
+        stage.friction += step.friction_work;
+        self.accounts.friction += step.friction_work;
+        stage.deepest = stage.deepest.max(step.deepest_penetration);
+        stage.cut += step.cut as u64;
+        let n = &mut self.nodes;
+        for ((fe, fl), fc) in n.fext.iter_mut().zip(&n.fload).zip(&stage.fc) {
+            fe[0] = fl[0] + fc[0];
+            fe[1] = fl[1] + fc[1];
+        }
+        if step.rebuilt {
+            let mut k = vec![0.0; n.x.len()];
+            stage.contact.node_stiffness(&mut k).map_err(|e| opt_err("contact", e.to_string()))?;
+            for (k, a) in k.iter_mut().zip(&stage.apriori) {
+                *k = k.max(*a);
+            }
+            n.extra = k;
+            self.bound = self.compute_bound();
+            stage.pending_dt = None;
+            let dt = self.clock.dt;
+            match (self.auto_fraction, self.bound.dt()) {
+                (Some(fraction), Some(bound)) if dt > bound => stage.pending_dt = Some(fraction * bound),
+                // A fixed dt above the bound that counts the candidates: the count is an
+                // upper bound (a node sees 2-3 times more candidates than contacts), so the
+                // run goes on, recorded in the summary, with the watchdog on guard.
+                (None, Some(bound)) if dt > bound => {
+                    stage.above_bound += 1;
+                    stage.lowest_bound = stage.lowest_bound.min(bound);
+                }
+                _ => {}
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,337 @@
+//! The per-chunk kernels of the explicit solver. Each works on one fixed chunk of nodes,
+//! sequentially, so that the solver's results do not depend on the thread count. They are
+//! separate, non-inlined functions so that profiles name them.
+//!
+//! Forces are gathered "full-neighbour": every node evaluates each of its bonds from its own
+//! copy of the bond's data (see `layout`). The two ends of a bond compute the same length,
+//! strain, state transition and `f / l` bit for bit (IEEE subtraction is antisymmetric, so
+//! `x_j - x_i` at one end is exactly minus the other's), which keeps Newton's third law and
+//! the two state copies exact, while no per-bond force array has to be written and read back.
+//! Each bond costs two evaluations but the step one pass over memory: on a memory-bound
+//! machine this is the faster trade (measured; see the crate README).
+
+use std::sync::atomic::{AtomicU8, AtomicU64, Ordering::Relaxed};
+
+use dvib::{BondPotential, BondState, History};
+
+/// The bit of an incidence's state byte that says its history value is not zero (the value
+/// is then in the `value` array). With it clear and the state intact the byte is 0, the only
+/// case the fast path takes, so the fast path never reads the value array.
+pub(crate) const VALUE_BIT: u8 = 0x80;
+
+/// The incidence byte of a history (state code, and [`VALUE_BIT`] when the value is not 0).
+#[inline]
+pub(crate) fn code_of(h: History) -> u8 {
+    h.state.code() | if h.value != 0.0 { VALUE_BIT } else { 0 }
+}
+
+/// The history of an incidence byte and, read only when the byte says so, its value bits.
+#[inline]
+pub(crate) fn decode(code: u8, value_bits: impl FnOnce() -> u64) -> History {
+    let state = BondState::from_code(code & !VALUE_BIT).unwrap_or(BondState::Broken);
+    let value = if code & VALUE_BIT != 0 { f64::from_bits(value_bits()) } else { 0.0 };
+    History { state, value }
+}
+
+/// The history of incidence `p`.
+#[inline]
+pub(crate) fn history_at(code: u8, value: &[AtomicU64], p: usize) -> History {
+    decode(code, || value[p].load(Relaxed))
+}
+
+/// What one node chunk reports.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct NodeStats {
+    /// Energy released by bonds that broke or failed (J; each end adds half).
+    pub released: f64,
+    /// Energy removed by damping (J): in the second half kick of a step (`FINAL`, `FUSED`) or
+    /// by `kick_drift_chunk`.
+    pub damping: f64,
+    /// Energy removed by damping in the first half kick of the next step (`FUSED`), kept
+    /// apart so that the accounts add up in the same order as with single steps.
+    pub damping_next: f64,
+    /// Intra-block bonds that left the intact state (counted at the lower end).
+    pub broken_intra: u32,
+    /// Inter-block bonds that left the intact state (counted at the lower end).
+    pub failed_inter: u32,
+}
+
+/// The damping maps of a half step (see the solver's module documentation).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Damping {
+    /// `exp(-a dt / 2)`.
+    pub mass: f64,
+    /// `alpha dt / 2`.
+    pub local: f64,
+    /// Whether either is on.
+    pub active: bool,
+}
+
+/// The damping map of one free velocity component over a half step.
+#[inline(always)]
+fn damp_velocity(v: f64, f: f64, minv: f64, damp: Damping) -> f64 {
+    let w = v * damp.mass;
+    let dv = damp.local * f.abs() * minv;
+    if w > dv {
+        w - dv
+    } else if w < -dv {
+        w + dv
+    } else {
+        0.0
+    }
+}
+
+/// Half kick of one node with force `f`, then damping; returns the velocity the damping
+/// maps removed, per component (zero without damping). Every kick goes through this, so fused
+/// and unfused steps give the same bits.
+#[inline(always)]
+pub(crate) fn half_kick(v: &mut [f64; 2], f: [f64; 2], mi: [f64; 2], h: f64, damp: Damping) -> [f64; 2] {
+    v[0] += h * f[0] * mi[0];
+    v[1] += h * f[1] * mi[1];
+    let mut removed = [0.0; 2];
+    if damp.active {
+        for c in 0..2 {
+            if mi[c] > 0.0 {
+                let w = damp_velocity(v[c], f[c], mi[c], damp);
+                removed[c] = v[c] - w;
+                v[c] = w;
+            }
+        }
+    }
+    removed
+}
+
+/// The energy (J) the damping of one half kick dissipates: the trapezoid work of its
+/// effective force `m removed / h` over the step's drift `dt w` (the velocity the node
+/// drifts with in that step), i.e. `m removed . w`. This, not the kinetic energy the map
+/// removes, is the form consistent with velocity Verlet's own energy exchange (the trapezoid
+/// rule on every force): the map's kinetic energy would overcount by `m |removed|^2 / 2` per
+/// kick, a drift of a few percent over a damped run.
+#[inline(always)]
+fn damping_work(removed: [f64; 2], w: [f64; 2], m: f64) -> f64 {
+    m * (removed[0] * w[0] + removed[1] * w[1])
+}
+
+/// Kick and drift of a node chunk: `v += h F / m`, damping, `x += dt v`.
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn kick_drift_chunk(
+    x: &mut [[f64; 2]],
+    v: &mut [[f64; 2]],
+    f: &[[f64; 2]],
+    minv: &[[f64; 2]],
+    mass: &[f64],
+    h: f64,
+    dt: f64,
+    damp: Damping,
+) -> f64 {
+    let mut d = 0.0;
+    for ((((x, v), &f), &mi), &m) in x.iter_mut().zip(v.iter_mut()).zip(f).zip(minv).zip(mass) {
+        let removed = half_kick(v, f, mi, h, damp);
+        if damp.active {
+            d += damping_work(removed, *v, m);
+        }
+        x[0] += dt * v[0];
+        x[1] += dt * v[1];
+    }
+    d
+}
+
+/// Shared read-only data of the force pass.
+pub(crate) struct ForceData<'a, L> {
+    pub laws: &'a [L],
+    /// Per law slot: the intact branch is `g = D` with no state change for all
+    /// `D <= linear_limit` (`-inf` where the law has no such branch).
+    pub linear_limit: &'a [f64],
+    pub x: &'a [[f64; 2]],
+    /// `v_{n+1/2}` when `previous`: the positions of the step before are `x - dt v`.
+    pub v: &'a [[f64; 2]],
+    pub dt: f64,
+    pub previous: bool,
+    pub adj_off: &'a [u32],
+    pub other: &'a [u32],
+    pub l0inv: &'a [f64],
+    pub kl0: &'a [f64],
+    pub law: &'a [u16],
+    /// Incidence states ([`code_of`]); each is written only by its own node.
+    pub state: &'a [AtomicU8],
+    /// Incidence history values (f64 bits), valid where the state byte has [`VALUE_BIT`];
+    /// each is written only by its own node.
+    pub value: &'a [AtomicU64],
+    pub fext: &'a [[f64; 2]],
+    pub minv: &'a [[f64; 2]],
+    pub mass: &'a [f64],
+}
+
+impl<L> Clone for ForceData<'_, L> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<L> Copy for ForceData<'_, L> {}
+
+/// Force pass modes.
+pub(crate) const FORCES: u8 = 0;
+/// Forces, then the second half kick into `v_next`: the end of a full step.
+pub(crate) const FINAL: u8 = 1;
+/// Forces, both half kicks into `v_next` and the drift into `x_next` (a step inside a run).
+pub(crate) const FUSED: u8 = 2;
+
+/// The slow path of one incidence: the law proper and, when the bond's history changed, the
+/// energy that change released (half of it: the other end adds the other half) and, for a
+/// bond that left the intact state, the count.
+#[cold]
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+fn slow_incidence<L: BondPotential>(
+    data: &ForceData<'_, L>,
+    i: usize,
+    o: u32,
+    p: usize,
+    code: u8,
+    (li, kl, lw): (f64, f64, u16),
+    (dx, dy, l, d): (f64, f64, f64, f64),
+    st: &mut NodeStats,
+) -> f64 {
+    let old = history_at(code, data.value, p);
+    let law = &data.laws[lw as usize];
+    let l0 = 1.0 / li;
+    let mut new = old;
+    let g = law.step(d, l0, &mut new);
+    if new != old {
+        let c = code_of(new);
+        data.state[p].store(c, Relaxed);
+        if c & VALUE_BIT != 0 {
+            data.value[p].store(new.value.to_bits(), Relaxed);
+        }
+        let released = if data.previous {
+            let (va, vb) = (data.v[i], data.v[o as usize]);
+            let dxn = dx - data.dt * (vb[0] - va[0]);
+            let dyn_ = dy - data.dt * (vb[1] - va[1]);
+            let ln = (dxn * dxn + dyn_ * dyn_).sqrt();
+            let dn = ln * li - 1.0;
+            kl / li * (law.energy_factor(dn, l0, old) - law.energy_factor(d, l0, new))
+                + 0.5 * kl * (law.force_factor(dn, l0, old) + g) * (l - ln)
+        } else {
+            kl / li * (law.energy_factor(d, l0, old) - law.energy_factor(d, l0, new))
+        };
+        st.released += 0.5 * released;
+        if old.state == BondState::Intact && new.state != BondState::Intact && (i as u32) < o {
+            if lw & 1 == 0 {
+                st.broken_intra += 1;
+            } else {
+                st.failed_inter += 1;
+            }
+        }
+    }
+    g
+}
+
+/// The total force on internal node `i`: its external load plus `(f / l) (x_other - x_i)`
+/// over its incidences in CSR order, updating their states.
+#[inline(always)]
+fn node_force<L: BondPotential>(data: &ForceData<'_, L>, i: usize, st: &mut NodeStats) -> [f64; 2] {
+    let x = data.x;
+    let xi = x[i];
+    let [mut fx, mut fy] = data.fext[i];
+    let r = data.adj_off[i] as usize..data.adj_off[i + 1] as usize;
+    let incidences = data.other[r.clone()]
+        .iter()
+        .zip(&data.l0inv[r.clone()])
+        .zip(&data.kl0[r.clone()])
+        .zip(&data.law[r.clone()])
+        .zip(&data.state[r.clone()])
+        .zip(r);
+    for (((((&o, &li), &kl), &lw), state), p) in incidences {
+        let xo = x[o as usize];
+        let (dx, dy) = (xo[0] - xi[0], xo[1] - xi[1]);
+        let l = (dx * dx + dy * dy).sqrt();
+        let d = l * li - 1.0;
+        let code = state.load(Relaxed);
+        let g = if code == 0 && d <= data.linear_limit[lw as usize] {
+            d
+        } else {
+            slow_incidence(data, i, o, p, code, (li, kl, lw), (dx, dy, l, d), st)
+        };
+        let s = kl * g / l;
+        fx += s * dx;
+        fy += s * dy;
+    }
+    [fx, fy]
+}
+
+/// The force pass over the node chunk starting at internal node `base` (see the modes).
+/// `f` receives the forces (in `FUSED` mode only at nodes with a fixed component, whose
+/// reactions are needed); `v_next` and `x_next` as the mode says.
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn force_chunk<L: BondPotential, const MODE: u8>(
+    data: ForceData<'_, L>,
+    base: usize,
+    f: &mut [[f64; 2]],
+    v_next: &mut [[f64; 2]],
+    x_next: &mut [[f64; 2]],
+    h: f64,
+    dt: f64,
+    damp: Damping,
+) -> NodeStats {
+    let mut st = NodeStats::default();
+    let len = f.len();
+    for k in 0..len {
+        let i = base + k;
+        let fi = node_force(&data, i, &mut st);
+        match MODE {
+            FORCES => f[k] = fi,
+            FINAL => {
+                f[k] = fi;
+                let w = data.v[i];
+                let mut v = w;
+                let removed = half_kick(&mut v, fi, data.minv[i], h, damp);
+                if damp.active {
+                    st.damping += damping_work(removed, w, data.mass[i]);
+                }
+                v_next[k] = v;
+            }
+            _ => {
+                let (mi, m) = (data.minv[i], data.mass[i]);
+                if mi[0] == 0.0 || mi[1] == 0.0 {
+                    f[k] = fi;
+                }
+                let w = data.v[i];
+                let mut v = w;
+                let removed = half_kick(&mut v, fi, mi, h, damp);
+                let removed_next = half_kick(&mut v, fi, mi, h, damp);
+                if damp.active {
+                    st.damping += damping_work(removed, w, m);
+                    st.damping_next += damping_work(removed_next, v, m);
+                }
+                v_next[k] = v;
+                let xi = data.x[i];
+                x_next[k] = [xi[0] + dt * v[0], xi[1] + dt * v[1]];
+            }
+        }
+    }
+    st
+}
+
+/// Strain energy of the bonds owned (lower end) by the node chunk at `base` (J).
+#[inline(never)]
+pub(crate) fn strain_chunk<L: BondPotential>(data: ForceData<'_, L>, base: usize, len: usize) -> f64 {
+    let mut e = 0.0;
+    for i in base..base + len {
+        let xi = data.x[i];
+        for p in data.adj_off[i] as usize..data.adj_off[i + 1] as usize {
+            let o = data.other[p];
+            if (o as usize) < i {
+                continue;
+            }
+            let xo = data.x[o as usize];
+            let (dx, dy) = (xo[0] - xi[0], xo[1] - xi[1]);
+            let d = (dx * dx + dy * dy).sqrt() * data.l0inv[p] - 1.0;
+            let h = history_at(data.state[p].load(Relaxed), data.value, p);
+            let l0 = 1.0 / data.l0inv[p];
+            e += data.kl0[p] / data.l0inv[p] * data.laws[data.law[p] as usize].energy_factor(d, l0, h);
+        }
+    }
+    e
+}

@@ -1,0 +1,133 @@
+//! What a caller reads of the run, in model order: frames, node fields, bond fields.
+
+use std::sync::atomic::Ordering::Relaxed;
+
+use dvib::{BondPotential, BondState, History};
+
+use crate::kernel;
+use crate::solver::ExplicitSolver;
+
+/// One state of the run in model order, as a caller writes it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    /// Step index.
+    pub step: u64,
+    /// Time (s).
+    pub time: f64,
+    /// Displacement from the reference positions (m), per model node.
+    pub displacement: Vec<[f64; 2]>,
+    /// Velocity (m/s), per model node.
+    pub velocity: Vec<[f64; 2]>,
+    /// Bond histories (state and law value), per model bond.
+    pub history: Vec<History>,
+}
+
+impl Frame {
+    /// The bond states, per model bond.
+    pub fn states(&self) -> Vec<BondState> {
+        self.history.iter().map(|h| h.state).collect()
+    }
+}
+
+impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
+    fn frame_of(
+        &self,
+        (step, time): (u64, f64),
+        x: &[[f64; 2]],
+        v: &[[f64; 2]],
+        history: impl Fn(usize) -> History,
+    ) -> Frame {
+        let n = self.nodes.x.len();
+        let mut displacement = vec![[0.0; 2]; n];
+        let mut velocity = vec![[0.0; 2]; n];
+        for (k, &i) in self.nodes.node_of.iter().enumerate() {
+            let x0 = self.nodes.x0[k];
+            displacement[i as usize] = [x[k][0] - x0[0], x[k][1] - x0[1]];
+            velocity[i as usize] = v[k];
+        }
+        let history = self.bonds.pos.iter().map(|&p| history(p as usize)).collect();
+        Frame { step, time, displacement, velocity, history }
+    }
+
+    /// The last state the watchdog accepted (step 0 at the least), in model order.
+    pub fn last_good(&self) -> Frame {
+        let snap = &self.watch.last_good;
+        let clock = snap.clock.unwrap_or(self.clock);
+        self.frame_of((clock.steps, clock.time()), &snap.x, &snap.v, |p| {
+            kernel::decode(snap.state[p], || snap.value[p])
+        })
+    }
+
+    /// The current state in model order.
+    pub fn frame(&self) -> Frame {
+        self.frame_of((self.clock.steps, self.clock.time()), &self.nodes.x, &self.nodes.v, |p| self.history_at(p))
+    }
+
+    /// The history of incidence `p`.
+    fn history_at(&self, p: usize) -> History {
+        kernel::history_at(self.inc.state[p].load(Relaxed), &self.inc.value, p)
+    }
+
+    /// Displacements from the reference positions (m), per model node.
+    pub fn displacements(&self) -> Vec<[f64; 2]> {
+        let n = &self.nodes;
+        n.node_at
+            .iter()
+            .map(|&k| {
+                let (x, x0) = (n.x[k as usize], n.x0[k as usize]);
+                [x[0] - x0[0], x[1] - x0[1]]
+            })
+            .collect()
+    }
+
+    /// Current positions (m), per model node.
+    pub fn positions(&self) -> Vec<[f64; 2]> {
+        self.nodes.node_at.iter().map(|&k| self.nodes.x[k as usize]).collect()
+    }
+
+    /// Velocities (m/s), per model node.
+    pub fn velocities(&self) -> Vec<[f64; 2]> {
+        self.nodes.node_at.iter().map(|&k| self.nodes.v[k as usize]).collect()
+    }
+
+    /// Total nodal forces (N): external loads minus bond forces, per model node; at a fixed
+    /// component it is minus the reaction.
+    pub fn nodal_forces(&self) -> Vec<[f64; 2]> {
+        self.nodes.node_at.iter().map(|&k| self.nodes.f[k as usize]).collect()
+    }
+
+    /// Bond states, per model bond.
+    pub fn bond_states(&self) -> Vec<BondState> {
+        self.bonds.pos.iter().map(|&p| self.history_at(p as usize).state).collect()
+    }
+
+    /// Bond histories (state and law value), per model bond.
+    pub fn bond_histories(&self) -> Vec<History> {
+        self.bonds.pos.iter().map(|&p| self.history_at(p as usize)).collect()
+    }
+
+    /// (vector from the owning node to the other, length, strain, history) of model bond `b`.
+    fn bond_geometry(&self, b: usize) -> ([f64; 2], f64, f64, History) {
+        let (p, i) = (self.bonds.pos[b] as usize, self.bonds.node[b] as usize);
+        let (a, c) = (self.nodes.x[i], self.nodes.x[self.inc.other[p] as usize]);
+        let (dx, dy) = (c[0] - a[0], c[1] - a[1]);
+        let l = (dx * dx + dy * dy).sqrt();
+        ([dx, dy], l, l * self.inc.l0inv[p] - 1.0, self.history_at(p))
+    }
+
+    /// Bond forces (N, tension positive), per model bond.
+    pub fn bond_forces(&self) -> Vec<f64> {
+        (0..self.bonds.pos.len())
+            .map(|b| {
+                let p = self.bonds.pos[b] as usize;
+                let (_, _, d, h) = self.bond_geometry(b);
+                self.inc.kl0[p] * self.laws[self.inc.law[p] as usize].force_factor(d, 1.0 / self.inc.l0inv[p], h)
+            })
+            .collect()
+    }
+
+    /// Bond strains `D = l / l0 - 1`, per model bond.
+    pub fn bond_strains(&self) -> Vec<f64> {
+        (0..self.bonds.pos.len()).map(|b| self.bond_geometry(b).2).collect()
+    }
+}

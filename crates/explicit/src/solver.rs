@@ -1,0 +1,323 @@
+//! The solver's state and its construction from a model and options.
+
+use std::sync::Arc;
+use std::sync::atomic::Ordering::Relaxed;
+
+use dvib::{BondLaw, BondPotential, BondState, Model};
+
+use crate::accounts::{Accounts, Watch};
+use crate::contact_stage::ContactStage;
+use crate::error::SolveError;
+use crate::huge;
+use crate::kernel::{self, Damping, NodeStats};
+use crate::layout::{self, BondIndex, Incidences, Layout};
+use crate::options::{self, ExplicitOptions, StableDt, TimeStep, opt_err};
+
+/// Nodes per chunk of the node passes (fixed: it sets the summation order).
+pub const NODE_CHUNK: usize = 1024;
+
+/// The node arrays, in internal order (see `layout`).
+pub(crate) struct Nodes {
+    /// Internal node -> model node, and back.
+    pub node_of: Vec<u32>,
+    pub node_at: Vec<u32>,
+    /// Reference positions, positions and the next step's (m).
+    pub x0: Vec<[f64; 2]>,
+    pub x: Vec<[f64; 2]>,
+    pub x_next: Vec<[f64; 2]>,
+    /// Velocities and the next step's (m/s).
+    pub v: Vec<[f64; 2]>,
+    pub v_next: Vec<[f64; 2]>,
+    /// Total nodal force at the current full step (inside a run's fused steps only at nodes
+    /// with a fixed component) (N).
+    pub f: Vec<[f64; 2]>,
+    /// External force of the current step: the constant loads plus contact (N).
+    pub fext: Vec<[f64; 2]>,
+    /// The constant loads (gravity, nodal forces) (N).
+    pub fload: Vec<[f64; 2]>,
+    /// Inverse mass per component, 0 on a fixed component (1/kg).
+    pub minv: Vec<[f64; 2]>,
+    /// Lumped mass (kg).
+    pub mass: Vec<f64>,
+    /// Extra stiffness per node for the stable bound, e.g. contact (N/m); empty for none.
+    pub extra: Vec<f64>,
+}
+
+/// The time step and the clock.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Clock {
+    /// The step (s).
+    pub dt: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Time and step at the last change of dt: time = offset + (steps - at) dt.
+    pub time_offset: f64,
+    pub steps_at_dt: u64,
+}
+
+impl Clock {
+    /// Time (s): the sum of the steps taken.
+    pub fn time(&self) -> f64 {
+        self.time_offset + (self.steps - self.steps_at_dt) as f64 * self.dt
+    }
+}
+
+/// A prescribed non-zero velocity component, whose reaction does work.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Moving {
+    pub node: u32,
+    pub comp: u8,
+    pub velocity: f64,
+    /// Reaction at the last force evaluation (N).
+    pub reaction: f64,
+}
+
+/// Explicit dynamics of a DVIB model; see the crate documentation. Generic over the bond law
+/// type (default [`BondLaw`]).
+pub struct ExplicitSolver<L = BondLaw> {
+    pub(crate) laws: Vec<L>,
+    /// Per law slot, [`BondPotential::linear_intact_limit`] or `-inf`.
+    pub(crate) linear_limit: Vec<f64>,
+    pub(crate) pool: Arc<rayon::ThreadPool>,
+    pub(crate) nodes: Nodes,
+    pub(crate) inc: Incidences,
+    pub(crate) bonds: BondIndex,
+    pub(crate) clock: Clock,
+    pub(crate) damping: Damping,
+    /// The stable bound, and what may exceed it.
+    pub(crate) bound: StableDt,
+    pub(crate) allow_unstable_dt: bool,
+    /// The fraction of the bound an automatic dt keeps when contact lowers the bound.
+    pub(crate) auto_fraction: Option<f64>,
+    pub(crate) moving: Vec<Moving>,
+    /// Work array for per-chunk sums.
+    pub(crate) stats: Vec<NodeStats>,
+    pub(crate) accounts: Accounts,
+    pub(crate) watch: Watch,
+    pub(crate) contact: Option<ContactStage>,
+}
+
+impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
+    /// Builds the solver. `laws[dvib::law_slot(material, kind)]` is the law of a bond. The
+    /// model is taken by value so that its memory is released while the solver's arrays are
+    /// built; clone it first to keep it.
+    ///
+    /// Errors: any invalid model entry, law parameter or option; a dt above the stable bound
+    /// unless `allow_unstable_dt`; `TimeStep::Auto` without a bound.
+    pub fn new(model: Model, laws: Vec<L>, options: ExplicitOptions) -> Result<Self, SolveError> {
+        let n = model.nodes.len();
+        let nb = model.bonds.len();
+        if laws.len() > usize::from(u16::MAX) + 1 {
+            return Err(opt_err("laws", format!("{} laws: at most 65536", laws.len())));
+        }
+        for (i, law) in laws.iter().enumerate() {
+            law.validate().map_err(|what| SolveError::InvalidLaw { index: i, what })?;
+        }
+        options::check(&options, n, nb)?;
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(options.threads.unwrap_or(0))
+            .build()
+            .map_err(|e| SolveError::ThreadPool(e.to_string()))?;
+
+        let cells: Vec<Vec<usize>> =
+            if options.contact.is_some() { model.cells.iter().map(|c| c.nodes.clone()).collect() } else { Vec::new() };
+        let Layout { node_of, node_at, x0, mass, inc, bonds } = layout::build(model, laws.len())?;
+        let nodes = Self::nodes(node_of, node_at, x0, mass, &options);
+        let moving = options
+            .fixed
+            .iter()
+            .filter(|d| d.velocity != 0.0)
+            .map(|d| Moving {
+                node: nodes.node_at[d.node],
+                comp: d.component as u8,
+                velocity: d.velocity,
+                reaction: 0.0,
+            })
+            .collect();
+        // Bonds not intact at the start (e.g. broken in the static stage) count as broken or
+        // failed from the start: the counts are of bonds not intact, by kind.
+        let mut accounts = Accounts::default();
+        for (b, h) in options.initial_history.iter().enumerate() {
+            let code = kernel::code_of(*h);
+            for p in [bonds.pos[b] as usize, bonds.mirror[b] as usize] {
+                inc.state[p].store(code, Relaxed);
+                inc.value[p].store(h.value.to_bits(), Relaxed);
+            }
+            if h.state != BondState::Intact {
+                if inc.law[bonds.pos[b] as usize] & 1 == 0 {
+                    accounts.broken_intra += 1;
+                } else {
+                    accounts.failed_inter += 1;
+                }
+            }
+        }
+        // A bond of zero length at the start has no direction.
+        for (b, (&pos, &i)) in bonds.pos.iter().zip(&bonds.node).enumerate() {
+            let (a, c) = (nodes.x[i as usize], nodes.x[inc.other[pos as usize] as usize]);
+            let l2 = (c[0] - a[0]).powi(2) + (c[1] - a[1]).powi(2);
+            if !(l2 > 0.0 && l2.is_finite()) {
+                return Err(SolveError::InvalidBond {
+                    bond: b,
+                    what: "its nodes coincide (or are non-finite) at the start".into(),
+                });
+            }
+        }
+        let floor = match options.energy_floor {
+            Some(f) => f,
+            None => 0.5e-9 * inc.kl0.iter().zip(&inc.l0inv).map(|(kl, li)| kl / li).sum::<f64>(),
+        };
+        let damping = Damping {
+            mass: 1.0, // set once dt is known
+            local: 0.0,
+            active: options.mass_damping > 0.0 || options.local_damping > 0.0,
+        };
+        let linear_limit = laws.iter().map(|l| l.linear_intact_limit().unwrap_or(f64::NEG_INFINITY)).collect();
+        let mut solver = Self {
+            linear_limit,
+            laws,
+            pool: Arc::new(pool),
+            nodes,
+            inc,
+            bonds,
+            clock: Clock { dt: 0.0, steps: 0, time_offset: 0.0, steps_at_dt: 0 },
+            damping,
+            bound: StableDt::Bounded { dt: f64::INFINITY, node: 0 },
+            allow_unstable_dt: options.allow_unstable_dt,
+            auto_fraction: match options.dt {
+                TimeStep::Auto { fraction } => Some(fraction),
+                TimeStep::Fixed(_) => None,
+            },
+            stats: vec![NodeStats::default(); n.div_ceil(NODE_CHUNK)],
+            moving,
+            accounts,
+            watch: Watch::new(options.check_interval, options.runaway_factor, floor),
+            contact: None,
+        };
+        if let Some(params) = options.contact {
+            solver.start_contact(&cells, params)?;
+        }
+
+        solver.bound = solver.compute_bound();
+        let dt = match options.dt {
+            TimeStep::Fixed(dt) => dt,
+            TimeStep::Auto { fraction } => match &solver.bound {
+                StableDt::Bounded { dt, .. } if dt.is_finite() => fraction * dt,
+                StableDt::Bounded { .. } => {
+                    return Err(SolveError::NoStableBound {
+                        reason: "the model has no bonds, so nothing limits the step".into(),
+                    });
+                }
+                StableDt::Unbounded { reason, .. } => {
+                    return Err(SolveError::NoStableBound { reason: reason.clone() });
+                }
+            },
+        };
+        solver.set_dt_checked(dt)?;
+        solver.damping.mass = (-options.mass_damping * 0.5 * dt).exp();
+        solver.damping.local = options.local_damping * 0.5 * dt;
+
+        // Initial forces (state updates at the start count as fracture), reactions, energies.
+        let pool = solver.pool.clone();
+        pool.install(|| solver.force_pass::<{ kernel::FORCES }>(false));
+        solver.update_reactions(false);
+        solver.start_accounts();
+        Ok(solver)
+    }
+
+    /// The node arrays in internal order: positions from the initial displacements, the
+    /// prescribed velocities on fixed components, the constant loads.
+    fn nodes(node_of: Vec<u32>, node_at: Vec<u32>, x0: Vec<[f64; 2]>, mass: Vec<f64>, o: &ExplicitOptions) -> Nodes {
+        let n = node_of.len();
+        let perm = |v: &[[f64; 2]]| -> Vec<[f64; 2]> {
+            if v.is_empty() { huge::filled(n, [0.0; 2]) } else { huge::collect(node_of.iter().map(|&i| v[i as usize])) }
+        };
+        let mut x = perm(&o.initial_displacement);
+        for (xi, p) in x.iter_mut().zip(&x0) {
+            xi[0] += p[0];
+            xi[1] += p[1];
+        }
+        let mut v = perm(&o.initial_velocity);
+        let mut minv: Vec<[f64; 2]> = huge::collect(mass.iter().map(|&m| [1.0 / m, 1.0 / m]));
+        for dof in &o.fixed {
+            let i = node_at[dof.node] as usize;
+            minv[i][dof.component] = 0.0;
+            v[i][dof.component] = dof.velocity;
+        }
+        let g = o.gravity;
+        let mut fext: Vec<[f64; 2]> = huge::collect(mass.iter().map(|&m| [m * g[0], m * g[1]]));
+        for &(node, force) in &o.nodal_forces {
+            let i = node_at[node] as usize;
+            fext[i][0] += force[0];
+            fext[i][1] += force[1];
+        }
+        Nodes {
+            node_of,
+            node_at,
+            x0,
+            x,
+            x_next: huge::filled(n, [0.0; 2]),
+            v,
+            v_next: huge::filled(n, [0.0; 2]),
+            f: huge::filled(n, [0.0; 2]),
+            fload: fext.clone(),
+            fext,
+            minv,
+            mass,
+            extra: Vec::new(),
+        }
+    }
+
+    /// The contact stage over the model's cells (model node indices), its pieces from the
+    /// initial bond states, and its a-priori stiffness in the bound.
+    fn start_contact(&mut self, cells: &[Vec<usize>], params: contact::ContactParams) -> Result<(), SolveError> {
+        let node_at = &self.nodes.node_at;
+        let cells: Vec<Vec<usize>> = cells.iter().map(|c| c.iter().map(|&i| node_at[i] as usize).collect()).collect();
+        let bonds: Vec<[usize; 2]> = self
+            .bonds
+            .pos
+            .iter()
+            .zip(&self.bonds.node)
+            .map(|(&pos, &i)| [i as usize, self.inc.other[pos as usize] as usize])
+            .collect();
+        let mut stage = ContactStage::new(&self.nodes.x0, &cells, &self.nodes.mass, bonds, params)
+            .map_err(|e| opt_err("contact", e.to_string()))?;
+        let broken = self.accounts.broken_intra + self.accounts.failed_inter;
+        stage
+            .set_pieces(&self.bond_states(), self.nodes.x.len(), broken, 0)
+            .map_err(|e| opt_err("contact", e.to_string()))?;
+        self.nodes.extra = stage.apriori_extra();
+        self.contact = Some(stage);
+        Ok(())
+    }
+
+    /// The time step (s).
+    pub fn dt(&self) -> f64 {
+        self.clock.dt
+    }
+
+    /// Time (s): the sum of the steps taken (dt changes only when contact lowers the bound
+    /// under an automatic dt).
+    pub fn time(&self) -> f64 {
+        self.clock.time()
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.clock.steps
+    }
+
+    /// Number of nodes.
+    pub fn node_count(&self) -> usize {
+        self.nodes.x.len()
+    }
+
+    /// Number of bonds.
+    pub fn bond_count(&self) -> usize {
+        self.bonds.pos.len()
+    }
+
+    /// Worker threads of the solver's pool.
+    pub fn threads(&self) -> usize {
+        self.pool.current_num_threads()
+    }
+}

@@ -1,0 +1,153 @@
+//! Stepping: velocity Verlet over fixed node chunks (see the crate documentation, "Step").
+
+use dvib::BondPotential;
+use rayon::prelude::*;
+
+use crate::error::SolveError;
+use crate::kernel::{self, ForceData};
+use crate::solver::{ExplicitSolver, NODE_CHUNK};
+
+impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
+    /// Advances one step; see [`ExplicitSolver::run`].
+    pub fn step(&mut self) -> Result<(), SolveError> {
+        self.run(1)
+    }
+
+    /// Advances `n` steps. The watchdog runs every `check_interval` steps (counted from step
+    /// 0); on a non-finite value or a runaway energy it returns [`SolveError::Unstable`],
+    /// keeps the last good state ([`ExplicitSolver::last_good`]) and refuses to go on until
+    /// [`ExplicitSolver::restore_last_good`].
+    pub fn run(&mut self, n: u64) -> Result<(), SolveError> {
+        if let Some(e) = &self.watch.failure {
+            return Err(e.clone());
+        }
+        if n == 0 {
+            return Ok(());
+        }
+        let pool = self.pool.clone();
+        pool.install(|| {
+            self.kick_drift();
+            for k in 1..=n {
+                self.contact_forces()?;
+                // A smaller dt from a rebuild of the contact list: this step drifted with the
+                // old dt, so it ends with the old half kick (a full step), and the next step
+                // starts with the new dt.
+                let new_dt = self.contact.as_mut().and_then(|c| c.pending_dt.take());
+                let interval = self.watch.check_interval;
+                let full = k == n || (self.clock.steps + 1).is_multiple_of(interval) || new_dt.is_some();
+                if full {
+                    self.force_pass::<{ kernel::FINAL }>(true);
+                    std::mem::swap(&mut self.nodes.v, &mut self.nodes.v_next);
+                    self.update_reactions(true);
+                    self.clock.steps += 1;
+                    if let Some(dt) = new_dt {
+                        self.change_dt(dt);
+                    }
+                    if self.clock.steps.is_multiple_of(interval) {
+                        self.check()?;
+                    }
+                    if k < n {
+                        self.kick_drift();
+                    }
+                } else {
+                    self.force_pass::<{ kernel::FUSED }>(true);
+                    std::mem::swap(&mut self.nodes.v, &mut self.nodes.v_next);
+                    std::mem::swap(&mut self.nodes.x, &mut self.nodes.x_next);
+                    self.update_reactions(true);
+                    self.clock.steps += 1;
+                }
+            }
+            Ok(())
+        })
+    }
+
+    fn kick_drift(&mut self) {
+        let (h, dt, damp) = (0.5 * self.clock.dt, self.clock.dt, self.damping);
+        let n = &mut self.nodes;
+        n.x.par_chunks_mut(NODE_CHUNK)
+            .zip(n.v.par_chunks_mut(NODE_CHUNK))
+            .zip(n.f.par_chunks(NODE_CHUNK))
+            .zip(n.minv.par_chunks(NODE_CHUNK))
+            .zip(n.mass.par_chunks(NODE_CHUNK))
+            .zip(self.stats.par_iter_mut())
+            .for_each(|(((((x, v), f), minv), mass), st)| {
+                st.damping = kernel::kick_drift_chunk(x, v, f, minv, mass, h, dt, damp);
+            });
+        for st in &self.stats {
+            self.accounts.damping += st.damping;
+        }
+    }
+
+    /// What the force pass reads; `previous`: whether the positions of the step before are
+    /// `x - dt v` (inside a run), for the energy a bond releases when its history changes.
+    pub(crate) fn force_data(&self, previous: bool) -> ForceData<'_, L> {
+        let (n, inc) = (&self.nodes, &self.inc);
+        ForceData {
+            laws: &self.laws,
+            linear_limit: &self.linear_limit,
+            x: &n.x,
+            v: &n.v,
+            dt: self.clock.dt,
+            previous,
+            adj_off: &inc.adj_off,
+            other: &inc.other,
+            l0inv: &inc.l0inv,
+            kl0: &inc.kl0,
+            law: &inc.law,
+            state: &inc.state,
+            value: &inc.value,
+            fext: &n.fext,
+            minv: &n.minv,
+            mass: &n.mass,
+        }
+    }
+
+    /// One force pass in `MODE` (see `kernel`); adds the chunks' released energy, damping and
+    /// counts to the accounts in chunk order.
+    pub(crate) fn force_pass<const MODE: u8>(&mut self, previous: bool) {
+        let (h, dt, damp) = (0.5 * self.clock.dt, self.clock.dt, self.damping);
+        // The outputs are moved out (no copy) so that the pass can read the rest of `self`.
+        let mut f = std::mem::take(&mut self.nodes.f);
+        let mut v_next = std::mem::take(&mut self.nodes.v_next);
+        let mut x_next = std::mem::take(&mut self.nodes.x_next);
+        let mut stats = std::mem::take(&mut self.stats);
+        let data = self.force_data(previous);
+        f.par_chunks_mut(NODE_CHUNK)
+            .zip(v_next.par_chunks_mut(NODE_CHUNK))
+            .zip(x_next.par_chunks_mut(NODE_CHUNK))
+            .zip(stats.par_iter_mut())
+            .enumerate()
+            .for_each(|(c, (((f, vn), xn), st))| {
+                *st = kernel::force_chunk::<L, MODE>(data, c * NODE_CHUNK, f, vn, xn, h, dt, damp);
+            });
+        self.nodes.f = f;
+        self.nodes.v_next = v_next;
+        self.nodes.x_next = x_next;
+        self.stats = stats;
+        // In chunk order, and the next step's first half kick after this step's second, as
+        // single steps would add them: the accounts are bit-identical either way.
+        for st in &self.stats {
+            self.accounts.fracture += st.released;
+            self.accounts.damping += st.damping;
+            self.accounts.broken_intra += u64::from(st.broken_intra);
+            self.accounts.failed_inter += u64::from(st.failed_inter);
+        }
+        if MODE == kernel::FUSED {
+            for st in &self.stats {
+                self.accounts.damping += st.damping_next;
+            }
+        }
+    }
+
+    /// Reactions at prescribed-velocity DOFs, and their work by the trapezoid rule.
+    pub(crate) fn update_reactions(&mut self, integrate: bool) {
+        let dt = self.clock.dt;
+        for m in &mut self.moving {
+            let r = -self.nodes.f[m.node as usize][m.comp as usize];
+            if integrate {
+                self.accounts.reaction_work += 0.5 * (m.reaction + r) * m.velocity * dt;
+            }
+            m.reaction = r;
+        }
+    }
+}

@@ -1,0 +1,70 @@
+//! Contact parameters of a scene (docs/physics.md, section 5).
+
+use dvib::Model;
+use scenario::Scenario;
+
+/// Contact parameters: the distance from the scenario or half the median initial bond length
+/// of the finest body, the penalty stiffness `stiffness_factor` times the median bond
+/// stiffness, and the friction coefficient.
+///
+/// The finest body sets the default distance, as the scenario's start-gap check assumes
+/// (half the smallest mesh size): with the median over all bonds, a fine flyer 1.5 mm above
+/// a coarse target started inside the coarse bonds' contact distance, and the penalty
+/// energy released at t = 0 ran away.
+pub fn contact_params(s: &Scenario, model: &Model) -> Result<contact::ContactParams, contact::ContactError> {
+    let k: Vec<f64> = model.bonds.iter().map(|b| b.stiffness).collect();
+    let mut by_body: Vec<Vec<f64>> = vec![Vec::new(); s.bodies.len().max(1)];
+    for b in &model.bonds {
+        let body = model.body.get(b.nodes[0]).copied().unwrap_or(0).min(by_body.len() - 1);
+        by_body[body].push(b.l0);
+    }
+    let finest = by_body.iter().filter(|l| !l.is_empty()).min_by(|a, b| median(a).total_cmp(&median(b)));
+    let all: Vec<f64> = model.bonds.iter().map(|b| b.l0).collect();
+    let mut p =
+        contact::ContactParams::from_bonds(finest.unwrap_or(&all), &k, s.contact.stiffness_factor, s.contact.friction)?;
+    if let Some(d) = s.contact.distance {
+        p.distance = d;
+        p.skin = 0.5 * d;
+    }
+    Ok(p)
+}
+
+/// Bodies must start farther apart than the contact distance the solver uses (the scenario
+/// checked half the smallest mesh size, an estimate before the mesh existed): a pair that
+/// starts inside it would be pushed apart by penalty energy from nothing.
+pub fn check_start_gaps(s: &Scenario, distance: f64) -> Result<(), String> {
+    for (i, a) in s.bodies.iter().enumerate() {
+        for b in &s.bodies[i + 1..] {
+            let d = scenario::polygon::outline_distance(&a.polygon, &b.polygon);
+            if d <= distance {
+                return Err(format!(
+                    "body '{}' starts {d:.3e} m from body '{}', within the contact distance {distance:.3e} m \
+                     (half the median bond length of the finest body): move the bodies apart or set contact.distance",
+                    b.name, a.name
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+fn median(v: &[f64]) -> f64 {
+    let mut v = v.to_vec();
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn bodies_inside_the_contact_distance_are_refused_with_the_gap() {
+        // tests/scenes/small-impact.json: the flyer starts 2.5 mm above the target.
+        let text =
+            std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/scenes/small-impact.json"))
+                .unwrap();
+        let s = scenario::parse(&text).unwrap();
+        assert!(super::check_start_gaps(&s, 0.0024).is_ok());
+        let e = super::check_start_gaps(&s, 0.0026).unwrap_err();
+        assert!(e.contains("2.500e-3 m") && e.contains("contact distance 2.600e-3 m"), "{e}");
+    }
+}

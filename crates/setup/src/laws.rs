@@ -1,0 +1,90 @@
+//! A scenario's materials as bond laws and calibration constants (docs/physics.md, sections 1
+//! to 3): the one place that turns material keys into physics.
+//!
+//! Law slots follow [`dvib::law_slot`]: `2 * material + kind`, materials in sorted-name
+//! order. A material without an inter-block law gets its intra law in the inter slot (no bond
+//! uses it). Two bonds of one node pair merge only when their laws are equal: the law key of
+//! a slot is the index of its law among the distinct laws of its kind.
+
+use dvib::calibrate::{MaterialConstants, Rule};
+use dvib::{BondKind, BondLaw, Elastobrittle, Exponential, Model, law_slot};
+use scenario::{InterBlockRule, Material, Scenario};
+
+/// The intra-block law of a material.
+fn intra_law(m: &Material) -> BondLaw {
+    Elastobrittle { beta: m.intra.beta }.into()
+}
+
+/// The inter-block law of a material, if it has one.
+fn inter_law(m: &Material) -> Option<BondLaw> {
+    m.inter.as_ref().map(|i| Exponential { dc: i.b - 1.0, cap: i.compression_cap, failure: i.failure_factor }.into())
+}
+
+/// The law of every slot `law_slot(material, kind)`.
+pub fn laws(s: &Scenario) -> Vec<BondLaw> {
+    let mut laws = Vec::with_capacity(2 * s.materials.len());
+    for m in s.materials.values() {
+        let intra = intra_law(m);
+        laws.push(intra);
+        laws.push(inter_law(m).unwrap_or(intra));
+    }
+    debug_assert_eq!(laws.len(), law_slot(s.materials.len(), BondKind::Intra));
+    laws
+}
+
+/// Index of `v` in `list`, appending it when new.
+fn key_of(list: &mut Vec<BondLaw>, v: BondLaw) -> u64 {
+    match list.iter().position(|x| *x == v) {
+        Some(i) => i as u64,
+        None => {
+            list.push(v);
+            list.len() as u64 - 1
+        }
+    }
+}
+
+/// Calibration constants per material (sorted names), with law keys that tell identical laws
+/// apart: equal laws of one kind get equal keys.
+pub fn material_constants(s: &Scenario) -> Vec<MaterialConstants> {
+    let (mut intra, mut inter) = (Vec::new(), Vec::new());
+    s.materials
+        .values()
+        .map(|m| MaterialConstants {
+            density: m.density,
+            e_intra: m.intra.e,
+            e_inter: m.inter.as_ref().map(|i| i.e),
+            law_key: [key_of(&mut intra, intra_law(m)), inter_law(m).map_or(u64::MAX, |l| key_of(&mut inter, l))],
+        })
+        .collect()
+}
+
+/// The inter-block rule of the scenario, as calibration takes it.
+pub fn rule(s: &Scenario) -> Rule {
+    match s.inter_block_rule {
+        InterBlockRule::Bond => Rule::Bond,
+        InterBlockRule::Cell => Rule::Cell,
+    }
+}
+
+/// A model read from a file must be of this scenario: every cell's and bond's material index
+/// names one of its materials (sorted-name order), and every node's body one of its bodies. A
+/// model of another scenario is an input error, not an out-of-bounds index later.
+pub fn check_model(s: &Scenario, model: &Model) -> Result<(), String> {
+    let n = s.materials.len();
+    if let Some(c) = model.cells.iter().find(|c| c.material >= n) {
+        return Err(format!(
+            "cell {} has material index {}, but the scenario defines {n} materials: a model of another scenario?",
+            c.tag, c.material
+        ));
+    }
+    if let Some((i, b)) = model.bonds.iter().enumerate().find(|(_, b)| b.material >= n) {
+        return Err(format!(
+            "bond {i} has material index {}, but the scenario defines {n} materials: a model of another scenario?",
+            b.material
+        ));
+    }
+    if let Some(b) = model.body.iter().find(|&&b| b >= s.bodies.len()) {
+        return Err(format!("body index {b} is past the scenario's {} bodies", s.bodies.len()));
+    }
+    Ok(())
+}

@@ -1,0 +1,131 @@
+//! The dynamic stage as library calls (the binary parses arguments, reads, calls, writes):
+//! [`start`] builds the solver of a scenario on a model, from rest or from a static state
+//! after the scenario's excavation; [`run`] steps it to each frame time, writing the frames.
+
+pub mod frames;
+
+use chain_files::{StateLayout, StateReader};
+use dvib::{History, Model};
+use explicit::{ExplicitSolver, SolveError};
+use scenario::Scenario;
+use stage::StageError;
+use std::path::Path;
+
+/// A solver ready to run, and the layout of the state it writes.
+pub struct Started {
+    pub solver: ExplicitSolver,
+    /// What the frames need of the model: its layout in the state file, its cell stress.
+    pub layout: StateLayout,
+    pub stress: frames::StressOfFrames,
+    /// Cells, bonds and nodes the excavation removed.
+    pub removed: [usize; 3],
+    /// Nodes and bonds at the start (after the excavation).
+    pub nodes: usize,
+    pub bonds: usize,
+}
+
+/// The files `start` reads, for the messages of input errors.
+pub struct Inputs<'a> {
+    pub scenario: &'a Path,
+    pub model: &'a Path,
+    pub initial: Option<&'a Path>,
+}
+
+/// Builds the solver of the scenario's dynamic stage on `model` (read from `model_mesh`).
+/// With a static state (`initial`: static.msh), the run starts from its last frame's
+/// displacements and bond states, after the scenario's excavation.
+pub fn start(
+    s: &Scenario,
+    model: Model,
+    model_mesh: &msh::Mesh,
+    initial: Option<&msh::Mesh>,
+    files: &Inputs,
+    allow_unstable: bool,
+    threads: Option<usize>,
+) -> Result<Started, StageError> {
+    let layout = StateLayout::of_model_file(model_mesh);
+    let (model, layout, start, removed) = match (initial, files.initial) {
+        (Some(state), Some(path)) => {
+            let reader = StateReader::new(&layout, model_mesh, state).map_err(|e| StageError::input(path, e))?;
+            let frame = reader.last_frame().map_err(|e| StageError::input(path, e))?;
+            let removal = setup::excavate(s, &model).map_err(|e| StageError::input(files.model, e))?;
+            let displacement = removal.node_of.iter().map(|&i| frame.displacement[i]).collect();
+            let history: Vec<History> = removal.bond_of.iter().map(|&b| frame.history[b]).collect();
+            (removal.model.clone(), layout.after(&removal), Some((displacement, history)), removal.removed)
+        }
+        _ => (model, layout, None, [0; 3]),
+    };
+    let mut options = setup::explicit_options(s, &model);
+    if let Some((displacement, history)) = start {
+        options.initial_displacement = displacement;
+        options.initial_history = history;
+    }
+    options.allow_unstable_dt = allow_unstable;
+    options.threads = threads;
+    let params = setup::contact_params(s, &model).map_err(|e| StageError::input(files.model, e))?;
+    if initial.is_none() {
+        setup::check_start_gaps(s, params.distance)
+            .map_err(|e| StageError::input(files.scenario, format!("bodies: {e}")))?;
+    }
+    options.contact = Some(params);
+    let (nodes, bonds) = (model.nodes.len(), model.bonds.len());
+    let stress = frames::StressOfFrames::new(&model);
+    let solver = ExplicitSolver::new(model, setup::laws(s), options).map_err(|e| match e {
+        SolveError::DtAboveBound { .. } | SolveError::NoStableBound { .. } => {
+            StageError::input(files.scenario, format!("dynamic.dt: {e}"))
+        }
+        other => StageError::input(files.model, other),
+    })?;
+    Ok(Started { solver, layout, stress, removed, nodes, bonds })
+}
+
+/// How a run ended: complete, or stopped by the watchdog (the solver then stands at its last
+/// good state).
+pub struct Outcome {
+    pub failure: Option<SolveError>,
+    pub wall_seconds: f64,
+}
+
+/// Steps the solver to every frame time (0, interval, ..., the duration), writing a frame at
+/// each; `progress` is told the fraction of the duration done. A watchdog failure ends the
+/// run at the last good state, which is written as a last frame.
+pub fn run(
+    solver: &mut ExplicitSolver,
+    writer: &mut frames::FrameWriter,
+    duration: f64,
+    interval: f64,
+    mut progress: impl FnMut(f64, Option<&explicit::HistoryRecord>),
+) -> Result<Outcome, StageError> {
+    let times = frames::frame_times(duration, interval);
+    let started = std::time::Instant::now();
+    let mut failure = None;
+    'frames: for (k, &target) in times.iter().enumerate() {
+        // Steps until the frame's time (within half a step); dt may change on the way.
+        loop {
+            let remaining = target - solver.time();
+            if remaining <= 0.5 * solver.dt() {
+                break;
+            }
+            let n = ((remaining / solver.dt()).round() as u64).clamp(1, 1000);
+            if let Err(e) = solver.run(n) {
+                failure = Some(e);
+                break 'frames;
+            }
+            progress(solver.time() / duration, None);
+        }
+        match solver.record() {
+            Ok(r) => progress(solver.time() / duration, Some(&r)),
+            Err(e) => {
+                failure = Some(e);
+                break;
+            }
+        }
+        writer.frame(solver, k as i64)?;
+    }
+    let wall_seconds = started.elapsed().as_secs_f64();
+    if failure.is_some() {
+        solver.restore_last_good();
+        writer.frame(solver, times.len() as i64)?;
+    }
+    Ok(Outcome { failure, wall_seconds })
+}
