@@ -3,7 +3,9 @@
 use serde::{Deserialize, Serialize};
 
 use crate::grid::Grid;
-use crate::topology::{SurfEdge, Surface, Topology};
+use crate::narrow::{nearest, point_segment_distance_squared};
+use crate::topology::{Surface, Topology};
+use crate::vec2::{add_to, dot, sub};
 use crate::{ContactError, ContactParams};
 
 /// What one force evaluation found. Energies are per unit thickness in the units of the
@@ -59,6 +61,12 @@ pub struct SurfaceEdge {
     pub one_sided: bool,
 }
 
+/// The runs of one node's candidate edges that belong to one piece (each row of the list is
+/// sorted by piece, then edge).
+fn piece_runs<'a>(surf: &'a Surface, row: &'a [u32]) -> impl Iterator<Item = &'a [u32]> + 'a {
+    row.chunk_by(move |&e1, &e2| surf.edges[e1 as usize].piece == surf.edges[e2 as usize].piece)
+}
+
 /// One active contact, kept for the friction pass.
 #[derive(Clone, Copy, Debug)]
 struct Active {
@@ -67,160 +75,6 @@ struct Active {
     len: usize,
     n: [f64; 2],
     f_n: f64,
-}
-
-/// Squared distance (m^2) from point `p` to the segment [`a`, `b`] (to `a` when the segment
-/// has zero length).
-#[inline]
-pub fn point_segment_distance_squared(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
-    let u = [b[0] - a[0], b[1] - a[1]];
-    let d = [p[0] - a[0], p[1] - a[1]];
-    let l2 = u[0] * u[0] + u[1] * u[1];
-    let t = if l2 > 0.0 { ((d[0] * u[0] + d[1] * u[1]) / l2).clamp(0.0, 1.0) } else { 0.0 };
-    let c = [d[0] - t * u[0], d[1] - t * u[1]];
-    c[0] * c[0] + c[1] * c[1]
-}
-
-#[inline]
-fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
-    [a[0] - b[0], a[1] - b[1]]
-}
-
-#[inline]
-fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
-    a[0] * b[0] + a[1] * b[1]
-}
-
-#[inline]
-fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
-    a[0] * b[1] - a[1] * b[0]
-}
-
-#[inline]
-fn add_to(f: &mut [f64; 2], s: f64, v: [f64; 2]) {
-    f[0] += s * v[0];
-    f[1] += s * v[1];
-}
-
-/// Whether direction `d` from surface node `k` (at `xk`) points into its piece's material:
-/// into one of the full cells' corners at it (closed).
-#[inline]
-fn into_material(surf: &Surface, x: &[[f64; 2]], k: usize, xk: [f64; 2], d: [f64; 2]) -> bool {
-    surf.vertex_corners(k)
-        .iter()
-        .any(|&[prev, next]| cross(sub(x[next as usize], xk), d) >= 0.0 && cross(d, sub(x[prev as usize], xk)) >= 0.0)
-}
-
-/// The nearest point of one piece's surface to a node, and what the penalty needs of it.
-#[derive(Clone, Copy, Debug)]
-struct Nearest {
-    /// Signed distance (m): positive outside the piece's material, negative inside it.
-    s: f64,
-    /// Unit direction in which `s` grows at the node (the outward normal).
-    n: [f64; 2],
-    /// The node, then the nearest feature's nodes (an edge's two ends, or one vertex), with
-    /// the weights that carry the reaction: 1, -(1 - t), -t or 1, -1.
-    nodes: [u32; 3],
-    w: [f64; 3],
-    len: usize,
-}
-
-/// Where the nearest point of the segment `se` to the node at `xp` lies.
-#[derive(Clone, Copy, Debug)]
-enum Foot {
-    /// Inside the edge (0 < t < 1), at height `h` along the right-hand unit normal `nr`.
-    Inside { t: f64, h: f64, nr: [f64; 2] },
-    /// At an end, the surface node `v`, with `d = xp - x[v]`.
-    End { v: u32, d: [f64; 2] },
-}
-
-/// The foot of the node at `xp` on the surface edge `se` and its distance (m); `None` for a
-/// zero-length edge. The distance to an end is computed from the end alone, so that the
-/// edges meeting at a vertex give it the same bits.
-#[inline]
-fn foot(x: &[[f64; 2]], se: SurfEdge, xp: [f64; 2]) -> Option<(Foot, f64)> {
-    let (xa, xb) = (x[se.a as usize], x[se.b as usize]);
-    let u = sub(xb, xa);
-    let l2 = dot(u, u);
-    if !(l2 > 0.0) {
-        return None;
-    }
-    let d = sub(xp, xa);
-    let t = dot(d, u) / l2;
-    let end = |v: u32| {
-        let d = sub(xp, x[v as usize]);
-        Some((Foot::End { v, d }, dot(d, d).sqrt()))
-    };
-    if !(t > 0.0) {
-        end(se.a)
-    } else if !(t < 1.0) {
-        end(se.b)
-    } else {
-        let l = l2.sqrt();
-        let nr = [u[1] / l, -u[0] / l];
-        let h = dot(d, nr);
-        Some((Foot::Inside { t, h, nr }, h.abs()))
-    }
-}
-
-/// The nearest point to the node `p` (at `xp`) of the surface made of `edges` (one piece's
-/// candidate edges), and the signed distance to it: the signed distance to that piece's
-/// material (its full cells) and its two-sided edges. The in/out sign comes from the
-/// nearest feature (the side of a one-sided edge, or whether the direction from a vertex
-/// points into one of its full corners), which is exact when the feature is the nearest:
-/// the segment from the node to it crosses no other part of the surface. So the distance is
-/// continuous everywhere, in front of a face, behind it, around its corners and across the
-/// slab limits of its edges. Returns `None` when no edge is usable (zero length, or the node
-/// exactly on a two-sided edge or on a vertex: no normal), counting those in `skipped`.
-fn nearest(
-    surf: &Surface,
-    x: &[[f64; 2]],
-    edges: &[u32],
-    p: u32,
-    xp: [f64; 2],
-    skipped: &mut usize,
-) -> Option<Nearest> {
-    let mut best: Option<(Foot, f64, SurfEdge)> = None;
-    for &e in edges {
-        let se = surf.edges[e as usize];
-        match foot(x, se, xp) {
-            None => *skipped += 1,
-            Some((f, dist)) => {
-                if best.is_none_or(|(_, b, _)| dist < b) {
-                    best = Some((f, dist, se));
-                }
-            }
-        }
-    }
-    let (f, dist, se) = best?;
-    // On a one-sided edge (dist 0) the outward normal is still known; on a vertex or a
-    // two-sided edge there is no direction.
-    let on_face = dist == 0.0 && se.one_sided && matches!(f, Foot::Inside { .. });
-    if !(dist > 0.0 || on_face) {
-        *skipped += 1;
-        return None;
-    }
-    Some(match f {
-        Foot::Inside { t, h, nr } => {
-            // A one-sided edge's right-hand normal is outward; a two-sided edge pushes the
-            // node away on whichever side it is.
-            let (s, n) = if se.one_sided || h > 0.0 { (h, nr) } else { (-h, [-nr[0], -nr[1]]) };
-            Nearest { s, n, nodes: [p, se.a, se.b], w: [1.0, -(1.0 - t), -t], len: 3 }
-        }
-        Foot::End { v, d } => {
-            let k = surf.local[v as usize] as usize;
-            let out = [d[0] / dist, d[1] / dist];
-            let (s, n) =
-                if into_material(surf, x, k, x[v as usize], d) { (-dist, [-out[0], -out[1]]) } else { (dist, out) };
-            Nearest { s, n, nodes: [p, v, v], w: [1.0, -1.0, 0.0], len: 2 }
-        }
-    })
-}
-
-/// The runs of one node's candidate edges that belong to one piece (each row of the list is
-/// sorted by piece, then edge).
-fn piece_runs<'a>(surf: &'a Surface, row: &'a [u32]) -> impl Iterator<Item = &'a [u32]> + 'a {
-    row.chunk_by(move |&e1, &e2| surf.edges[e1 as usize].piece == surf.edges[e2 as usize].piece)
 }
 
 /// The smallest jump of a node's penetration (as a fraction of d_c) that [`Guard`] cuts: the

@@ -172,12 +172,15 @@
 mod contact;
 mod error;
 mod grid;
+mod narrow;
 mod params;
 mod pieces;
 mod topology;
+mod vec2;
 
-pub use contact::{Contact, ContactStats, ContactStep, SurfaceEdge, point_segment_distance_squared};
+pub use contact::{Contact, ContactStats, ContactStep, SurfaceEdge};
 pub use error::ContactError;
+pub use narrow::point_segment_distance_squared;
 pub use params::{
     ContactParams, DEFAULT_FRICTION_REGULARISATION, DEFAULT_SKIN_FACTOR, DEFAULT_STIFFNESS_FACTOR, default_distance,
     default_stiffness,
