@@ -2,6 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::friction::{Active, Friction};
 use crate::grid::Grid;
 use crate::narrow::{nearest, point_segment_distance_squared};
 use crate::topology::{Surface, Topology};
@@ -65,16 +66,6 @@ pub struct SurfaceEdge {
 /// sorted by piece, then edge).
 fn piece_runs<'a>(surf: &'a Surface, row: &'a [u32]) -> impl Iterator<Item = &'a [u32]> + 'a {
     row.chunk_by(move |&e1, &e2| surf.edges[e1 as usize].piece == surf.edges[e2 as usize].piece)
-}
-
-/// One active contact, kept for the friction pass.
-#[derive(Clone, Copy, Debug)]
-struct Active {
-    nodes: [u32; 3],
-    w: [f64; 3],
-    len: usize,
-    n: [f64; 2],
-    f_n: f64,
 }
 
 /// The smallest jump of a node's penetration (as a fraction of d_c) that [`Guard`] cuts: the
@@ -187,8 +178,8 @@ pub struct Contact {
     stale: bool,
     stats: ContactStats,
     pairs: Vec<(u32, u32)>,
-    active: Vec<Active>,
-    touch: Vec<u32>,
+    /// The active contacts of the current evaluation, for the friction pass.
+    friction: Friction,
     /// Per node, the contact distance its passes use (m): d_c, except for nodes of a piece
     /// that has just split off, which start at their gap to the piece they left (see
     /// `clamp_split_pairs`) and relax back to d_c as that gap opens.
@@ -270,8 +261,7 @@ impl Contact {
             stale: true,
             stats,
             pairs: Vec::new(),
-            active: Vec::new(),
-            touch: vec![0; n],
+            friction: Friction::new(n),
             reach: vec![distance; n],
             reduced: Vec::new(),
             gmin: vec![f64::INFINITY; n],
@@ -604,7 +594,7 @@ impl Contact {
             self.clamp_split_pairs(x);
             self.split = false;
         }
-        self.active.clear();
+        self.friction.clear();
         let surf = &self.surf;
         let reach = &mut self.reach;
         let gmin = &mut self.gmin;
@@ -648,7 +638,7 @@ impl Contact {
                 step.active += 1;
                 step.deepest_penetration = step.deepest_penetration.max(pen);
                 if mu > 0.0 {
-                    self.active.push(Active { nodes: c.nodes, w: c.w, len: c.len, n: c.n, f_n });
+                    self.friction.push(Active { nodes: c.nodes, w: c.w, len: c.len, n: c.n, f_n });
                 }
             }
             // Two loose nodes (no surface edge, so neither is met through an edge): once per
@@ -681,13 +671,14 @@ impl Contact {
                 step.active += 1;
                 step.deepest_penetration = step.deepest_penetration.max(pen);
                 if mu > 0.0 {
-                    self.active.push(Active { nodes: [p, vn, vn], w: [1.0, -1.0, 0.0], len: 2, n, f_n });
+                    self.friction.push(Active { nodes: [p, vn, vn], w: [1.0, -1.0, 0.0], len: 2, n, f_n });
                 }
             }
         }
         step.cut = guard.cut;
-        if mu > 0.0 && !self.active.is_empty() {
-            step.friction_work = self.friction(v, dt, f);
+        if mu > 0.0 && !self.friction.is_empty() {
+            let eta = self.params.friction_regularisation;
+            step.friction_work = self.friction.apply(&self.mass, mu, eta, v, dt, f);
         }
         self.relax_reach();
         // This evaluation's penetrations become the last ones.
@@ -752,48 +743,5 @@ impl Contact {
             gmin[p] = f64::INFINITY;
             reach[p] < dc
         });
-    }
-
-    /// Regularised Coulomb friction over the active contacts; returns the work dissipated.
-    fn friction(&mut self, v: &[[f64; 2]], dt: f64, f: &mut [[f64; 2]]) -> f64 {
-        let mu = self.params.friction;
-        let eta = self.params.friction_regularisation;
-        for a in &self.active {
-            for &i in &a.nodes[..a.len] {
-                self.touch[i as usize] += 1;
-            }
-        }
-        let mut work = 0.0;
-        for a in &self.active {
-            let nodes = &a.nodes[..a.len];
-            let mut vr = [0.0, 0.0];
-            let mut inv_m = 0.0;
-            let mut count = 0;
-            for (j, &i) in nodes.iter().enumerate() {
-                add_to(&mut vr, a.w[j], v[i as usize]);
-                inv_m += a.w[j] * a.w[j] / self.mass[i as usize];
-                count = count.max(self.touch[i as usize]);
-            }
-            let vn = dot(vr, a.n);
-            let vt = [vr[0] - vn * a.n[0], vr[1] - vn * a.n[1]];
-            let s = dot(vt, vt).sqrt();
-            if !(s > 0.0) {
-                continue;
-            }
-            // Viscous in the stick range, c = eta m_eff / (count dt), capped at mu f_n.
-            let c = eta / (inv_m * dt * count as f64);
-            let ft = (mu * a.f_n).min(c * s);
-            let dir = [-vt[0] / s, -vt[1] / s];
-            for (j, &i) in nodes.iter().enumerate() {
-                add_to(&mut f[i as usize], ft * a.w[j], dir);
-            }
-            work += ft * s * dt;
-        }
-        for a in &self.active {
-            for &i in &a.nodes[..a.len] {
-                self.touch[i as usize] = 0;
-            }
-        }
-        work
     }
 }

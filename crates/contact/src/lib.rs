@@ -171,6 +171,7 @@
 
 mod contact;
 mod error;
+mod friction;
 mod grid;
 mod narrow;
 mod params;
