@@ -2,9 +2,9 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::candidates::Candidates;
 use crate::friction::{Active, Friction};
-use crate::grid::Grid;
-use crate::narrow::{nearest, point_segment_distance_squared};
+use crate::narrow::nearest;
 use crate::topology::{Surface, Topology};
 use crate::vec2::{add_to, dot, sub};
 use crate::{ContactError, ContactParams};
@@ -60,12 +60,6 @@ pub struct SurfaceEdge {
     pub piece: u32,
     /// One-sided (one full cell beside it, signed gap) or two-sided (none, unsigned gap).
     pub one_sided: bool,
-}
-
-/// The runs of one node's candidate edges that belong to one piece (each row of the list is
-/// sorted by piece, then edge).
-fn piece_runs<'a>(surf: &'a Surface, row: &'a [u32]) -> impl Iterator<Item = &'a [u32]> + 'a {
-    row.chunk_by(move |&e1, &e2| surf.edges[e1 as usize].piece == surf.edges[e2 as usize].piece)
 }
 
 /// The smallest jump of a node's penetration (as a fraction of d_c) that [`Guard`] cuts: the
@@ -132,26 +126,6 @@ fn lower_reach(reach: &mut [f64], reduced: &mut Vec<u32>, dc: f64, p: u32, g: f6
     reach[p as usize] = g;
 }
 
-/// Fills a CSR (`start`, `out`) from `(row, value)` pairs by a stable counting sort: rows
-/// ascending, values in their order of generation within a row.
-fn csr(rows: usize, pairs: &[(u32, u32)], start: &mut Vec<u32>, out: &mut Vec<u32>) {
-    start.clear();
-    start.resize(rows + 1, 0);
-    for &(r, _) in pairs {
-        start[r as usize + 1] += 1;
-    }
-    for r in 0..rows {
-        start[r + 1] += start[r];
-    }
-    out.clear();
-    out.resize(pairs.len(), 0);
-    let mut fill = start[..rows].to_vec();
-    for &(r, v) in pairs {
-        out[fill[r as usize] as usize] = v;
-        fill[r as usize] += 1;
-    }
-}
-
 /// Penalty contact with Coulomb friction between the pieces of a 2D model; see the crate
 /// documentation for the law, the surfaces, the friction regularisation and the stable-step
 /// contribution.
@@ -166,18 +140,9 @@ pub struct Contact {
     multi: bool,
     surf: Surface,
     full: Vec<bool>,
-    grid: Grid,
-    /// Candidates per surface node (CSR): surface-edge indices, then higher surface-node
-    /// (local) indices, both ascending.
-    ce_start: Vec<u32>,
-    ce: Vec<u32>,
-    cv_start: Vec<u32>,
-    cv: Vec<u32>,
-    /// Surface-node positions at the last build (m).
-    x_build: Vec<[f64; 2]>,
-    stale: bool,
+    /// The candidate list of the current partition (broad phase).
+    cand: Candidates,
     stats: ContactStats,
-    pairs: Vec<(u32, u32)>,
     /// The active contacts of the current evaluation, for the friction pass.
     friction: Friction,
     /// Per node, the contact distance its passes use (m): d_c, except for nodes of a piece
@@ -252,15 +217,8 @@ impl Contact {
             multi: false,
             surf: Surface::default(),
             full: Vec::new(),
-            grid: Grid::default(),
-            ce_start: Vec::new(),
-            ce: Vec::new(),
-            cv_start: Vec::new(),
-            cv: Vec::new(),
-            x_build: Vec::new(),
-            stale: true,
+            cand: Candidates::new(),
             stats,
-            pairs: Vec::new(),
             friction: Friction::new(n),
             reach: vec![distance; n],
             reduced: Vec::new(),
@@ -320,22 +278,14 @@ impl Contact {
         self.prev_piece = std::mem::take(&mut self.piece);
         self.piece.extend_from_slice(piece_of_node);
         self.multi = piece_of_node.iter().any(|&p| p != piece_of_node[0]);
-        self.stale = true;
         if !self.multi {
             self.surf.clear();
             self.full = Vec::new();
-            self.grid = Grid::default();
-            for v in [&mut self.ce_start, &mut self.ce, &mut self.cv_start, &mut self.cv] {
-                *v = Vec::new();
-            }
-            self.x_build = Vec::new();
+            self.cand.free();
             return Ok(());
         }
         self.surf.build(&self.topo, &self.piece, &mut self.full);
-        self.ce_start.clear();
-        self.ce.clear();
-        self.cv_start.clear();
-        self.cv.clear();
+        self.cand.invalidate();
         self.stats.surface_builds += 1;
         Ok(())
     }
@@ -358,31 +308,13 @@ impl Contact {
     /// The node-edge candidates of the current list, as (node, index into
     /// [`Contact::surface_edges`]), by node, then the edge's piece, then edge.
     pub fn candidate_edges(&self) -> Vec<[usize; 2]> {
-        let mut out = Vec::with_capacity(self.ce.len());
-        if self.ce_start.is_empty() {
-            return out;
-        }
-        for (k, &p) in self.surf.nodes.iter().enumerate() {
-            for &e in &self.ce[self.ce_start[k] as usize..self.ce_start[k + 1] as usize] {
-                out.push([p as usize, e as usize]);
-            }
-        }
-        out
+        self.cand.edge_list(&self.surf)
     }
 
     /// The node-node candidates of the current list (pairs of loose nodes of different
     /// pieces), as (node, other node) with node < other node, by node then other node.
     pub fn candidate_node_pairs(&self) -> Vec<[usize; 2]> {
-        let mut out = Vec::with_capacity(self.cv.len());
-        if self.cv_start.is_empty() {
-            return out;
-        }
-        for (k, &p) in self.surf.nodes.iter().enumerate() {
-            for &v in &self.cv[self.cv_start[k] as usize..self.cv_start[k + 1] as usize] {
-                out.push([p as usize, self.surf.nodes[v as usize] as usize]);
-            }
-        }
-        out
+        self.cand.node_pair_list(&self.surf)
     }
 
     fn check_len(&self, what: &'static str, len: usize) -> Result<(), ContactError> {
@@ -426,76 +358,17 @@ impl Contact {
     }
 
     fn update_unchecked(&mut self, x: &[[f64; 2]]) -> bool {
-        let half = 0.5 * self.params.skin;
-        let lim = half * half;
-        let moved = self.stale
-            || self.surf.nodes.iter().zip(&self.x_build).any(|(&i, b)| {
-                let d = sub(x[i as usize], *b);
-                dot(d, d) > lim
-            });
+        let moved = self.cand.needs_rebuild(&self.surf, x, self.params.skin);
         if moved {
             self.build_list(x);
         }
         moved
     }
 
-    /// Broad phase: every (surface node, surface edge of another piece) pair within
-    /// r = d_c + s, and every pair of loose surface nodes of different pieces within r (once,
-    /// under the lower node).
+    /// Broad phase: rebuilds the candidate list at `x`.
     fn build_list(&mut self, x: &[[f64; 2]]) {
-        let r = self.search_radius();
-        let r2 = r * r;
-        // Query boxes are inflated a little beyond r so that rounding in the box bounds
-        // cannot drop a pair that the exact distance test accepts.
-        let infl = r * (1.0 + 1e-9);
-        let Contact { surf, grid, pairs, ce_start, ce, cv_start, cv, x_build, stats, .. } = self;
-        let ns = surf.nodes.len();
-        let pos = |k: usize| x[surf.nodes[k] as usize];
-        grid.build(r, (0..ns).map(pos));
-        stats.grid_builds += 1;
-        // Long edges (more cells than points in their box) are tested against every point.
-        let brute_limit = (4 * ns + 64) as f64;
-        pairs.clear();
-        for (e, se) in surf.edges.iter().enumerate() {
-            let (pa, pb) = (x[se.a as usize], x[se.b as usize]);
-            let lo = [pa[0].min(pb[0]) - infl, pa[1].min(pb[1]) - infl];
-            let hi = [pa[0].max(pb[0]) + infl, pa[1].max(pb[1]) + infl];
-            let mut visit = |k: usize, xk: [f64; 2]| {
-                if surf.piece[k] != se.piece && point_segment_distance_squared(xk, pa, pb) < r2 {
-                    pairs.push((k as u32, e as u32));
-                }
-            };
-            if grid.cells_in_box(lo, hi) > brute_limit {
-                (0..ns).for_each(|k| visit(k, pos(k)));
-            } else {
-                grid.query(lo, hi, &mut visit);
-            }
-        }
-        csr(ns, pairs, ce_start, ce);
-        // Each node's edges by piece (then edge), so that a pass meets each piece once.
-        for k in 0..ns {
-            let row = &mut ce[ce_start[k] as usize..ce_start[k + 1] as usize];
-            row.sort_unstable_by_key(|&e| (surf.edges[e as usize].piece, e));
-        }
-        // Node pairs only between loose nodes (no surface edge): every other node is a
-        // vertex of its piece's edges, met through them.
-        pairs.clear();
-        let loose = |k: usize| surf.vertex_edges(k).is_empty();
-        for v in (0..ns).filter(|&v| loose(v)) {
-            let pv = pos(v);
-            let lo = [pv[0] - infl, pv[1] - infl];
-            let hi = [pv[0] + infl, pv[1] + infl];
-            grid.query(lo, hi, |k, xk| {
-                let d = sub(xk, pv);
-                if k < v && loose(k) && surf.piece[k] != surf.piece[v] && dot(d, d) < r2 {
-                    pairs.push((k as u32, v as u32));
-                }
-            });
-        }
-        csr(ns, pairs, cv_start, cv);
-        x_build.clear();
-        x_build.extend((0..ns).map(pos));
-        self.stale = false;
+        self.cand.build(&self.surf, x, self.search_radius());
+        self.stats.grid_builds += 1;
     }
 
     /// The penalty stiffness (N/m) each node can see until the next rebuild of the
@@ -515,21 +388,8 @@ impl Contact {
     pub fn node_stiffness(&self, out: &mut [f64]) -> Result<(), ContactError> {
         self.check_len("node_stiffness", out.len())?;
         out.fill(0.0);
-        if !self.multi || self.ce_start.is_empty() {
-            return Ok(());
-        }
-        let kp = self.params.stiffness;
-        for (k, &p) in self.surf.nodes.iter().enumerate() {
-            for &e in &self.ce[self.ce_start[k] as usize..self.ce_start[k + 1] as usize] {
-                let se = self.surf.edges[e as usize];
-                out[p as usize] += kp;
-                out[se.a as usize] += kp;
-                out[se.b as usize] += kp;
-            }
-            for &v in &self.cv[self.cv_start[k] as usize..self.cv_start[k + 1] as usize] {
-                out[p as usize] += kp;
-                out[self.surf.nodes[v as usize] as usize] += kp;
-            }
+        if self.multi {
+            self.cand.node_stiffness(&self.surf, self.params.stiffness, out);
         }
         Ok(())
     }
@@ -588,7 +448,7 @@ impl Contact {
         }
         self.stats.evaluations += 1;
         let rebuilt = self.update_unchecked(x);
-        let mut step = ContactStep { rebuilt, candidates: self.ce.len() + self.cv.len(), ..Default::default() };
+        let mut step = ContactStep { rebuilt, candidates: self.cand.len(), ..Default::default() };
         let (dc, kp) = (self.params.distance, self.params.stiffness);
         if self.split {
             self.clamp_split_pairs(x);
@@ -614,8 +474,7 @@ impl Contact {
         for (k, &p) in surf.nodes.iter().enumerate() {
             let xp = x[p as usize];
             // One pass per other piece: p against the nearest point of that piece's surface.
-            let row = &self.ce[self.ce_start[k] as usize..self.ce_start[k + 1] as usize];
-            for edges in piece_runs(surf, row) {
+            for edges in self.cand.piece_runs(surf, k) {
                 let Some(c) = nearest(surf, x, edges, p, xp, &mut step.skipped) else {
                     continue;
                 };
@@ -643,7 +502,7 @@ impl Contact {
             }
             // Two loose nodes (no surface edge, so neither is met through an edge): once per
             // pair, with the lower node's reach.
-            for &vk in &self.cv[self.cv_start[k] as usize..self.cv_start[k + 1] as usize] {
+            for &vk in self.cand.node_pairs(k) {
                 let vn = surf.nodes[vk as usize];
                 let d = sub(xp, x[vn as usize]);
                 let g2 = dot(d, d);
@@ -708,8 +567,7 @@ impl Contact {
         let mut skipped = 0;
         for (k, &p) in surf.nodes.iter().enumerate() {
             let xp = x[p as usize];
-            let row = &self.ce[self.ce_start[k] as usize..self.ce_start[k + 1] as usize];
-            for edges in piece_runs(surf, row) {
+            for edges in self.cand.piece_runs(surf, k) {
                 let Some(c) = nearest(surf, x, edges, p, xp, &mut skipped) else {
                     continue;
                 };
@@ -717,7 +575,7 @@ impl Contact {
                     lower_reach(&mut self.reach, &mut self.reduced, dc, p, c.s.max(-dc));
                 }
             }
-            for &vk in &self.cv[self.cv_start[k] as usize..self.cv_start[k + 1] as usize] {
+            for &vk in self.cand.node_pairs(k) {
                 let vn = surf.nodes[vk as usize];
                 let d = sub(xp, x[vn as usize]);
                 let g = dot(d, d).sqrt();

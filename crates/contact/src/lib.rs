@@ -169,6 +169,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 #![warn(missing_docs)]
 
+mod candidates;
 mod contact;
 mod error;
 mod friction;
