@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::candidates::Candidates;
 use crate::friction::{Active, Friction};
+use crate::guard::Guard;
 use crate::narrow::nearest;
 use crate::topology::{Surface, Topology};
 use crate::vec2::{add_to, dot, sub};
@@ -62,70 +63,6 @@ pub struct SurfaceEdge {
     pub one_sided: bool,
 }
 
-/// The smallest jump of a node's penetration (as a fraction of d_c) that [`Guard`] cuts: the
-/// energy it lets through, 0.5 k_p (0.05 d_c)^2, is 1/400 of a contact at full depth.
-const JUMP_FLOOR: f64 = 1e-3;
-
-/// No penalty energy from nothing: a pass whose penetration exceeds its node's deepest one
-/// at the last evaluation by more than the motion since then can explain did not get there
-/// continuously. The gap law is continuous for a valid surface, but not where the surface
-/// is not one (a piece folded onto itself, which self-contact would have prevented, or a
-/// cell turned inside out) nor where a node comes back from deeper than d_c; there a pass
-/// can appear at any depth, with up to 2 k_p d_c^2 of energy. Such a pass starts at zero
-/// force instead: the node's reach is clamped to its gap (as at a split) and grows back as
-/// the gap opens. The motion bound is twice (|v_p| + the largest |v| of the feature's nodes)
-/// dt, plus [`JUMP_FLOOR`] d_c: a pass entered at any speed is never cut.
-struct Guard<'a> {
-    on: bool,
-    dc: f64,
-    floor: f64,
-    v: &'a [[f64; 2]],
-    dt: f64,
-    last: &'a [f64],
-    now: &'a mut Vec<f64>,
-    now_nodes: &'a mut Vec<u32>,
-    reduced: &'a mut Vec<u32>,
-    cut: usize,
-}
-
-impl Guard<'_> {
-    /// Whether the pass of node `p` at penetration `pen` and gap `g` against `feature` is cut
-    /// (its reach is then clamped to `g`, and `g` counts in its smallest gap `gmin`, which the
-    /// reach relaxes to); otherwise records `pen` as the node's.
-    #[inline]
-    fn cuts(&mut self, p: u32, pen: f64, feature: &[u32], reach: &mut [f64], gmin: &mut [f64], g: f64) -> bool {
-        let i = p as usize;
-        if self.on && pen > self.last[i] + self.floor {
-            let speed = |j: u32| {
-                let w = self.v[j as usize];
-                (w[0] * w[0] + w[1] * w[1]).sqrt()
-            };
-            let reach_of_motion = 2.0 * (speed(p) + feature.iter().map(|&j| speed(j)).fold(0.0, f64::max)) * self.dt;
-            if pen > self.last[i] + self.floor + reach_of_motion {
-                lower_reach(reach, self.reduced, self.dc, p, g);
-                gmin[i] = gmin[i].min(g);
-                self.cut += 1;
-                return true;
-            }
-        }
-        if self.now[i] == 0.0 {
-            self.now_nodes.push(p);
-        }
-        self.now[i] = self.now[i].max(pen);
-        false
-    }
-}
-
-/// Lowers node `p`'s reach to `g` (below d_c), keeping `reduced` the list of the nodes whose
-/// reach is below d_c, each once (a second entry would reset the reach at the next relax).
-#[inline]
-fn lower_reach(reach: &mut [f64], reduced: &mut Vec<u32>, dc: f64, p: u32, g: f64) {
-    if !(reach[p as usize] < dc) {
-        reduced.push(p);
-    }
-    reach[p as usize] = g;
-}
-
 /// Penalty contact with Coulomb friction between the pieces of a 2D model; see the crate
 /// documentation for the law, the surfaces, the friction regularisation and the stable-step
 /// contribution.
@@ -145,24 +82,8 @@ pub struct Contact {
     stats: ContactStats,
     /// The active contacts of the current evaluation, for the friction pass.
     friction: Friction,
-    /// Per node, the contact distance its passes use (m): d_c, except for nodes of a piece
-    /// that has just split off, which start at their gap to the piece they left (see
-    /// `clamp_split_pairs`) and relax back to d_c as that gap opens.
-    reach: Vec<f64>,
-    /// Nodes whose reach is below d_c, and their smallest gap this evaluation.
-    reduced: Vec<u32>,
-    gmin: Vec<f64>,
-    /// The partition before the last change (empty: none), and whether the next evaluation
-    /// must clamp the reach of the pairs that it separated.
-    prev_piece: Vec<u32>,
-    split: bool,
-    /// Per node, its deepest penetration over its passes at the last evaluation (`pen_last`,
-    /// nodes listed in `pen_last_nodes`) and at this one; and whether there was a last one.
-    pen_last: Vec<f64>,
-    pen_last_nodes: Vec<u32>,
-    pen_now: Vec<f64>,
-    pen_now_nodes: Vec<u32>,
-    evaluated: bool,
+    /// Every node's reach and last penetration (no energy from nothing).
+    guard: Guard,
 }
 
 impl Contact {
@@ -220,16 +141,7 @@ impl Contact {
             cand: Candidates::new(),
             stats,
             friction: Friction::new(n),
-            reach: vec![distance; n],
-            reduced: Vec::new(),
-            gmin: vec![f64::INFINITY; n],
-            prev_piece: Vec::new(),
-            split: false,
-            pen_last: vec![0.0; n],
-            pen_last_nodes: Vec::new(),
-            pen_now: vec![0.0; n],
-            pen_now_nodes: Vec::new(),
-            evaluated: false,
+            guard: Guard::new(n, distance),
         })
     }
 
@@ -272,10 +184,7 @@ impl Contact {
         if self.piece == piece_of_node {
             return Ok(());
         }
-        // A change of an existing partition may put nodes that were one piece a moment ago
-        // within d_c of each other: their reach is clamped at the next evaluation.
-        self.split = !self.piece.is_empty();
-        self.prev_piece = std::mem::take(&mut self.piece);
+        self.guard.partition_changed(std::mem::take(&mut self.piece));
         self.piece.extend_from_slice(piece_of_node);
         self.multi = piece_of_node.iter().any(|&p| p != piece_of_node[0]);
         if !self.multi {
@@ -450,26 +359,10 @@ impl Contact {
         let rebuilt = self.update_unchecked(x);
         let mut step = ContactStep { rebuilt, candidates: self.cand.len(), ..Default::default() };
         let (dc, kp) = (self.params.distance, self.params.stiffness);
-        if self.split {
-            self.clamp_split_pairs(x);
-            self.split = false;
-        }
+        self.guard.after_split(&self.surf, &self.cand, x);
         self.friction.clear();
         let surf = &self.surf;
-        let reach = &mut self.reach;
-        let gmin = &mut self.gmin;
-        let mut guard = Guard {
-            on: self.evaluated,
-            dc,
-            floor: JUMP_FLOOR * dc,
-            v,
-            dt,
-            last: &self.pen_last,
-            now: &mut self.pen_now,
-            now_nodes: &mut self.pen_now_nodes,
-            reduced: &mut self.reduced,
-            cut: 0,
-        };
+        let mut guard = self.guard.watch(v, dt);
         let f = forces_out;
         for (k, &p) in surf.nodes.iter().enumerate() {
             let xp = x[p as usize];
@@ -481,14 +374,9 @@ impl Contact {
                 if !(c.s < dc && c.s > -dc) {
                     continue;
                 }
-                let rp = reach[p as usize];
-                if rp < dc {
-                    gmin[p as usize] = gmin[p as usize].min(c.s);
-                }
-                let pen = rp - c.s;
-                if !(pen > 0.0) || guard.cuts(p, pen, &c.nodes[1..c.len], reach, gmin, c.s) {
+                let Some(pen) = guard.penetration(p, c.s, &c.nodes[1..c.len]) else {
                     continue;
-                }
+                };
                 let f_n = kp * pen;
                 for j in 0..c.len {
                     add_to(&mut f[c.nodes[j] as usize], f_n * c.w[j], c.n);
@@ -514,14 +402,9 @@ impl Contact {
                     step.skipped += 1;
                     continue;
                 }
-                let rp = reach[p as usize];
-                if rp < dc {
-                    gmin[p as usize] = gmin[p as usize].min(g);
-                }
-                let pen = rp - g;
-                if !(pen > 0.0) || guard.cuts(p, pen, &[vn], reach, gmin, g) {
+                let Some(pen) = guard.penetration(p, g, &[vn]) else {
                     continue;
-                }
+                };
                 let n = [d[0] / g, d[1] / g];
                 let f_n = kp * pen;
                 add_to(&mut f[p as usize], f_n, n);
@@ -539,67 +422,7 @@ impl Contact {
             let eta = self.params.friction_regularisation;
             step.friction_work = self.friction.apply(&self.mass, mu, eta, v, dt, f);
         }
-        self.relax_reach();
-        // This evaluation's penetrations become the last ones.
-        for &i in &self.pen_last_nodes {
-            self.pen_last[i as usize] = 0.0;
-        }
-        std::mem::swap(&mut self.pen_last, &mut self.pen_now);
-        std::mem::swap(&mut self.pen_last_nodes, &mut self.pen_now_nodes);
-        self.pen_now_nodes.clear();
-        self.evaluated = true;
+        self.guard.finish();
         Ok(step)
-    }
-
-    /// After a partition change: a pair of nodes (or a node and an edge) that were in one
-    /// piece and now are not, closer than d_c, would be pushed apart by penalty energy that
-    /// nothing paid for (a crack face across a thin cell, a compressed region splitting). The
-    /// node's reach is clamped to its gap (at least -d_c, for a node already past the edge),
-    /// so that the pair starts at zero force; it grows back with the gap (`relax_reach`).
-    fn clamp_split_pairs(&mut self, x: &[[f64; 2]]) {
-        let dc = self.params.distance;
-        let prev = &self.prev_piece;
-        if prev.len() != self.n_nodes() {
-            return;
-        }
-        let was_one = |a: u32, b: u32| prev[a as usize] == prev[b as usize];
-        let surf = &self.surf;
-        let mut skipped = 0;
-        for (k, &p) in surf.nodes.iter().enumerate() {
-            let xp = x[p as usize];
-            for edges in self.cand.piece_runs(surf, k) {
-                let Some(c) = nearest(surf, x, edges, p, xp, &mut skipped) else {
-                    continue;
-                };
-                if c.nodes[1..c.len].iter().any(|&q| was_one(p, q)) && c.s < self.reach[p as usize] {
-                    lower_reach(&mut self.reach, &mut self.reduced, dc, p, c.s.max(-dc));
-                }
-            }
-            for &vk in self.cand.node_pairs(k) {
-                let vn = surf.nodes[vk as usize];
-                let d = sub(xp, x[vn as usize]);
-                let g = dot(d, d).sqrt();
-                if was_one(p, vn) && g < self.reach[p as usize] {
-                    lower_reach(&mut self.reach, &mut self.reduced, dc, p, g);
-                }
-            }
-        }
-    }
-
-    /// A clamped reach grows to the node's smallest gap of this evaluation (at most d_c):
-    /// where the gap exceeds the reach there is no force, so raising the reach to it adds no
-    /// energy, and the pair can never push harder than its gap at the split allows.
-    fn relax_reach(&mut self) {
-        if self.reduced.is_empty() {
-            return;
-        }
-        let dc = self.params.distance;
-        let (reach, gmin) = (&mut self.reach, &mut self.gmin);
-        self.reduced.retain(|&p| {
-            let p = p as usize;
-            reach[p] = reach[p].max(gmin[p].min(dc));
-            gmin[p] = f64::INFINITY;
-            reach[p] < dc
-        });
     }
 }

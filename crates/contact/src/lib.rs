@@ -174,6 +174,7 @@ mod contact;
 mod error;
 mod friction;
 mod grid;
+mod guard;
 mod narrow;
 mod params;
 mod pieces;
