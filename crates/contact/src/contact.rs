@@ -3,11 +3,11 @@
 use serde::{Deserialize, Serialize};
 
 use crate::candidates::Candidates;
-use crate::friction::{Active, Friction};
+use crate::friction::Friction;
 use crate::guard::Guard;
-use crate::narrow::nearest;
+use crate::narrow::{loose_pair, nearest};
+use crate::penalty::Penalty;
 use crate::topology::{Surface, Topology};
-use crate::vec2::{add_to, dot, sub};
 use crate::{ContactError, ContactParams};
 
 /// What one force evaluation found. Energies are per unit thickness in the units of the
@@ -358,69 +358,38 @@ impl Contact {
         self.stats.evaluations += 1;
         let rebuilt = self.update_unchecked(x);
         let mut step = ContactStep { rebuilt, candidates: self.cand.len(), ..Default::default() };
-        let (dc, kp) = (self.params.distance, self.params.stiffness);
+        let dc = self.params.distance;
         self.guard.after_split(&self.surf, &self.cand, x);
         self.friction.clear();
         let surf = &self.surf;
-        let mut guard = self.guard.watch(v, dt);
-        let f = forces_out;
+        let mut penalty = Penalty {
+            kp: self.params.stiffness,
+            keep_active: mu > 0.0,
+            watch: self.guard.watch(v, dt),
+            friction: &mut self.friction,
+            f: &mut *forces_out,
+        };
         for (k, &p) in surf.nodes.iter().enumerate() {
             let xp = x[p as usize];
             // One pass per other piece: p against the nearest point of that piece's surface.
             for edges in self.cand.piece_runs(surf, k) {
-                let Some(c) = nearest(surf, x, edges, p, xp, &mut step.skipped) else {
-                    continue;
-                };
-                if !(c.s < dc && c.s > -dc) {
-                    continue;
-                }
-                let Some(pen) = guard.penetration(p, c.s, &c.nodes[1..c.len]) else {
-                    continue;
-                };
-                let f_n = kp * pen;
-                for j in 0..c.len {
-                    add_to(&mut f[c.nodes[j] as usize], f_n * c.w[j], c.n);
-                }
-                step.energy += 0.5 * kp * pen * pen;
-                step.active += 1;
-                step.deepest_penetration = step.deepest_penetration.max(pen);
-                if mu > 0.0 {
-                    self.friction.push(Active { nodes: c.nodes, w: c.w, len: c.len, n: c.n, f_n });
+                let c = nearest(surf, x, edges, p, xp, &mut step.skipped);
+                if let Some(c) = c.filter(|c| c.s < dc && c.s > -dc) {
+                    penalty.pass(&c, &mut step);
                 }
             }
             // Two loose nodes (no surface edge, so neither is met through an edge): once per
             // pair, with the lower node's reach.
             for &vk in self.cand.node_pairs(k) {
-                let vn = surf.nodes[vk as usize];
-                let d = sub(xp, x[vn as usize]);
-                let g2 = dot(d, d);
-                if !(g2 < dc * dc) {
-                    continue;
-                }
-                let g = g2.sqrt();
-                if !(g > 0.0) {
-                    step.skipped += 1;
-                    continue;
-                }
-                let Some(pen) = guard.penetration(p, g, &[vn]) else {
-                    continue;
-                };
-                let n = [d[0] / g, d[1] / g];
-                let f_n = kp * pen;
-                add_to(&mut f[p as usize], f_n, n);
-                add_to(&mut f[vn as usize], -f_n, n);
-                step.energy += 0.5 * kp * pen * pen;
-                step.active += 1;
-                step.deepest_penetration = step.deepest_penetration.max(pen);
-                if mu > 0.0 {
-                    self.friction.push(Active { nodes: [p, vn, vn], w: [1.0, -1.0, 0.0], len: 2, n, f_n });
+                if let Some(c) = loose_pair(x, p, xp, surf.nodes[vk as usize], dc, &mut step.skipped) {
+                    penalty.pass(&c, &mut step);
                 }
             }
         }
-        step.cut = guard.cut;
+        step.cut = penalty.watch.cut;
         if mu > 0.0 && !self.friction.is_empty() {
             let eta = self.params.friction_regularisation;
-            step.friction_work = self.friction.apply(&self.mass, mu, eta, v, dt, f);
+            step.friction_work = self.friction.apply(&self.mass, mu, eta, v, dt, forces_out);
         }
         self.guard.finish();
         Ok(step)

@@ -177,6 +177,7 @@ mod grid;
 mod guard;
 mod narrow;
 mod params;
+mod penalty;
 mod pieces;
 mod topology;
 mod vec2;

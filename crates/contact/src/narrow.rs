@@ -1,6 +1,6 @@
 //! The narrow phase: the signed distance of a node to one piece's surface, measured to the
-//! nearest point of its candidate edges (inside an edge or at a vertex), with the normal and
-//! the nodes and weights that carry the reaction.
+//! nearest point of its candidate edges (inside an edge or at a vertex), or to a loose node
+//! of another piece, with the normal and the nodes and weights that carry the reaction.
 
 use crate::topology::{SurfEdge, Surface};
 use crate::vec2::{cross, dot, sub};
@@ -26,15 +26,16 @@ fn into_material(surf: &Surface, x: &[[f64; 2]], k: usize, xk: [f64; 2], d: [f64
         .any(|&[prev, next]| cross(sub(x[next as usize], xk), d) >= 0.0 && cross(d, sub(x[prev as usize], xk)) >= 0.0)
 }
 
-/// The nearest point of one piece's surface to a node, and what the penalty needs of it.
+/// The nearest point of one piece's surface (or the other node of a loose pair) to a node,
+/// and what the penalty needs of it: one normal pass, whichever kind of feature it is.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Nearest {
     /// Signed distance (m): positive outside the piece's material, negative inside it.
     pub s: f64,
     /// Unit direction in which `s` grows at the node (the outward normal).
     pub n: [f64; 2],
-    /// The node, then the nearest feature's nodes (an edge's two ends, or one vertex), with
-    /// the weights that carry the reaction: 1, -(1 - t), -t or 1, -1.
+    /// The node, then the nearest feature's nodes (an edge's two ends, or one vertex or
+    /// loose node), with the weights that carry the reaction: 1, -(1 - t), -t or 1, -1.
     pub nodes: [u32; 3],
     pub w: [f64; 3],
     pub len: usize,
@@ -130,4 +131,29 @@ pub(crate) fn nearest(
             Nearest { s, n, nodes: [p, v, v], w: [1.0, -1.0, 0.0], len: 2 }
         }
     })
+}
+
+/// The gap between the loose node `p` (at `xp`) and the loose node `q` of another piece,
+/// when it is below `dc` (m): the vertex `q` as the feature, the normal from `q` to `p`.
+/// `None` beyond `dc`, and for two nodes at one point (no normal; counted in `skipped`).
+/// The range is tested on the squared distance, before the square root.
+pub(crate) fn loose_pair(
+    x: &[[f64; 2]],
+    p: u32,
+    xp: [f64; 2],
+    q: u32,
+    dc: f64,
+    skipped: &mut usize,
+) -> Option<Nearest> {
+    let d = sub(xp, x[q as usize]);
+    let g2 = dot(d, d);
+    if !(g2 < dc * dc) {
+        return None;
+    }
+    let g = g2.sqrt();
+    if !(g > 0.0) {
+        *skipped += 1;
+        return None;
+    }
+    Some(Nearest { s: g, n: [d[0] / g, d[1] / g], nodes: [p, q, q], w: [1.0, -1.0, 0.0], len: 2 })
 }

@@ -1,0 +1,44 @@
+//! The normal penalty law, one pass at a time: a node against the nearest feature of another
+//! piece (an edge, a vertex, or a loose node), with the force k_p (reach - s) along the
+//! normal on the node and, with the feature's weights, equal and opposite on its nodes.
+
+use crate::ContactStep;
+use crate::friction::{Active, Friction};
+use crate::guard::Watch;
+use crate::narrow::Nearest;
+use crate::vec2::add_to;
+
+/// What the normal passes of one evaluation write to.
+pub(crate) struct Penalty<'a> {
+    /// The penalty stiffness k_p (N/m).
+    pub kp: f64,
+    /// Whether the active contacts are kept for the friction pass (friction is on).
+    pub keep_active: bool,
+    /// The guard's checks of this evaluation, which give each pass its penetration.
+    pub watch: Watch<'a>,
+    pub friction: &'a mut Friction,
+    /// The forces (N), added to.
+    pub f: &'a mut [[f64; 2]],
+}
+
+impl Penalty<'_> {
+    /// One normal pass of the node `c.nodes[0]` at gap `c.s`: when the guard gives it a
+    /// penetration, adds its force to the node and the feature's nodes (`c.w` carries the
+    /// reaction), and its energy and count to `step`.
+    #[inline]
+    pub fn pass(&mut self, c: &Nearest, step: &mut ContactStep) {
+        let Some(pen) = self.watch.penetration(c.nodes[0], c.s, &c.nodes[1..c.len]) else {
+            return;
+        };
+        let f_n = self.kp * pen;
+        for j in 0..c.len {
+            add_to(&mut self.f[c.nodes[j] as usize], f_n * c.w[j], c.n);
+        }
+        step.energy += 0.5 * self.kp * pen * pen;
+        step.active += 1;
+        step.deepest_penetration = step.deepest_penetration.max(pen);
+        if self.keep_active {
+            self.friction.push(Active { nodes: c.nodes, w: c.w, len: c.len, n: c.n, f_n });
+        }
+    }
+}
