@@ -1,4 +1,7 @@
-//! The contact stage: surfaces, candidate list, penalty and friction forces.
+//! The contact stage: the [`Contact`] type (construction, partition into pieces, queries)
+//! and one force evaluation, which runs in order the candidate list (`candidates`), the
+//! split clamp and the cut of the guard (`guard`), a normal pass (`penalty`) per nearest
+//! feature (`narrow`), and friction (`friction`); and what an evaluation reports.
 
 use serde::{Deserialize, Serialize};
 

@@ -164,6 +164,20 @@
 //! each, its passes by piece, then its loose node pairs, ascending). The candidate list is
 //! sorted, so the same inputs and the same last evaluation give bit-identical forces, and
 //! a stale list gives the same bits as a fresh one.
+//!
+//! # Layout
+//! - `contact`: [`Contact`] (construction, partition, queries) and one force evaluation,
+//!   which runs the parts below in order;
+//! - `candidates`: the broad phase, on the hashed uniform grid of `grid`: the candidate
+//!   list, when to rebuild it, and the per-node stiffness it bounds;
+//! - `narrow`: the nearest feature of a piece to a node and the signed distance to it (or
+//!   the gap of a pair of loose nodes);
+//! - `guard`: no energy from nothing: each node's reach, clamped at a split and for a cut
+//!   pass, and relaxed as the gap opens;
+//! - `penalty`: one normal pass, whichever kind of feature produced it;
+//! - `friction`: the regularised Coulomb friction over the active contacts;
+//! - `topology` (cells, edges, corners, and the surfaces of a partition), `pieces`, `params`,
+//!   `error`, `vec2` (2D vector helpers).
 
 // `!(x > 0.0)` is meant: it is also true for NaN, which must be skipped too.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
