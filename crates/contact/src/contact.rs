@@ -1,9 +1,16 @@
-//! The contact stage: surfaces, candidate list, penalty and friction forces.
+//! The contact stage: the [`Contact`] type (construction, partition into pieces, queries)
+//! and one force evaluation, which runs in order the candidate list (`candidates`), the
+//! split clamp and the cut of the guard (`guard`), a normal pass (`penalty`) per nearest
+//! feature (`narrow`), and friction (`friction`); and what an evaluation reports.
 
 use serde::{Deserialize, Serialize};
 
-use crate::grid::Grid;
-use crate::topology::{SurfEdge, Surface, Topology};
+use crate::candidates::Candidates;
+use crate::friction::Friction;
+use crate::guard::Guard;
+use crate::narrow::{loose_pair, nearest};
+use crate::penalty::Penalty;
+use crate::topology::{Surface, Topology};
 use crate::{ContactError, ContactParams};
 
 /// What one force evaluation found. Energies are per unit thickness in the units of the
@@ -59,254 +66,6 @@ pub struct SurfaceEdge {
     pub one_sided: bool,
 }
 
-/// One active contact, kept for the friction pass.
-#[derive(Clone, Copy, Debug)]
-struct Active {
-    nodes: [u32; 3],
-    w: [f64; 3],
-    len: usize,
-    n: [f64; 2],
-    f_n: f64,
-}
-
-/// Squared distance (m^2) from point `p` to the segment [`a`, `b`] (to `a` when the segment
-/// has zero length).
-#[inline]
-pub fn point_segment_distance_squared(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
-    let u = [b[0] - a[0], b[1] - a[1]];
-    let d = [p[0] - a[0], p[1] - a[1]];
-    let l2 = u[0] * u[0] + u[1] * u[1];
-    let t = if l2 > 0.0 { ((d[0] * u[0] + d[1] * u[1]) / l2).clamp(0.0, 1.0) } else { 0.0 };
-    let c = [d[0] - t * u[0], d[1] - t * u[1]];
-    c[0] * c[0] + c[1] * c[1]
-}
-
-#[inline]
-fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
-    [a[0] - b[0], a[1] - b[1]]
-}
-
-#[inline]
-fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
-    a[0] * b[0] + a[1] * b[1]
-}
-
-#[inline]
-fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
-    a[0] * b[1] - a[1] * b[0]
-}
-
-#[inline]
-fn add_to(f: &mut [f64; 2], s: f64, v: [f64; 2]) {
-    f[0] += s * v[0];
-    f[1] += s * v[1];
-}
-
-/// Whether direction `d` from surface node `k` (at `xk`) points into its piece's material:
-/// into one of the full cells' corners at it (closed).
-#[inline]
-fn into_material(surf: &Surface, x: &[[f64; 2]], k: usize, xk: [f64; 2], d: [f64; 2]) -> bool {
-    surf.vertex_corners(k)
-        .iter()
-        .any(|&[prev, next]| cross(sub(x[next as usize], xk), d) >= 0.0 && cross(d, sub(x[prev as usize], xk)) >= 0.0)
-}
-
-/// The nearest point of one piece's surface to a node, and what the penalty needs of it.
-#[derive(Clone, Copy, Debug)]
-struct Nearest {
-    /// Signed distance (m): positive outside the piece's material, negative inside it.
-    s: f64,
-    /// Unit direction in which `s` grows at the node (the outward normal).
-    n: [f64; 2],
-    /// The node, then the nearest feature's nodes (an edge's two ends, or one vertex), with
-    /// the weights that carry the reaction: 1, -(1 - t), -t or 1, -1.
-    nodes: [u32; 3],
-    w: [f64; 3],
-    len: usize,
-}
-
-/// Where the nearest point of the segment `se` to the node at `xp` lies.
-#[derive(Clone, Copy, Debug)]
-enum Foot {
-    /// Inside the edge (0 < t < 1), at height `h` along the right-hand unit normal `nr`.
-    Inside { t: f64, h: f64, nr: [f64; 2] },
-    /// At an end, the surface node `v`, with `d = xp - x[v]`.
-    End { v: u32, d: [f64; 2] },
-}
-
-/// The foot of the node at `xp` on the surface edge `se` and its distance (m); `None` for a
-/// zero-length edge. The distance to an end is computed from the end alone, so that the
-/// edges meeting at a vertex give it the same bits.
-#[inline]
-fn foot(x: &[[f64; 2]], se: SurfEdge, xp: [f64; 2]) -> Option<(Foot, f64)> {
-    let (xa, xb) = (x[se.a as usize], x[se.b as usize]);
-    let u = sub(xb, xa);
-    let l2 = dot(u, u);
-    if !(l2 > 0.0) {
-        return None;
-    }
-    let d = sub(xp, xa);
-    let t = dot(d, u) / l2;
-    let end = |v: u32| {
-        let d = sub(xp, x[v as usize]);
-        Some((Foot::End { v, d }, dot(d, d).sqrt()))
-    };
-    if !(t > 0.0) {
-        end(se.a)
-    } else if !(t < 1.0) {
-        end(se.b)
-    } else {
-        let l = l2.sqrt();
-        let nr = [u[1] / l, -u[0] / l];
-        let h = dot(d, nr);
-        Some((Foot::Inside { t, h, nr }, h.abs()))
-    }
-}
-
-/// The nearest point to the node `p` (at `xp`) of the surface made of `edges` (one piece's
-/// candidate edges), and the signed distance to it: the signed distance to that piece's
-/// material (its full cells) and its two-sided edges. The in/out sign comes from the
-/// nearest feature (the side of a one-sided edge, or whether the direction from a vertex
-/// points into one of its full corners), which is exact when the feature is the nearest:
-/// the segment from the node to it crosses no other part of the surface. So the distance is
-/// continuous everywhere, in front of a face, behind it, around its corners and across the
-/// slab limits of its edges. Returns `None` when no edge is usable (zero length, or the node
-/// exactly on a two-sided edge or on a vertex: no normal), counting those in `skipped`.
-fn nearest(
-    surf: &Surface,
-    x: &[[f64; 2]],
-    edges: &[u32],
-    p: u32,
-    xp: [f64; 2],
-    skipped: &mut usize,
-) -> Option<Nearest> {
-    let mut best: Option<(Foot, f64, SurfEdge)> = None;
-    for &e in edges {
-        let se = surf.edges[e as usize];
-        match foot(x, se, xp) {
-            None => *skipped += 1,
-            Some((f, dist)) => {
-                if best.is_none_or(|(_, b, _)| dist < b) {
-                    best = Some((f, dist, se));
-                }
-            }
-        }
-    }
-    let (f, dist, se) = best?;
-    // On a one-sided edge (dist 0) the outward normal is still known; on a vertex or a
-    // two-sided edge there is no direction.
-    let on_face = dist == 0.0 && se.one_sided && matches!(f, Foot::Inside { .. });
-    if !(dist > 0.0 || on_face) {
-        *skipped += 1;
-        return None;
-    }
-    Some(match f {
-        Foot::Inside { t, h, nr } => {
-            // A one-sided edge's right-hand normal is outward; a two-sided edge pushes the
-            // node away on whichever side it is.
-            let (s, n) = if se.one_sided || h > 0.0 { (h, nr) } else { (-h, [-nr[0], -nr[1]]) };
-            Nearest { s, n, nodes: [p, se.a, se.b], w: [1.0, -(1.0 - t), -t], len: 3 }
-        }
-        Foot::End { v, d } => {
-            let k = surf.local[v as usize] as usize;
-            let out = [d[0] / dist, d[1] / dist];
-            let (s, n) =
-                if into_material(surf, x, k, x[v as usize], d) { (-dist, [-out[0], -out[1]]) } else { (dist, out) };
-            Nearest { s, n, nodes: [p, v, v], w: [1.0, -1.0, 0.0], len: 2 }
-        }
-    })
-}
-
-/// The runs of one node's candidate edges that belong to one piece (each row of the list is
-/// sorted by piece, then edge).
-fn piece_runs<'a>(surf: &'a Surface, row: &'a [u32]) -> impl Iterator<Item = &'a [u32]> + 'a {
-    row.chunk_by(move |&e1, &e2| surf.edges[e1 as usize].piece == surf.edges[e2 as usize].piece)
-}
-
-/// The smallest jump of a node's penetration (as a fraction of d_c) that [`Guard`] cuts: the
-/// energy it lets through, 0.5 k_p (0.05 d_c)^2, is 1/400 of a contact at full depth.
-const JUMP_FLOOR: f64 = 1e-3;
-
-/// No penalty energy from nothing: a pass whose penetration exceeds its node's deepest one
-/// at the last evaluation by more than the motion since then can explain did not get there
-/// continuously. The gap law is continuous for a valid surface, but not where the surface
-/// is not one (a piece folded onto itself, which self-contact would have prevented, or a
-/// cell turned inside out) nor where a node comes back from deeper than d_c; there a pass
-/// can appear at any depth, with up to 2 k_p d_c^2 of energy. Such a pass starts at zero
-/// force instead: the node's reach is clamped to its gap (as at a split) and grows back as
-/// the gap opens. The motion bound is twice (|v_p| + the largest |v| of the feature's nodes)
-/// dt, plus [`JUMP_FLOOR`] d_c: a pass entered at any speed is never cut.
-struct Guard<'a> {
-    on: bool,
-    dc: f64,
-    floor: f64,
-    v: &'a [[f64; 2]],
-    dt: f64,
-    last: &'a [f64],
-    now: &'a mut Vec<f64>,
-    now_nodes: &'a mut Vec<u32>,
-    reduced: &'a mut Vec<u32>,
-    cut: usize,
-}
-
-impl Guard<'_> {
-    /// Whether the pass of node `p` at penetration `pen` and gap `g` against `feature` is cut
-    /// (its reach is then clamped to `g`, and `g` counts in its smallest gap `gmin`, which the
-    /// reach relaxes to); otherwise records `pen` as the node's.
-    #[inline]
-    fn cuts(&mut self, p: u32, pen: f64, feature: &[u32], reach: &mut [f64], gmin: &mut [f64], g: f64) -> bool {
-        let i = p as usize;
-        if self.on && pen > self.last[i] + self.floor {
-            let speed = |j: u32| {
-                let w = self.v[j as usize];
-                (w[0] * w[0] + w[1] * w[1]).sqrt()
-            };
-            let reach_of_motion = 2.0 * (speed(p) + feature.iter().map(|&j| speed(j)).fold(0.0, f64::max)) * self.dt;
-            if pen > self.last[i] + self.floor + reach_of_motion {
-                lower_reach(reach, self.reduced, self.dc, p, g);
-                gmin[i] = gmin[i].min(g);
-                self.cut += 1;
-                return true;
-            }
-        }
-        if self.now[i] == 0.0 {
-            self.now_nodes.push(p);
-        }
-        self.now[i] = self.now[i].max(pen);
-        false
-    }
-}
-
-/// Lowers node `p`'s reach to `g` (below d_c), keeping `reduced` the list of the nodes whose
-/// reach is below d_c, each once (a second entry would reset the reach at the next relax).
-#[inline]
-fn lower_reach(reach: &mut [f64], reduced: &mut Vec<u32>, dc: f64, p: u32, g: f64) {
-    if !(reach[p as usize] < dc) {
-        reduced.push(p);
-    }
-    reach[p as usize] = g;
-}
-
-/// Fills a CSR (`start`, `out`) from `(row, value)` pairs by a stable counting sort: rows
-/// ascending, values in their order of generation within a row.
-fn csr(rows: usize, pairs: &[(u32, u32)], start: &mut Vec<u32>, out: &mut Vec<u32>) {
-    start.clear();
-    start.resize(rows + 1, 0);
-    for &(r, _) in pairs {
-        start[r as usize + 1] += 1;
-    }
-    for r in 0..rows {
-        start[r + 1] += start[r];
-    }
-    out.clear();
-    out.resize(pairs.len(), 0);
-    let mut fill = start[..rows].to_vec();
-    for &(r, v) in pairs {
-        out[fill[r as usize] as usize] = v;
-        fill[r as usize] += 1;
-    }
-}
-
 /// Penalty contact with Coulomb friction between the pieces of a 2D model; see the crate
 /// documentation for the law, the surfaces, the friction regularisation and the stable-step
 /// contribution.
@@ -321,38 +80,13 @@ pub struct Contact {
     multi: bool,
     surf: Surface,
     full: Vec<bool>,
-    grid: Grid,
-    /// Candidates per surface node (CSR): surface-edge indices, then higher surface-node
-    /// (local) indices, both ascending.
-    ce_start: Vec<u32>,
-    ce: Vec<u32>,
-    cv_start: Vec<u32>,
-    cv: Vec<u32>,
-    /// Surface-node positions at the last build (m).
-    x_build: Vec<[f64; 2]>,
-    stale: bool,
+    /// The candidate list of the current partition (broad phase).
+    cand: Candidates,
     stats: ContactStats,
-    pairs: Vec<(u32, u32)>,
-    active: Vec<Active>,
-    touch: Vec<u32>,
-    /// Per node, the contact distance its passes use (m): d_c, except for nodes of a piece
-    /// that has just split off, which start at their gap to the piece they left (see
-    /// `clamp_split_pairs`) and relax back to d_c as that gap opens.
-    reach: Vec<f64>,
-    /// Nodes whose reach is below d_c, and their smallest gap this evaluation.
-    reduced: Vec<u32>,
-    gmin: Vec<f64>,
-    /// The partition before the last change (empty: none), and whether the next evaluation
-    /// must clamp the reach of the pairs that it separated.
-    prev_piece: Vec<u32>,
-    split: bool,
-    /// Per node, its deepest penetration over its passes at the last evaluation (`pen_last`,
-    /// nodes listed in `pen_last_nodes`) and at this one; and whether there was a last one.
-    pen_last: Vec<f64>,
-    pen_last_nodes: Vec<u32>,
-    pen_now: Vec<f64>,
-    pen_now_nodes: Vec<u32>,
-    evaluated: bool,
+    /// The active contacts of the current evaluation, for the friction pass.
+    friction: Friction,
+    /// Every node's reach and last penetration (no energy from nothing).
+    guard: Guard,
 }
 
 impl Contact {
@@ -407,27 +141,10 @@ impl Contact {
             multi: false,
             surf: Surface::default(),
             full: Vec::new(),
-            grid: Grid::default(),
-            ce_start: Vec::new(),
-            ce: Vec::new(),
-            cv_start: Vec::new(),
-            cv: Vec::new(),
-            x_build: Vec::new(),
-            stale: true,
+            cand: Candidates::new(),
             stats,
-            pairs: Vec::new(),
-            active: Vec::new(),
-            touch: vec![0; n],
-            reach: vec![distance; n],
-            reduced: Vec::new(),
-            gmin: vec![f64::INFINITY; n],
-            prev_piece: Vec::new(),
-            split: false,
-            pen_last: vec![0.0; n],
-            pen_last_nodes: Vec::new(),
-            pen_now: vec![0.0; n],
-            pen_now_nodes: Vec::new(),
-            evaluated: false,
+            friction: Friction::new(n),
+            guard: Guard::new(n, distance),
         })
     }
 
@@ -470,28 +187,17 @@ impl Contact {
         if self.piece == piece_of_node {
             return Ok(());
         }
-        // A change of an existing partition may put nodes that were one piece a moment ago
-        // within d_c of each other: their reach is clamped at the next evaluation.
-        self.split = !self.piece.is_empty();
-        self.prev_piece = std::mem::take(&mut self.piece);
+        self.guard.partition_changed(std::mem::take(&mut self.piece));
         self.piece.extend_from_slice(piece_of_node);
         self.multi = piece_of_node.iter().any(|&p| p != piece_of_node[0]);
-        self.stale = true;
         if !self.multi {
             self.surf.clear();
             self.full = Vec::new();
-            self.grid = Grid::default();
-            for v in [&mut self.ce_start, &mut self.ce, &mut self.cv_start, &mut self.cv] {
-                *v = Vec::new();
-            }
-            self.x_build = Vec::new();
+            self.cand.free();
             return Ok(());
         }
         self.surf.build(&self.topo, &self.piece, &mut self.full);
-        self.ce_start.clear();
-        self.ce.clear();
-        self.cv_start.clear();
-        self.cv.clear();
+        self.cand.invalidate();
         self.stats.surface_builds += 1;
         Ok(())
     }
@@ -514,31 +220,13 @@ impl Contact {
     /// The node-edge candidates of the current list, as (node, index into
     /// [`Contact::surface_edges`]), by node, then the edge's piece, then edge.
     pub fn candidate_edges(&self) -> Vec<[usize; 2]> {
-        let mut out = Vec::with_capacity(self.ce.len());
-        if self.ce_start.is_empty() {
-            return out;
-        }
-        for (k, &p) in self.surf.nodes.iter().enumerate() {
-            for &e in &self.ce[self.ce_start[k] as usize..self.ce_start[k + 1] as usize] {
-                out.push([p as usize, e as usize]);
-            }
-        }
-        out
+        self.cand.edge_list(&self.surf)
     }
 
     /// The node-node candidates of the current list (pairs of loose nodes of different
     /// pieces), as (node, other node) with node < other node, by node then other node.
     pub fn candidate_node_pairs(&self) -> Vec<[usize; 2]> {
-        let mut out = Vec::with_capacity(self.cv.len());
-        if self.cv_start.is_empty() {
-            return out;
-        }
-        for (k, &p) in self.surf.nodes.iter().enumerate() {
-            for &v in &self.cv[self.cv_start[k] as usize..self.cv_start[k + 1] as usize] {
-                out.push([p as usize, self.surf.nodes[v as usize] as usize]);
-            }
-        }
-        out
+        self.cand.node_pair_list(&self.surf)
     }
 
     fn check_len(&self, what: &'static str, len: usize) -> Result<(), ContactError> {
@@ -582,76 +270,17 @@ impl Contact {
     }
 
     fn update_unchecked(&mut self, x: &[[f64; 2]]) -> bool {
-        let half = 0.5 * self.params.skin;
-        let lim = half * half;
-        let moved = self.stale
-            || self.surf.nodes.iter().zip(&self.x_build).any(|(&i, b)| {
-                let d = sub(x[i as usize], *b);
-                dot(d, d) > lim
-            });
+        let moved = self.cand.needs_rebuild(&self.surf, x, self.params.skin);
         if moved {
             self.build_list(x);
         }
         moved
     }
 
-    /// Broad phase: every (surface node, surface edge of another piece) pair within
-    /// r = d_c + s, and every pair of loose surface nodes of different pieces within r (once,
-    /// under the lower node).
+    /// Broad phase: rebuilds the candidate list at `x`.
     fn build_list(&mut self, x: &[[f64; 2]]) {
-        let r = self.search_radius();
-        let r2 = r * r;
-        // Query boxes are inflated a little beyond r so that rounding in the box bounds
-        // cannot drop a pair that the exact distance test accepts.
-        let infl = r * (1.0 + 1e-9);
-        let Contact { surf, grid, pairs, ce_start, ce, cv_start, cv, x_build, stats, .. } = self;
-        let ns = surf.nodes.len();
-        let pos = |k: usize| x[surf.nodes[k] as usize];
-        grid.build(r, (0..ns).map(pos));
-        stats.grid_builds += 1;
-        // Long edges (more cells than points in their box) are tested against every point.
-        let brute_limit = (4 * ns + 64) as f64;
-        pairs.clear();
-        for (e, se) in surf.edges.iter().enumerate() {
-            let (pa, pb) = (x[se.a as usize], x[se.b as usize]);
-            let lo = [pa[0].min(pb[0]) - infl, pa[1].min(pb[1]) - infl];
-            let hi = [pa[0].max(pb[0]) + infl, pa[1].max(pb[1]) + infl];
-            let mut visit = |k: usize, xk: [f64; 2]| {
-                if surf.piece[k] != se.piece && point_segment_distance_squared(xk, pa, pb) < r2 {
-                    pairs.push((k as u32, e as u32));
-                }
-            };
-            if grid.cells_in_box(lo, hi) > brute_limit {
-                (0..ns).for_each(|k| visit(k, pos(k)));
-            } else {
-                grid.query(lo, hi, &mut visit);
-            }
-        }
-        csr(ns, pairs, ce_start, ce);
-        // Each node's edges by piece (then edge), so that a pass meets each piece once.
-        for k in 0..ns {
-            let row = &mut ce[ce_start[k] as usize..ce_start[k + 1] as usize];
-            row.sort_unstable_by_key(|&e| (surf.edges[e as usize].piece, e));
-        }
-        // Node pairs only between loose nodes (no surface edge): every other node is a
-        // vertex of its piece's edges, met through them.
-        pairs.clear();
-        let loose = |k: usize| surf.vertex_edges(k).is_empty();
-        for v in (0..ns).filter(|&v| loose(v)) {
-            let pv = pos(v);
-            let lo = [pv[0] - infl, pv[1] - infl];
-            let hi = [pv[0] + infl, pv[1] + infl];
-            grid.query(lo, hi, |k, xk| {
-                let d = sub(xk, pv);
-                if k < v && loose(k) && surf.piece[k] != surf.piece[v] && dot(d, d) < r2 {
-                    pairs.push((k as u32, v as u32));
-                }
-            });
-        }
-        csr(ns, pairs, cv_start, cv);
-        x_build.clear();
-        x_build.extend((0..ns).map(pos));
-        self.stale = false;
+        self.cand.build(&self.surf, x, self.search_radius());
+        self.stats.grid_builds += 1;
     }
 
     /// The penalty stiffness (N/m) each node can see until the next rebuild of the
@@ -671,21 +300,8 @@ impl Contact {
     pub fn node_stiffness(&self, out: &mut [f64]) -> Result<(), ContactError> {
         self.check_len("node_stiffness", out.len())?;
         out.fill(0.0);
-        if !self.multi || self.ce_start.is_empty() {
-            return Ok(());
-        }
-        let kp = self.params.stiffness;
-        for (k, &p) in self.surf.nodes.iter().enumerate() {
-            for &e in &self.ce[self.ce_start[k] as usize..self.ce_start[k + 1] as usize] {
-                let se = self.surf.edges[e as usize];
-                out[p as usize] += kp;
-                out[se.a as usize] += kp;
-                out[se.b as usize] += kp;
-            }
-            for &v in &self.cv[self.cv_start[k] as usize..self.cv_start[k + 1] as usize] {
-                out[p as usize] += kp;
-                out[self.surf.nodes[v as usize] as usize] += kp;
-            }
+        if self.multi {
+            self.cand.node_stiffness(&self.surf, self.params.stiffness, out);
         }
         Ok(())
     }
@@ -744,202 +360,41 @@ impl Contact {
         }
         self.stats.evaluations += 1;
         let rebuilt = self.update_unchecked(x);
-        let mut step = ContactStep { rebuilt, candidates: self.ce.len() + self.cv.len(), ..Default::default() };
-        let (dc, kp) = (self.params.distance, self.params.stiffness);
-        if self.split {
-            self.clamp_split_pairs(x);
-            self.split = false;
-        }
-        self.active.clear();
+        let mut step = ContactStep { rebuilt, candidates: self.cand.len(), ..Default::default() };
+        let dc = self.params.distance;
+        self.guard.after_split(&self.surf, &self.cand, x);
+        self.friction.clear();
         let surf = &self.surf;
-        let reach = &mut self.reach;
-        let gmin = &mut self.gmin;
-        let mut guard = Guard {
-            on: self.evaluated,
-            dc,
-            floor: JUMP_FLOOR * dc,
-            v,
-            dt,
-            last: &self.pen_last,
-            now: &mut self.pen_now,
-            now_nodes: &mut self.pen_now_nodes,
-            reduced: &mut self.reduced,
-            cut: 0,
+        let mut penalty = Penalty {
+            kp: self.params.stiffness,
+            keep_active: mu > 0.0,
+            watch: self.guard.watch(v, dt),
+            friction: &mut self.friction,
+            f: &mut *forces_out,
         };
-        let f = forces_out;
         for (k, &p) in surf.nodes.iter().enumerate() {
             let xp = x[p as usize];
             // One pass per other piece: p against the nearest point of that piece's surface.
-            let row = &self.ce[self.ce_start[k] as usize..self.ce_start[k + 1] as usize];
-            for edges in piece_runs(surf, row) {
-                let Some(c) = nearest(surf, x, edges, p, xp, &mut step.skipped) else {
-                    continue;
-                };
-                if !(c.s < dc && c.s > -dc) {
-                    continue;
-                }
-                let rp = reach[p as usize];
-                if rp < dc {
-                    gmin[p as usize] = gmin[p as usize].min(c.s);
-                }
-                let pen = rp - c.s;
-                if !(pen > 0.0) || guard.cuts(p, pen, &c.nodes[1..c.len], reach, gmin, c.s) {
-                    continue;
-                }
-                let f_n = kp * pen;
-                for j in 0..c.len {
-                    add_to(&mut f[c.nodes[j] as usize], f_n * c.w[j], c.n);
-                }
-                step.energy += 0.5 * kp * pen * pen;
-                step.active += 1;
-                step.deepest_penetration = step.deepest_penetration.max(pen);
-                if mu > 0.0 {
-                    self.active.push(Active { nodes: c.nodes, w: c.w, len: c.len, n: c.n, f_n });
+            for edges in self.cand.piece_runs(surf, k) {
+                let c = nearest(surf, x, edges, p, xp, &mut step.skipped);
+                if let Some(c) = c.filter(|c| c.s < dc && c.s > -dc) {
+                    penalty.pass(&c, &mut step);
                 }
             }
             // Two loose nodes (no surface edge, so neither is met through an edge): once per
             // pair, with the lower node's reach.
-            for &vk in &self.cv[self.cv_start[k] as usize..self.cv_start[k + 1] as usize] {
-                let vn = surf.nodes[vk as usize];
-                let d = sub(xp, x[vn as usize]);
-                let g2 = dot(d, d);
-                if !(g2 < dc * dc) {
-                    continue;
-                }
-                let g = g2.sqrt();
-                if !(g > 0.0) {
-                    step.skipped += 1;
-                    continue;
-                }
-                let rp = reach[p as usize];
-                if rp < dc {
-                    gmin[p as usize] = gmin[p as usize].min(g);
-                }
-                let pen = rp - g;
-                if !(pen > 0.0) || guard.cuts(p, pen, &[vn], reach, gmin, g) {
-                    continue;
-                }
-                let n = [d[0] / g, d[1] / g];
-                let f_n = kp * pen;
-                add_to(&mut f[p as usize], f_n, n);
-                add_to(&mut f[vn as usize], -f_n, n);
-                step.energy += 0.5 * kp * pen * pen;
-                step.active += 1;
-                step.deepest_penetration = step.deepest_penetration.max(pen);
-                if mu > 0.0 {
-                    self.active.push(Active { nodes: [p, vn, vn], w: [1.0, -1.0, 0.0], len: 2, n, f_n });
+            for &vk in self.cand.node_pairs(k) {
+                if let Some(c) = loose_pair(x, p, xp, surf.nodes[vk as usize], dc, &mut step.skipped) {
+                    penalty.pass(&c, &mut step);
                 }
             }
         }
-        step.cut = guard.cut;
-        if mu > 0.0 && !self.active.is_empty() {
-            step.friction_work = self.friction(v, dt, f);
+        step.cut = penalty.watch.cut;
+        if mu > 0.0 && !self.friction.is_empty() {
+            let eta = self.params.friction_regularisation;
+            step.friction_work = self.friction.apply(&self.mass, mu, eta, v, dt, forces_out);
         }
-        self.relax_reach();
-        // This evaluation's penetrations become the last ones.
-        for &i in &self.pen_last_nodes {
-            self.pen_last[i as usize] = 0.0;
-        }
-        std::mem::swap(&mut self.pen_last, &mut self.pen_now);
-        std::mem::swap(&mut self.pen_last_nodes, &mut self.pen_now_nodes);
-        self.pen_now_nodes.clear();
-        self.evaluated = true;
+        self.guard.finish();
         Ok(step)
-    }
-
-    /// After a partition change: a pair of nodes (or a node and an edge) that were in one
-    /// piece and now are not, closer than d_c, would be pushed apart by penalty energy that
-    /// nothing paid for (a crack face across a thin cell, a compressed region splitting). The
-    /// node's reach is clamped to its gap (at least -d_c, for a node already past the edge),
-    /// so that the pair starts at zero force; it grows back with the gap (`relax_reach`).
-    fn clamp_split_pairs(&mut self, x: &[[f64; 2]]) {
-        let dc = self.params.distance;
-        let prev = &self.prev_piece;
-        if prev.len() != self.n_nodes() {
-            return;
-        }
-        let was_one = |a: u32, b: u32| prev[a as usize] == prev[b as usize];
-        let surf = &self.surf;
-        let mut skipped = 0;
-        for (k, &p) in surf.nodes.iter().enumerate() {
-            let xp = x[p as usize];
-            let row = &self.ce[self.ce_start[k] as usize..self.ce_start[k + 1] as usize];
-            for edges in piece_runs(surf, row) {
-                let Some(c) = nearest(surf, x, edges, p, xp, &mut skipped) else {
-                    continue;
-                };
-                if c.nodes[1..c.len].iter().any(|&q| was_one(p, q)) && c.s < self.reach[p as usize] {
-                    lower_reach(&mut self.reach, &mut self.reduced, dc, p, c.s.max(-dc));
-                }
-            }
-            for &vk in &self.cv[self.cv_start[k] as usize..self.cv_start[k + 1] as usize] {
-                let vn = surf.nodes[vk as usize];
-                let d = sub(xp, x[vn as usize]);
-                let g = dot(d, d).sqrt();
-                if was_one(p, vn) && g < self.reach[p as usize] {
-                    lower_reach(&mut self.reach, &mut self.reduced, dc, p, g);
-                }
-            }
-        }
-    }
-
-    /// A clamped reach grows to the node's smallest gap of this evaluation (at most d_c):
-    /// where the gap exceeds the reach there is no force, so raising the reach to it adds no
-    /// energy, and the pair can never push harder than its gap at the split allows.
-    fn relax_reach(&mut self) {
-        if self.reduced.is_empty() {
-            return;
-        }
-        let dc = self.params.distance;
-        let (reach, gmin) = (&mut self.reach, &mut self.gmin);
-        self.reduced.retain(|&p| {
-            let p = p as usize;
-            reach[p] = reach[p].max(gmin[p].min(dc));
-            gmin[p] = f64::INFINITY;
-            reach[p] < dc
-        });
-    }
-
-    /// Regularised Coulomb friction over the active contacts; returns the work dissipated.
-    fn friction(&mut self, v: &[[f64; 2]], dt: f64, f: &mut [[f64; 2]]) -> f64 {
-        let mu = self.params.friction;
-        let eta = self.params.friction_regularisation;
-        for a in &self.active {
-            for &i in &a.nodes[..a.len] {
-                self.touch[i as usize] += 1;
-            }
-        }
-        let mut work = 0.0;
-        for a in &self.active {
-            let nodes = &a.nodes[..a.len];
-            let mut vr = [0.0, 0.0];
-            let mut inv_m = 0.0;
-            let mut count = 0;
-            for (j, &i) in nodes.iter().enumerate() {
-                add_to(&mut vr, a.w[j], v[i as usize]);
-                inv_m += a.w[j] * a.w[j] / self.mass[i as usize];
-                count = count.max(self.touch[i as usize]);
-            }
-            let vn = dot(vr, a.n);
-            let vt = [vr[0] - vn * a.n[0], vr[1] - vn * a.n[1]];
-            let s = dot(vt, vt).sqrt();
-            if !(s > 0.0) {
-                continue;
-            }
-            // Viscous in the stick range, c = eta m_eff / (count dt), capped at mu f_n.
-            let c = eta / (inv_m * dt * count as f64);
-            let ft = (mu * a.f_n).min(c * s);
-            let dir = [-vt[0] / s, -vt[1] / s];
-            for (j, &i) in nodes.iter().enumerate() {
-                add_to(&mut f[i as usize], ft * a.w[j], dir);
-            }
-            work += ft * s * dt;
-        }
-        for a in &self.active {
-            for &i in &a.nodes[..a.len] {
-                self.touch[i as usize] = 0;
-            }
-        }
-        work
     }
 }
