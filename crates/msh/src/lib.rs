@@ -7,6 +7,14 @@
 //!   `$MeshFormat` says; [`read_from`] reads it from a reader first; [`read()`] takes the text
 //!   of a file (an ASCII one, as a `&str` holds). Errors name the 1-based line (ASCII) or the
 //!   section and byte offset (binary) and what was expected; no input makes them panic.
+//! - [`read_bytes_with`], [`read_from_with`] and [`read_with`] do the same but keep only the
+//!   data blocks whose field passes a [`DataFilter`] ([`ReadOptions`]), e.g.
+//!   `Only(&["displacement", "velocity", "state"])` for a state file of many frames whose
+//!   `stress` blocks are most of its bytes: the other blocks are stepped over without parsing
+//!   their values. [`data_index`] lists the data blocks of a file ([`DataInfo`]: section, name,
+//!   time, step, components, number of entries) in file order, from their tags alone, stepping
+//!   over the nodes and elements too: a scan of the file, to see which fields and frames it
+//!   holds before reading some.
 //! - [`write()`] writes a [`Mesh`] with its data blocks as ASCII, deterministically (same mesh,
 //!   same bytes), every `f64` in its shortest form that reads back to the same bits;
 //!   [`write_with`] writes ASCII or binary ([`Format`]).
@@ -43,6 +51,14 @@
 //! let back = msh::read_bytes(&bytes).unwrap();
 //! assert_eq!(back.elements, mesh.elements);
 //! assert_eq!(back.element_data[1], l1);
+//!
+//! // The mesh and the field `l0` alone, and the blocks the file holds.
+//! let only = msh::ReadOptions { data: msh::DataFilter::Only(&["l0"]) };
+//! assert_eq!(msh::read_bytes_with(&bytes, &only).unwrap(), back);
+//! let none = msh::ReadOptions { data: msh::DataFilter::None };
+//! assert!(msh::read_bytes_with(&bytes, &none).unwrap().element_data.is_empty());
+//! let index = msh::data_index(&bytes).unwrap();
+//! assert_eq!(index.iter().map(|b| (b.name.as_str(), b.step, b.len)).collect::<Vec<_>>(), [("l0", 0, 1), ("l0", 1, 1)]);
 //! ```
 //!
 //! What is read and what is not, in both formats:
@@ -84,6 +100,15 @@
 //!   Counts are checked against the bytes left before anything is allocated for them, so a
 //!   truncated file or a corrupt count is an [`MshError::BinaryEof`] naming the section and
 //!   what was expected, never a panic nor a huge allocation.
+//! - A data block that a [`DataFilter`] leaves out has its tags read and checked as always, and
+//!   must be complete and closed, but its entries are not parsed: in ASCII the first `$` after
+//!   its tags must start its `$End` line (entries hold no `$`, so a block that is not closed is
+//!   an error where the next section starts, not a block swallowed); in binary its
+//!   `count * (4 + 8 * components)` bytes must be there, and are jumped over to the `$End`
+//!   line. A cut or unclosed block is an error naming its section, as when it is read; a wrong
+//!   entry in it (a tag 0, a value that is not a number, a missing value in ASCII) is not seen.
+//!   [`data_index`] steps over `$Nodes` and `$Elements` the same way (in binary, their block
+//!   headers are read to know how many bytes each block holds).
 //! - The reader checks syntax and counts, not cross references: an element may name a node
 //!   that is not in `$Nodes`, a data block a tag that does not exist. [`Mesh::validate`] checks
 //!   those.
@@ -102,8 +127,10 @@ mod write;
 
 pub use error::MshError;
 pub use model::{
-    DataBlock, DataSection, Element, Entity, HEX8, LINE2, Mesh, Node, POINT, PhysicalName, QUAD4, TET4, TRI3, TagIndex,
-    nodes_per_element,
+    DataBlock, DataInfo, DataSection, Element, Entity, HEX8, LINE2, Mesh, Node, POINT, PhysicalName, QUAD4, TET4, TRI3,
+    TagIndex, nodes_per_element,
 };
-pub use read::{read, read_bytes, read_from};
+pub use read::{
+    DataFilter, ReadOptions, data_index, read, read_bytes, read_bytes_with, read_from, read_from_with, read_with,
+};
 pub use write::{Format, write, write_data_block, write_data_block_with, write_with};

@@ -187,11 +187,36 @@ impl DataBlock {
         (0..self.len()).map(|i| (self.tags[i], self.value(i)))
     }
 
+    /// What the tags of this block say, as [`data_index`](crate::data_index) lists it: the
+    /// block does not know its section, so the caller gives it.
+    pub fn info(&self, section: DataSection) -> DataInfo {
+        let DataBlock { name, time, step, components, .. } = self;
+        DataInfo { section, name: name.clone(), time: *time, step: *step, components: *components, len: self.len() }
+    }
+
     /// Removes every entry, keeping the name, the allocation and the rest.
     pub fn clear(&mut self) {
         self.tags.clear();
         self.values.clear();
     }
+}
+
+/// What the tags of a `$NodeData` / `$ElementData` block say, without its values: one entry of
+/// [`data_index`](crate::data_index), or [`DataBlock::info`] of a block read.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DataInfo {
+    /// `$NodeData` or `$ElementData`.
+    pub section: DataSection,
+    /// Field name (the first string tag), e.g. `displacement`.
+    pub name: String,
+    /// Time (the first real tag; s); 0 when the file gives none.
+    pub time: f64,
+    /// Time step index (the first integer tag).
+    pub step: i64,
+    /// Number of values per entry (>= 1).
+    pub components: usize,
+    /// Number of entries, as the block's third integer tag declares it.
+    pub len: usize,
 }
 
 /// A mesh as an MSH 4.1 file holds it, every list in file order.

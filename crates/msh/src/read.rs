@@ -5,6 +5,10 @@
 //! should hold. Counts read from the file never size an allocation beyond what the rest of the
 //! input could hold.
 //!
+//! A section whose records are not wanted (a data block that the [`DataFilter`] leaves out;
+//! `$Nodes` and `$Elements` for [`data_index`]) is stepped over by [`skip_records`], which
+//! looks for the first `$` and counts the lines it passes without splitting them.
+//!
 //! The text parts of a binary file (`$PhysicalNames`, the tags of `$NodeData`, the `$End`
 //! lines) are read by the same functions, generic over [`TextLines`], so that both formats
 //! check them alike; only the position in an error differs ([`At`]).
@@ -13,14 +17,54 @@ use std::io::Read;
 use std::str::{FromStr, SplitAsciiWhitespace};
 
 use crate::model::nodes_per_element;
-use crate::{DataBlock, DataSection, Element, Entity, Mesh, MshError, Node, PhysicalName};
+use crate::{DataBlock, DataInfo, DataSection, Element, Entity, Mesh, MshError, Node, PhysicalName};
+
+/// Which `$NodeData` / `$ElementData` blocks a read keeps, by field name (the block's first
+/// string tag). The others are stepped over without parsing their values; see
+/// [`read_bytes_with`].
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum DataFilter<'a> {
+    /// Every block (what [`read_bytes`] does).
+    #[default]
+    All,
+    /// The blocks whose field is one of these names, in either section, e.g.
+    /// `DataFilter::Only(&["displacement", "velocity", "state"])`.
+    Only(&'a [&'a str]),
+    /// No block: the mesh alone.
+    None,
+}
+
+impl DataFilter<'_> {
+    /// Whether a block of field `name` is kept.
+    pub fn keeps(&self, name: &str) -> bool {
+        match self {
+            DataFilter::All => true,
+            DataFilter::Only(names) => names.contains(&name),
+            DataFilter::None => false,
+        }
+    }
+}
+
+/// How to read a file: [`read_bytes_with`], [`read_from_with`], [`read_with`].
+/// `ReadOptions::default()` reads everything, as [`read_bytes`] does.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct ReadOptions<'a> {
+    /// Which data blocks to keep.
+    pub data: DataFilter<'a>,
+}
 
 /// Reads a whole MSH 4.1 file, ASCII or binary, from a reader (e.g. a `File`); see
 /// [`read_bytes`].
-pub fn read_from<R: Read>(mut reader: R) -> Result<Mesh, MshError> {
+pub fn read_from<R: Read>(reader: R) -> Result<Mesh, MshError> {
+    read_from_with(reader, &ReadOptions::default())
+}
+
+/// Reads a whole MSH 4.1 file from a reader, keeping the data blocks that `options` asks for;
+/// see [`read_bytes_with`].
+pub fn read_from_with<R: Read>(mut reader: R, options: &ReadOptions) -> Result<Mesh, MshError> {
     let mut bytes = Vec::new();
     reader.read_to_end(&mut bytes)?;
-    read_bytes(&bytes)
+    read_bytes_with(&bytes, options)
 }
 
 /// Parses an MSH 4.1 file held in memory, ASCII (`4.1 0 8`) or binary (`4.1 1 8`), as
@@ -30,19 +74,35 @@ pub fn read_from<R: Read>(mut reader: R) -> Result<Mesh, MshError> {
 /// are not text, and only its text lines (section headers, physical names, data tags) must be
 /// UTF-8. See the crate documentation for the sections read and skipped.
 pub fn read_bytes(bytes: &[u8]) -> Result<Mesh, MshError> {
-    let header = header(bytes)?;
-    if header.binary {
-        return crate::read_binary::read(bytes, header.end, header.size);
-    }
-    let text = std::str::from_utf8(bytes).map_err(|e| {
-        let at = e.valid_up_to();
-        let line = 1 + bytes[..at].iter().filter(|&&b| b == b'\n').count();
-        MshError::Io(std::io::Error::new(
-            std::io::ErrorKind::InvalidData,
-            format!("line {line} is not UTF-8 text (byte {at}), which an ASCII MSH file must be"),
-        ))
-    })?;
-    read_ascii(text, &header)
+    read_bytes_with(bytes, &ReadOptions::default())
+}
+
+/// Parses an MSH 4.1 file held in memory as [`read_bytes`] does, but keeps only the data
+/// blocks whose field passes `options.data`, in file order; the mesh is read whole.
+///
+/// A block left out is stepped over without parsing its values: its tags (name, time, step,
+/// components, count) are read and checked as always; then, in ASCII, the reader goes to the
+/// first `$` after them, which must start the block's `$End` line; in binary, it checks that
+/// the `count * (4 + 8 * components)` bytes of the entries are there and jumps over them to
+/// the `$End` line. So a left-out block that is cut short, or not closed, is an error naming
+/// its section, as when it is read, but the entries themselves (their tags, their values,
+/// their number of values in ASCII) are not checked.
+///
+/// ```
+/// # let mut mesh = msh::Mesh::default();
+/// # for (name, step) in [("displacement", 0), ("stress", 0), ("displacement", 1), ("stress", 1)] {
+/// #     mesh.node_data.push(msh::DataBlock::new(name, step as f64, step, 1));
+/// # }
+/// # let mut bytes = Vec::new();
+/// # msh::write(&mesh, &mut bytes).unwrap();
+/// let options = msh::ReadOptions { data: msh::DataFilter::Only(&["displacement", "state"]) };
+/// let mesh = msh::read_bytes_with(&bytes, &options)?;
+/// assert!(mesh.node_data.iter().all(|b| b.name == "displacement"));
+/// assert_eq!(mesh.node_data.len(), 2);
+/// # Ok::<(), msh::MshError>(())
+/// ```
+pub fn read_bytes_with(bytes: &[u8], options: &ReadOptions) -> Result<Mesh, MshError> {
+    Ok(parse(bytes, None, Plan { mesh: true, data: options.data })?.mesh)
 }
 
 /// Parses an MSH 4.1 file held as text: ASCII, or binary when it happens to be valid UTF-8 (as
@@ -51,11 +111,91 @@ pub fn read_bytes(bytes: &[u8]) -> Result<Mesh, MshError> {
 /// The file must start with `$MeshFormat` saying `4.1 0 8` (or `4.1 1 8`); see the crate
 /// documentation for the sections read and skipped.
 pub fn read(text: &str) -> Result<Mesh, MshError> {
-    let header = header(text.as_bytes())?;
-    if header.binary {
-        return crate::read_binary::read(text.as_bytes(), header.end, header.size);
+    read_with(text, &ReadOptions::default())
+}
+
+/// Parses an MSH 4.1 file held as text, keeping the data blocks that `options` asks for; see
+/// [`read_bytes_with`].
+pub fn read_with(text: &str, options: &ReadOptions) -> Result<Mesh, MshError> {
+    Ok(parse(text.as_bytes(), Some(text), Plan { mesh: true, data: options.data })?.mesh)
+}
+
+/// Lists the `$NodeData` / `$ElementData` blocks of an MSH 4.1 file held in memory (ASCII or
+/// binary), in file order, from their tags alone: name, section, time, step, components and
+/// number of entries.
+///
+/// Nothing is decoded but section headers, `$PhysicalNames`, `$Entities` and the tags of the
+/// data blocks; `$Nodes`, `$Elements` and the entries of the data blocks are stepped over as
+/// [`read_bytes_with`] steps over a block it leaves out (in binary, the node and element block
+/// headers are read to learn how many bytes to step over). The cost is a scan of the file,
+/// not a parse, and a file that [`read_bytes`] reads always gives its index; a file whose
+/// nodes or elements are malformed (but whose sections are all there and closed) may give
+/// one too.
+///
+/// ```
+/// # let mut mesh = msh::Mesh::default();
+/// # let mut block = msh::DataBlock::new("stress", 0.5, 1, 9);
+/// # block.push(1, &[0.0; 9]);
+/// # mesh.element_data.push(block);
+/// # let mut bytes = Vec::new();
+/// # msh::write_with(&mesh, &mut bytes, msh::Format::Binary).unwrap();
+/// let index = msh::data_index(&bytes)?;
+/// let stress = &index[0];
+/// assert_eq!((stress.name.as_str(), stress.section), ("stress", msh::DataSection::Element));
+/// assert_eq!((stress.time, stress.step, stress.components, stress.len), (0.5, 1, 9, 1));
+/// # Ok::<(), msh::MshError>(())
+/// ```
+pub fn data_index(bytes: &[u8]) -> Result<Vec<DataInfo>, MshError> {
+    Ok(parse(bytes, None, Plan { mesh: false, data: DataFilter::None })?.index)
+}
+
+/// What a parse decodes.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Plan<'a> {
+    /// Whether `$Nodes` and `$Elements` are decoded (otherwise stepped over).
+    pub(crate) mesh: bool,
+    /// Which data blocks are decoded and kept.
+    pub(crate) data: DataFilter<'a>,
+}
+
+/// What a parse found: the mesh, and the tags of every data block, kept or not.
+#[derive(Debug, Default)]
+pub(crate) struct Parsed {
+    pub(crate) mesh: Mesh,
+    pub(crate) index: Vec<DataInfo>,
+}
+
+impl Parsed {
+    /// Records a data block, and keeps it when it was decoded.
+    pub(crate) fn add(&mut self, info: DataInfo, block: Option<DataBlock>) {
+        if let Some(block) = block {
+            match info.section {
+                DataSection::Node => self.mesh.node_data.push(block),
+                DataSection::Element => self.mesh.element_data.push(block),
+            }
+        }
+        self.index.push(info);
     }
-    read_ascii(text, &header)
+}
+
+/// Parses a file held in memory; `text` is `bytes` when the caller already holds it as text.
+fn parse(bytes: &[u8], text: Option<&str>, plan: Plan) -> Result<Parsed, MshError> {
+    let header = header(bytes)?;
+    if header.binary {
+        return crate::read_binary::read(bytes, header.end, header.size, plan);
+    }
+    let text = match text {
+        Some(text) => text,
+        None => std::str::from_utf8(bytes).map_err(|e| {
+            let at = e.valid_up_to();
+            let line = 1 + bytes[..at].iter().filter(|&&b| b == b'\n').count();
+            MshError::Io(std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                format!("line {line} is not UTF-8 text (byte {at}), which an ASCII MSH file must be"),
+            ))
+        })?,
+    };
+    read_ascii(text, &header, plan)
 }
 
 /// What the first two lines of a file (`$MeshFormat` and its format line) say.
@@ -122,26 +262,33 @@ pub(crate) fn next_line<'a>(data: &'a [u8], pos: &mut usize, line: &mut usize) -
     None
 }
 
-fn read_ascii(text: &str, header: &Header) -> Result<Mesh, MshError> {
+fn read_ascii(text: &str, header: &Header, plan: Plan) -> Result<Parsed, MshError> {
     let mut lines = Lines { rest: &text[header.end..], line: header.line };
-    let mut mesh = Mesh::default();
+    let mut out = Parsed::default();
     expect_end(&mut lines, "$MeshFormat")?;
     while let Some(header) = lines.next() {
         match header {
             "$MeshFormat" => read_format(&mut lines)?,
-            "$PhysicalNames" => read_physical_names(&mut lines, &mut mesh.physical_names)?,
-            "$Entities" => read_entities(&mut lines, &mut mesh.entities)?,
-            "$Nodes" => read_nodes(&mut lines, &mut mesh.nodes)?,
-            "$Elements" => read_elements(&mut lines, &mut mesh.elements)?,
-            "$NodeData" => mesh.node_data.push(read_data(&mut lines, DataSection::Node)?),
-            "$ElementData" => mesh.element_data.push(read_data(&mut lines, DataSection::Element)?),
+            "$PhysicalNames" => read_physical_names(&mut lines, &mut out.mesh.physical_names)?,
+            "$Entities" => read_entities(&mut lines, &mut out.mesh.entities)?,
+            "$Nodes" | "$Elements" if !plan.mesh => skip_records(&mut lines, header)?,
+            "$Nodes" => read_nodes(&mut lines, &mut out.mesh.nodes)?,
+            "$Elements" => read_elements(&mut lines, &mut out.mesh.elements)?,
+            "$NodeData" => {
+                let (info, block) = read_data(&mut lines, DataSection::Node, plan.data)?;
+                out.add(info, block);
+            }
+            "$ElementData" => {
+                let (info, block) = read_data(&mut lines, DataSection::Element, plan.data)?;
+                out.add(info, block);
+            }
             _ if header.starts_with('$') && !header.starts_with("$End") => skip_section(&mut lines, header)?,
             _ => {
                 return Err(syntax(lines.line, "a section header such as $Nodes", quote(header)));
             }
         }
     }
-    Ok(mesh)
+    Ok(out)
 }
 
 /// Where a problem is: a line of an ASCII file, or a byte of a section of a binary one.
@@ -340,6 +487,26 @@ fn skip_section(lines: &mut Lines, header: &str) -> Result<(), MshError> {
             return Ok(());
         }
     }
+}
+
+/// Steps over the records of `section` (given as `$Name`) up to its `$End` line without
+/// parsing them, still counting lines. The records of the sections stepped over (`$Nodes`,
+/// `$Elements`, the entries of a data block) hold no `$`, so the first `$` must start that
+/// line: a section that is not closed is an error at the next section's header, or at the end
+/// of the file, rather than swallowing what follows up to some later `$End` line.
+fn skip_records(lines: &mut Lines, section: &str) -> Result<(), MshError> {
+    let rest = lines.rest;
+    // Up to the start of the line of the first `$`, or the whole rest.
+    let skipped = match rest.find('$') {
+        Some(i) => rest[..i].rfind('\n').map_or(0, |j| j + 1),
+        None => rest.len(),
+    };
+    let (skipped, after) = rest.split_at(skipped);
+    // Every line ends with `\n` but maybe the last one of the file, which counts too.
+    let newlines = skipped.bytes().filter(|&b| b == b'\n').count();
+    lines.line += newlines + usize::from(!skipped.is_empty() && !skipped.ends_with('\n'));
+    lines.rest = after;
+    expect_end(lines, section)
 }
 
 /// A `$MeshFormat` after the first one: it must say ASCII too.
@@ -574,6 +741,7 @@ fn read_elements(lines: &mut Lines, elements: &mut Vec<Element>) -> Result<(), M
 }
 
 /// The tags of a `$NodeData` / `$ElementData` block, before its entries.
+#[derive(Clone, Copy)]
 pub(crate) struct DataHeader<'a> {
     pub(crate) name: &'a str,
     pub(crate) time: f64,
@@ -631,9 +799,29 @@ pub(crate) fn read_data_header<'a>(lines: &mut impl TextLines<'a>, s: &str) -> R
     Ok(DataHeader { name, time, step, components, count })
 }
 
-fn read_data(lines: &mut Lines, section: DataSection) -> Result<DataBlock, MshError> {
+impl DataHeader<'_> {
+    /// The tags as [`data_index`] lists them.
+    pub(crate) fn info(&self, section: DataSection) -> DataInfo {
+        let DataHeader { name, time, step, components, count } = *self;
+        DataInfo { section, name: name.to_owned(), time, step, components, len: count }
+    }
+}
+
+/// Reads a data block: its tags, then its entries when `filter` keeps its field (the block is
+/// returned), or up to its `$End` line without parsing them.
+fn read_data(
+    lines: &mut Lines,
+    section: DataSection,
+    filter: DataFilter,
+) -> Result<(DataInfo, Option<DataBlock>), MshError> {
     let s = data_header_name(section);
-    let DataHeader { name, time, step, components, count } = read_data_header(lines, s)?;
+    let header = read_data_header(lines, s)?;
+    let info = header.info(section);
+    if !filter.keeps(header.name) {
+        skip_records(lines, s)?;
+        return Ok((info, None));
+    }
+    let DataHeader { name, time, step, components, count } = header;
     let mut block = DataBlock::new(name, time, step, components);
     // An entry takes at least 2 bytes per value and 2 for the tag.
     let left = lines.bytes_left();
@@ -659,7 +847,7 @@ fn read_data(lines: &mut Lines, section: DataSection) -> Result<DataBlock, MshEr
         }
     }
     expect_end(lines, s)?;
-    Ok(block)
+    Ok((info, Some(block)))
 }
 
 #[cfg(test)]

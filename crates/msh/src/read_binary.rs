@@ -23,19 +23,19 @@
 
 use crate::model::nodes_per_element;
 use crate::read::{
-    At, DataHeader, TextLines, data_header_name, expect_end, next_line, parse_format, quote, read_data_header,
-    read_physical_names, syntax,
+    At, DataFilter, DataHeader, Parsed, Plan, TextLines, data_header_name, expect_end, next_line, parse_format, quote,
+    read_data_header, read_physical_names, syntax,
 };
-use crate::{DataBlock, DataSection, Element, Entity, Mesh, MshError, Node};
+use crate::{DataBlock, DataInfo, DataSection, Element, Entity, MshError, Node};
 
 /// Reads a binary file whose format line ends at byte `start`; `size` is the data size.
-pub(crate) fn read(data: &[u8], start: usize, size: usize) -> Result<Mesh, MshError> {
+pub(crate) fn read(data: &[u8], start: usize, size: usize, plan: Plan) -> Result<Parsed, MshError> {
     const SECTIONS: [&str; 7] =
         ["$MeshFormat", "$PhysicalNames", "$Entities", "$Nodes", "$Elements", "$NodeData", "$ElementData"];
     let mut b = Bin { data, pos: start, big: false, size, section: "$MeshFormat", line_start: start };
     b.big = b.byte_order()?;
     expect_end(&mut b, "$MeshFormat")?;
-    let mut mesh = Mesh::default();
+    let mut out = Parsed::default();
     while let Some((at, header)) = b.next_line() {
         b.line_start = at;
         let Some(&section) = SECTIONS.iter().find(|s| s.as_bytes() == header) else {
@@ -53,15 +53,21 @@ pub(crate) fn read(data: &[u8], start: usize, size: usize) -> Result<Mesh, MshEr
         b.section = section;
         match section {
             "$MeshFormat" => b.format_again()?,
-            "$PhysicalNames" => read_physical_names(&mut b, &mut mesh.physical_names)?,
-            "$Entities" => b.entities(&mut mesh.entities)?,
-            "$Nodes" => b.nodes(&mut mesh.nodes)?,
-            "$Elements" => b.elements(&mut mesh.elements)?,
-            "$NodeData" => mesh.node_data.push(b.data(DataSection::Node)?),
-            _ => mesh.element_data.push(b.data(DataSection::Element)?),
+            "$PhysicalNames" => read_physical_names(&mut b, &mut out.mesh.physical_names)?,
+            "$Entities" => b.entities(&mut out.mesh.entities)?,
+            "$Nodes" => b.nodes(&mut out.mesh.nodes, plan.mesh)?,
+            "$Elements" => b.elements(&mut out.mesh.elements, plan.mesh)?,
+            "$NodeData" => {
+                let (info, block) = b.data(DataSection::Node, plan.data)?;
+                out.add(info, block);
+            }
+            _ => {
+                let (info, block) = b.data(DataSection::Element, plan.data)?;
+                out.add(info, block);
+            }
         }
     }
-    Ok(mesh)
+    Ok(out)
 }
 
 /// A cursor over a binary file.
@@ -286,7 +292,9 @@ impl<'a> Bin<'a> {
         expect_end(self, "$Entities")
     }
 
-    fn nodes(&mut self, nodes: &mut Vec<Node>) -> Result<(), MshError> {
+    /// Reads `$Nodes`; unless `decode`, checks its blocks and steps over their nodes without
+    /// decoding them.
+    fn nodes(&mut self, nodes: &mut Vec<Node>, decode: bool) -> Result<(), MshError> {
         let header = self.pos;
         let blocks = self.size_t("the number of entity blocks")?;
         let total = self.size_t("the number of nodes")?;
@@ -295,7 +303,9 @@ impl<'a> Bin<'a> {
         let size = self.size;
         self.room(blocks, 12 + size, "node blocks")?;
         self.room(total, size + 24, "nodes")?;
-        nodes.reserve(total);
+        if decode {
+            nodes.reserve(total);
+        }
         let mut read = 0usize;
         for _ in 0..blocks {
             let entity_dim = self.dim()?;
@@ -312,12 +322,15 @@ impl<'a> Bin<'a> {
             let tags_at = self.pos;
             let tags = self.take_n(count, size, || format!("{count} node tags ({size} bytes each)"))?;
             let coords = self.take_n(count, per, || format!("the coordinates of {count} nodes ({per} bytes each)"))?;
+            read += count;
+            if !decode {
+                continue;
+            }
             for (k, (t, c)) in tags.chunks_exact(size).zip(coords.chunks_exact(per)).enumerate() {
                 let tag = self.tag_of(t, tags_at + k * size, "a node tag")?;
                 let xyz = [self.double_of(c), self.double_of(&c[8..]), self.double_of(&c[16..])];
                 nodes.push(Node { tag, entity_dim, entity_tag, xyz });
             }
-            read += count;
         }
         if read != total {
             return Err(syntax(
@@ -329,7 +342,9 @@ impl<'a> Bin<'a> {
         expect_end(self, "$Nodes")
     }
 
-    fn elements(&mut self, elements: &mut Vec<Element>) -> Result<(), MshError> {
+    /// Reads `$Elements`; unless `decode`, checks its blocks and steps over their elements
+    /// without decoding them.
+    fn elements(&mut self, elements: &mut Vec<Element>, decode: bool) -> Result<(), MshError> {
         let header = self.pos;
         let blocks = self.size_t("the number of entity blocks")?;
         let total = self.size_t("the number of elements")?;
@@ -338,7 +353,9 @@ impl<'a> Bin<'a> {
         let size = self.size;
         self.room(blocks, 12 + size, "element blocks")?;
         self.room(total, 2 * size, "elements")?;
-        elements.reserve(total);
+        if decode {
+            elements.reserve(total);
+        }
         let mut read = 0usize;
         for _ in 0..blocks {
             let entity_dim = self.dim()?;
@@ -358,6 +375,10 @@ impl<'a> Bin<'a> {
             let bytes = self.take_n(count, record, || {
                 format!("{count} elements of type {element_type} (a tag and {per} node tags, {record} bytes each)")
             })?;
+            read += count;
+            if !decode {
+                continue;
+            }
             for (k, e) in bytes.chunks_exact(record).enumerate() {
                 let at = start + k * record;
                 let tag = self.tag_of(e, at, "an element tag")?;
@@ -367,7 +388,6 @@ impl<'a> Bin<'a> {
                 }
                 elements.push(Element { tag, element_type, entity_dim, entity_tag, nodes });
             }
-            read += count;
         }
         if read != total {
             return Err(syntax(
@@ -379,14 +399,23 @@ impl<'a> Bin<'a> {
         expect_end(self, "$Elements")
     }
 
-    fn data(&mut self, section: DataSection) -> Result<DataBlock, MshError> {
+    /// Reads a data block: its tags, then its entries when `filter` keeps its field (the block
+    /// is returned); otherwise checks that the bytes of its entries are there and jumps over
+    /// them to the `$End` line.
+    fn data(&mut self, section: DataSection, filter: DataFilter) -> Result<(DataInfo, Option<DataBlock>), MshError> {
         let s = data_header_name(section);
-        let DataHeader { name, time, step, components, count } = read_data_header(self, s)?;
+        let header = read_data_header(self, s)?;
+        let info = header.info(section);
+        let DataHeader { name, time, step, components, count } = header;
         let entry = components.checked_mul(8).and_then(|n| n.checked_add(4)).unwrap_or(usize::MAX);
         let start = self.pos;
         let bytes = self.take_n(count, entry, || {
             format!("{count} entries of an int tag and {components} doubles ({entry} bytes each)")
         })?;
+        if !filter.keeps(name) {
+            expect_end(self, s)?;
+            return Ok((info, None));
+        }
         let mut block = DataBlock::new(name, time, step, components);
         block.tags.reserve(count);
         block.values.reserve(count * components);
@@ -403,6 +432,6 @@ impl<'a> Bin<'a> {
             block.values.extend(e[4..].chunks_exact(8).map(|v| self.double_of(v)));
         }
         expect_end(self, s)?;
-        Ok(block)
+        Ok((info, Some(block)))
     }
 }
