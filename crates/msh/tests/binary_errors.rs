@@ -9,8 +9,8 @@ mod common;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use common::{TinyOffsets, sample_mesh, tiny_binary, to_binary};
-use msh::MshError;
+use common::{TinyOffsets, sample_mesh, tiny_binary, tiny_mesh, to_binary};
+use msh::{DataFilter, MshError, ReadOptions};
 
 struct Largest;
 
@@ -252,6 +252,58 @@ fn corrupt_counts_are_errors_without_allocating_them() {
     assert_no_huge_allocation();
 }
 
+#[test]
+fn a_skipped_block_whose_count_exceeds_the_bytes_left_is_an_error_without_allocating_it() {
+    let (f, o) = tiny_binary(cfg!(target_endian = "big"), 8);
+    let bytes = f.bytes;
+    // The integer tags of block `u`: 3 of them, step 2, 1 component, 2 entries.
+    let tags = find(&bytes, b"\n3\n2\n1\n2\n").unwrap();
+    let with_tags = |components: u64, count: u64| {
+        let to = format!("\n3\n2\n{components}\n{count}\n");
+        let b = [&bytes[..tags], to.as_bytes(), &bytes[tags + "\n3\n2\n1\n2\n".len()..]].concat();
+        let shift = b.len() - bytes.len();
+        (b, o.data_tag + shift)
+    };
+    let skip = [ReadOptions { data: DataFilter::None }, ReadOptions { data: DataFilter::Only(&["v"]) }];
+    for options in &skip {
+        let mesh = msh::read_bytes_with(&bytes, options).unwrap();
+        assert_eq!(mesh, msh::Mesh { node_data: vec![], ..tiny_mesh() });
+
+        // 2 entries of 12 bytes, then `\n$EndNodeData\n` (14 bytes): room for 3 entries but not 4.
+        let (b, at) = with_tags(1, 4);
+        let e = msh::read_bytes_with(&b, options).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            format!(
+                "unexpected end of file in $NodeData (byte {at}): expected 4 entries of an int tag and 1 doubles (12 \
+                 bytes each), 38 bytes left"
+            )
+        );
+        for (components, count) in [(1, 5), (1, 1 << 40), (1, u64::MAX / 12), (1, u64::MAX), (1 << 61, 2), (9, 2)] {
+            let (b, at) = with_tags(components, count);
+            match msh::read_bytes_with(&b, options) {
+                Err(MshError::BinaryEof { section, offset, left, .. }) => {
+                    assert_eq!((section.as_str(), offset, left), ("$NodeData", at, b.len() - at), "{count}");
+                }
+                other => panic!("{components} components, {count} entries: {other:?}"),
+            }
+            assert!(matches!(msh::data_index(&b), Err(MshError::BinaryEof { .. })));
+        }
+        // Room for the entries declared, but then no `$EndNodeData`: the count is wrong too.
+        for count in [1, 3] {
+            let (b, _) = with_tags(1, count);
+            match msh::read_bytes_with(&b, options) {
+                Err(MshError::BinarySyntax { section, expected, .. }) => {
+                    assert_eq!(section, "$NodeData");
+                    assert!(expected == "$EndNodeData" || expected == "a line of text (UTF-8)", "{expected}");
+                }
+                other => panic!("{count} entries: {other:?}"),
+            }
+        }
+    }
+    assert_no_huge_allocation();
+}
+
 /// The tiny file with the `int` at `at` replaced.
 fn with_int(at: usize, v: i32) -> Result<msh::Mesh, MshError> {
     let (f, _) = tiny_binary(cfg!(target_endian = "big"), 8);
@@ -382,6 +434,9 @@ fn corrupted_files_read_without_panic() {
             }
         }
         let _ = msh::read_bytes(&b);
+        // Stepping over blocks, or over the mesh, must be as robust.
+        let _ = msh::read_bytes_with(&b, &ReadOptions { data: DataFilter::Only(&["displacement", "state"]) });
+        let _ = msh::data_index(&b);
     }
     assert_no_huge_allocation();
 }

@@ -3,7 +3,7 @@
 mod common;
 
 use common::{sample_mesh, to_text};
-use msh::MshError;
+use msh::{DataFilter, MshError, ReadOptions};
 
 /// A small, complete file with a section of every kind the reader handles.
 fn small_file() -> String {
@@ -43,6 +43,8 @@ fn every_byte_prefix_reads_without_panic() {
     let text = small_file();
     for n in 0..text.len() {
         let _ = msh::read(&text[..n]);
+        let _ = msh::read_with(&text[..n], &ReadOptions { data: DataFilter::None });
+        let _ = msh::data_index(&text.as_bytes()[..n]);
     }
 }
 
@@ -80,7 +82,11 @@ fn corrupted_files_read_without_panic() {
                 lines[at] = &line[..cut];
             }
         }
-        let _ = msh::read(&lines.join("\n"));
+        let text = lines.join("\n");
+        let _ = msh::read(&text);
+        // Stepping over blocks, or over the mesh, must be as robust.
+        let _ = msh::read_with(&text, &ReadOptions { data: DataFilter::Only(&["displacement", "state"]) });
+        let _ = msh::data_index(text.as_bytes());
     }
 }
 
