@@ -4,12 +4,17 @@
 //! them (`displacement` on the nodes, `damage` on the bonds, one block each per frame, with
 //! [`msh::write_data_block_with`]).
 //!
+//! Each file is then read whole, then with [`msh::read_bytes_with`] keeping only `displacement`
+//! (the 9 element blocks stepped over), with no data block at all, and listed with
+//! [`msh::data_index`]; the parse times (each the best of 2 runs) are compared with the full
+//! parse.
+//!
 //! `cargo run --release -p msh --example msh_io_bench [-- PATH]` (default: a file in the temp folder).
 
 use std::io::{BufWriter, Write};
 use std::time::Instant;
 
-use msh::{DataBlock, DataSection, Element, Entity, Format, Mesh, Node, PhysicalName};
+use msh::{DataBlock, DataFilter, DataSection, Element, Entity, Format, Mesh, Node, PhysicalName, ReadOptions};
 
 const FRAMES: usize = 5;
 
@@ -107,12 +112,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let t = Instant::now();
         let bytes = std::fs::read(&path)?;
         let load_s = t.elapsed().as_secs_f64();
-        let t = Instant::now();
-        let back = msh::read_bytes(&bytes)?;
-        let parse_s = t.elapsed().as_secs_f64();
-        drop(bytes);
+        let (back, parse_s) = best_of_2(|| msh::read_bytes(&bytes))?;
         assert!(back == expected, "{format:?}: the file does not read back as written");
         drop(back);
+
+        // The same bytes, keeping fewer blocks.
+        let only = ReadOptions { data: DataFilter::Only(&["displacement"]) };
+        let (back, only_s) = best_of_2(|| msh::read_bytes_with(&bytes, &only))?;
+        assert!(back == filtered(&expected, only.data), "{format:?}: the filtered read differs");
+        drop(back);
+        let none = ReadOptions { data: DataFilter::None };
+        let (back, none_s) = best_of_2(|| msh::read_bytes_with(&bytes, &none))?;
+        assert!(back == filtered(&expected, none.data), "{format:?}: the read without data differs");
+        drop(back);
+        let (index, index_s) = best_of_2(|| msh::data_index(&bytes))?;
+        assert_eq!(index.len(), 5 + 2 * FRAMES, "{format:?}: data_index");
+        drop(bytes);
 
         let read_s = load_s + parse_s;
         println!(
@@ -121,6 +136,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             mb / write_s,
             write_s - mesh_s,
             mb / read_s
+        );
+        let ms = |s: f64| s * 1e3;
+        println!(
+            "{format:?}: parse all {:.1} ms; only displacement {:.1} ms ({:.1}x faster); no data {:.1} ms ({:.1}x); \
+             data_index {:.3} ms ({:.0}x)",
+            ms(parse_s),
+            ms(only_s),
+            parse_s / only_s,
+            ms(none_s),
+            parse_s / none_s,
+            ms(index_s),
+            parse_s / index_s
         );
         times.push((mb, write_s, read_s, parse_s));
         std::fs::remove_file(&path)?;
@@ -134,4 +161,26 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         a.3 / b.3
     );
     Ok(())
+}
+
+/// What `parse` gives, and the shorter of the times of 2 runs (s): the machine may be busy, and
+/// the first run also pays for touching fresh memory.
+fn best_of_2<T>(mut parse: impl FnMut() -> Result<T, msh::MshError>) -> Result<(T, f64), msh::MshError> {
+    let mut best = f64::INFINITY;
+    let mut out = None;
+    for _ in 0..2 {
+        drop(out.take());
+        let t = Instant::now();
+        out = Some(parse()?);
+        best = best.min(t.elapsed().as_secs_f64());
+    }
+    Ok((out.expect("ran twice"), best))
+}
+
+/// `mesh` with only the data blocks that `filter` keeps.
+fn filtered(mesh: &Mesh, filter: DataFilter) -> Mesh {
+    let mut mesh = mesh.clone();
+    mesh.node_data.retain(|b| filter.keeps(&b.name));
+    mesh.element_data.retain(|b| filter.keeps(&b.name));
+    mesh
 }
