@@ -1,0 +1,131 @@
+//! Materials and their bond laws: the intra-block (elastobrittle) and inter-block (exponential
+//! cohesion) laws, the plane condition that calibrates them, and which bonds get the
+//! inter-block law.
+
+use crate::error::{ScenarioError, err};
+use crate::validate::{finite, positive};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+
+/// Plane stress or plane strain (2D only).
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum Plane {
+    Stress,
+    Strain,
+}
+
+impl Plane {
+    /// The DVIB calibration constant lambda of PHYSICS.md section 1: 3 (plane stress) or 3.2
+    /// (plane strain). The implied Poisson's ratio is 1/3 or 1/4.
+    pub fn lambda(self) -> f64 {
+        match self {
+            Plane::Stress => 3.0,
+            Plane::Strain => 3.2,
+        }
+    }
+}
+
+/// Which bonds get the inter-block potential (PHYSICS.md section 2).
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum InterBlockRule {
+    /// Only bonds whose nodes lie in different blocks (default).
+    #[default]
+    Bond,
+    /// Every bond of a cell whose nodes lie in two or more blocks.
+    Cell,
+}
+
+fn required_option<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
+    Option::<f64>::deserialize(d)
+}
+
+/// The intra-block (elastobrittle) law of a material.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Intra {
+    /// Young's modulus (Pa).
+    #[serde(rename = "E")]
+    pub e: f64,
+    /// Breaking stretch ratio l/l0 (> = 1); null (required to be written) = linear elastic.
+    #[serde(deserialize_with = "required_option")]
+    pub beta: Option<f64>,
+}
+
+fn default_cap() -> Option<f64> {
+    Some(1.0)
+}
+fn default_failure() -> f64 {
+    10.0
+}
+
+/// The inter-block (exponential cohesion) law of a material.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Inter {
+    /// Young's modulus used for calibration (Pa).
+    #[serde(rename = "E")]
+    pub e: f64,
+    /// Stretch ratio at the force peak (> 1); dc = B - 1.
+    #[serde(rename = "B")]
+    pub b: f64,
+    /// Compression cap m in units of dc (default 1); null keeps the pure exponential.
+    #[serde(default = "default_cap")]
+    pub compression_cap: Option<f64>,
+    /// Failure at D = n dc (default 10).
+    #[serde(default = "default_failure")]
+    pub failure_factor: f64,
+}
+
+/// A material: density and its bond laws.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Material {
+    /// Density (kg/m^3).
+    pub density: f64,
+    pub intra: Intra,
+    pub inter: Option<Inter>,
+}
+
+/// Check every material (`materials.NAME...`): at least one, and each law's numbers.
+pub(crate) fn validate_materials(materials: &BTreeMap<String, Material>) -> Result<(), ScenarioError> {
+    if materials.is_empty() {
+        return Err(err("materials", "at least one material is needed"));
+    }
+    for (name, m) in materials {
+        let k = format!("materials.{name}");
+        positive(&format!("{k}.density"), m.density, "kg/m^3")?;
+        positive(&format!("{k}.intra.E"), m.intra.e, "Pa")?;
+        if let Some(beta) = m.intra.beta {
+            finite(&format!("{k}.intra.beta"), beta)?;
+            if beta < 1.0 {
+                return Err(err(
+                    format!("{k}.intra.beta"),
+                    format!("must be >= 1 (a breaking stretch ratio) or null, found {beta}"),
+                ));
+            }
+        }
+        if let Some(inter) = &m.inter {
+            positive(&format!("{k}.inter.E"), inter.e, "Pa")?;
+            finite(&format!("{k}.inter.B"), inter.b)?;
+            if inter.b <= 1.0 {
+                return Err(err(
+                    format!("{k}.inter.B"),
+                    format!("must be > 1 (the stretch ratio at the force peak), found {}", inter.b),
+                ));
+            }
+            if let Some(cap) = inter.compression_cap {
+                positive(&format!("{k}.inter.compression_cap"), cap, "units of B - 1")?;
+            }
+            finite(&format!("{k}.inter.failure_factor"), inter.failure_factor)?;
+            if inter.failure_factor <= 1.0 {
+                return Err(err(
+                    format!("{k}.inter.failure_factor"),
+                    format!("must be > 1 (failure lies past the peak), found {}", inter.failure_factor),
+                ));
+            }
+        }
+    }
+    Ok(())
+}

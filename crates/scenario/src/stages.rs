@@ -1,0 +1,156 @@
+//! The stages a scene runs and their settings: contact between pieces, the implicit static
+//! stage, the excavation after it, and the explicit dynamic stage (time step, damping).
+
+use crate::error::{ScenarioError, err};
+use crate::polygon::Point;
+use crate::validate::{check_polygon, finite, positive};
+use serde::Deserialize;
+
+fn default_one() -> f64 {
+    1.0
+}
+
+/// Contact between separate pieces (PHYSICS.md section 5).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Contact {
+    /// Coulomb friction coefficient (default 0).
+    #[serde(default)]
+    pub friction: f64,
+    /// Contact distance (m); default half the median initial bond length.
+    pub distance: Option<f64>,
+    /// Penalty stiffness in units of the median bond stiffness (default 1).
+    #[serde(default = "default_one")]
+    pub stiffness_factor: f64,
+}
+
+impl Default for Contact {
+    fn default() -> Self {
+        Contact { friction: 0.0, distance: None, stiffness_factor: 1.0 }
+    }
+}
+
+impl Contact {
+    /// Check the contact settings (`contact...`).
+    pub(crate) fn validate(&self) -> Result<(), ScenarioError> {
+        finite("contact.friction", self.friction)?;
+        if self.friction < 0.0 {
+            return Err(err("contact.friction", "must be >= 0"));
+        }
+        if let Some(d) = self.distance {
+            positive("contact.distance", d, "m")?;
+        }
+        positive("contact.stiffness_factor", self.stiffness_factor, "units of the median bond stiffness")
+    }
+}
+
+/// The implicit static stage.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Static {
+    pub load_steps: usize,
+    /// Convergence on the residual relative to the load.
+    pub tolerance: f64,
+    pub max_iterations: usize,
+}
+
+impl Static {
+    /// Check the static stage (`static...`).
+    pub(crate) fn validate(&self) -> Result<(), ScenarioError> {
+        if self.load_steps == 0 {
+            return Err(err("static.load_steps", "must be >= 1"));
+        }
+        if self.max_iterations == 0 {
+            return Err(err("static.max_iterations", "must be >= 1"));
+        }
+        finite("static.tolerance", self.tolerance)?;
+        if !(self.tolerance > 0.0 && self.tolerance < 1.0) {
+            return Err(err("static.tolerance", "must lie in (0, 1): a residual relative to the load"));
+        }
+        Ok(())
+    }
+}
+
+/// Cells whose centroid lies inside are removed after the static stage.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Excavation {
+    pub polygon: Vec<Point>,
+}
+
+impl Excavation {
+    /// Check the excavation (`excavation.polygon`).
+    pub(crate) fn validate(&self) -> Result<(), ScenarioError> {
+        check_polygon("excavation.polygon", &self.polygon)
+    }
+}
+
+/// The explicit step: a number (s) or the largest stable one.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TimeStep {
+    Auto,
+    Fixed(f64),
+}
+
+impl<'de> Deserialize<'de> for TimeStep {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Raw {
+            Number(f64),
+            Text(String),
+        }
+        match Raw::deserialize(d)
+            .map_err(|_| serde::de::Error::custom("expected a number (s) or the string \"auto\""))?
+        {
+            Raw::Number(v) => Ok(TimeStep::Fixed(v)),
+            Raw::Text(s) if s == "auto" => Ok(TimeStep::Auto),
+            Raw::Text(s) => Err(serde::de::Error::custom(format!("expected a number (s) or \"auto\", found \"{s}\""))),
+        }
+    }
+}
+
+/// Damping of the explicit stage.
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Damping {
+    /// Mass-proportional damping a (1/s), C = a M.
+    #[serde(default)]
+    pub mass: f64,
+    /// Local (non-viscous) damping factor alpha, 0 <= alpha < 1.
+    #[serde(default)]
+    pub local: f64,
+}
+
+/// The explicit dynamic stage.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Dynamic {
+    pub dt: TimeStep,
+    /// Simulated time (s).
+    pub duration: f64,
+    /// Time between frames (s).
+    pub output_interval: f64,
+    #[serde(default)]
+    pub damping: Damping,
+}
+
+impl Dynamic {
+    /// Check the dynamic stage (`dynamic...`).
+    pub(crate) fn validate(&self) -> Result<(), ScenarioError> {
+        if let TimeStep::Fixed(dt) = self.dt {
+            positive("dynamic.dt", dt, "s")?;
+        }
+        positive("dynamic.duration", self.duration, "s")?;
+        positive("dynamic.output_interval", self.output_interval, "s")?;
+        finite("dynamic.damping.mass", self.damping.mass)?;
+        if self.damping.mass < 0.0 {
+            return Err(err("dynamic.damping.mass", "must be >= 0 (1/s)"));
+        }
+        finite("dynamic.damping.local", self.damping.local)?;
+        if !(0.0..1.0).contains(&self.damping.local) {
+            return Err(err("dynamic.damping.local", "must lie in [0, 1)"));
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,141 @@
+//! Parsing the shipped scenes, and errors that name the key (moved from the crate's unit tests).
+
+use scenario::*;
+
+const IMPACT: &str = include_str!("../../../pipelines/impact/impact.json");
+const TUNNEL: &str = include_str!("../../../pipelines/tunnel/tunnel.json");
+
+#[test]
+fn the_paper_scenes_parse() {
+    let s = parse(IMPACT).unwrap();
+    assert_eq!(s.bodies.len(), 2);
+    assert_eq!(s.materials["rock"].inter.as_ref().unwrap().compression_cap, Some(1.0));
+    assert_eq!(s.dynamic.as_ref().unwrap().dt, TimeStep::Auto);
+    let t = parse(TUNNEL).unwrap();
+    assert_eq!(t.plane.lambda(), 3.2);
+    assert_eq!(t.bodies[0].zones.len(), 3);
+    assert_eq!(t.dynamic.as_ref().unwrap().dt, TimeStep::Fixed(1e-6));
+}
+
+fn with(edit: impl FnOnce(&mut serde_json::Value)) -> Result<Scenario, ScenarioError> {
+    let mut v: serde_json::Value = serde_json::from_str(IMPACT).unwrap();
+    edit(&mut v);
+    parse(&v.to_string())
+}
+
+#[test]
+fn errors_name_the_key() {
+    let e = with(|v| v["materials"]["rock"]["intra"]["E"] = (-1.0).into()).unwrap_err();
+    assert_eq!(e.key, "materials.rock.intra.E");
+    let e = with(|v| v["bodies"][0]["blocks"]["cuont"] = 3.into()).unwrap_err();
+    assert_eq!(e.key, "bodies[0].blocks.cuont");
+    let e = with(|v| v["bodies"][1]["mesh_size"] = "fine".into()).unwrap_err();
+    assert_eq!(e.key, "bodies[1].mesh_size");
+    let e = with(|v| v["materials"]["rock"]["intra"].as_object_mut().unwrap().remove("beta").map(|_| ()).unwrap_or(()))
+        .unwrap_err();
+    assert_eq!(e.key, "materials.rock.intra", "{e}");
+    let e = with(|v| v["bodies"][1]["polygon"][0] = serde_json::json!([0.04, 0.095])).unwrap_err();
+    assert_eq!(e.key, "bodies[1].polygon", "overlap: {e}");
+    let e = with(|v| v["bodies"][0]["blocks"]["count"] = 100000.into()).unwrap_err();
+    assert_eq!(e.key, "bodies[0].blocks.count");
+    let e = with(|v| v["dynamic"]["dt"] = "fast".into()).unwrap_err();
+    assert_eq!(e.key, "dynamic.dt");
+}
+
+/// The impact scene with body 0's mesh size replaced by `size` (and an excavation if asked).
+fn with_size(size: serde_json::Value, excavation: bool) -> Result<Scenario, ScenarioError> {
+    with(|v| {
+        v["bodies"][0]["mesh_size"] = size;
+        if excavation {
+            v["excavation"] = serde_json::json!({"polygon": [[0.03, 0.04], [0.07, 0.04], [0.07, 0.06], [0.03, 0.06]]});
+        }
+    })
+}
+
+fn field() -> serde_json::Value {
+    serde_json::json!({
+        "near": 0.001, "far": 0.004, "from": 0.005, "to": 0.04,
+        "around": [{"point": [0.05, 0.1]}, {"segment": [[0.04, 0.1], [0.06, 0.1]]}]
+    })
+}
+
+#[test]
+fn mesh_size_is_a_number_or_a_field() {
+    let s = parse(IMPACT).unwrap();
+    assert_eq!(s.bodies[0].mesh_size, MeshSize::Uniform(0.004));
+    assert_eq!(s.bodies[0].mesh_size.min(), 0.004);
+    // An integer is a number too.
+    let s = with_size(serde_json::json!(1), false);
+    assert!(s.unwrap_err().message.contains("larger than the body"), "1 m parses as a number");
+    let mut f = field();
+    f["around"].as_array_mut().unwrap().push("excavation".into());
+    let s = with_size(f, true).unwrap();
+    let MeshSize::Field(f) = &s.bodies[0].mesh_size else { panic!("a field") };
+    assert_eq!((f.near, f.far, f.from, f.to), (0.001, 0.004, 0.005, 0.04));
+    assert_eq!(
+        f.around,
+        vec![Feature::Point([0.05, 0.1]), Feature::Segment([[0.04, 0.1], [0.06, 0.1]]), Feature::Excavation]
+    );
+    assert_eq!(s.bodies[0].mesh_size.min(), 0.001);
+    // The default contact distance follows the smallest size: half of `near`.
+    assert_eq!(s.nominal_contact_distance(), 0.0005);
+    // The Threshold law: near within `from`, far beyond `to`, linear in between.
+    let ex = s.excavation.as_ref().map(|e| e.polygon.as_slice());
+    assert_eq!(f.size_at([0.05, 0.097], ex), 0.001);
+    assert_eq!(f.size_at([0.05, 0.06], ex), 0.001, "on the excavation outline");
+    assert!((f.size_at([0.05, 0.05], ex) - (0.001 + 0.003 * 5.0 / 35.0)).abs() < 1e-15, "10 mm inside it");
+    assert!((f.size_at_distance(0.0225) - 0.0025).abs() < 1e-15, "half way");
+    assert_eq!(f.size_at_distance(0.5), 0.004);
+}
+
+#[test]
+fn size_field_errors_name_the_key() {
+    let key = |edit: fn(&mut serde_json::Value), excavation: bool| {
+        let mut f = field();
+        edit(&mut f);
+        match with_size(f, excavation) {
+            Ok(_) => (String::new(), "parsed".to_string()),
+            Err(e) => (e.key.clone(), e.to_string()),
+        }
+    };
+    assert_eq!(key(|f| f["near"] = 0.0.into(), false).0, "bodies[0].mesh_size.near");
+    assert_eq!(key(|f| f["near"] = (-1e-3).into(), false).0, "bodies[0].mesh_size.near");
+    assert_eq!(key(|f| f["far"] = 0.0005.into(), false).0, "bodies[0].mesh_size.far");
+    assert_eq!(key(|f| f["to"] = 0.005.into(), false).0, "bodies[0].mesh_size.to");
+    assert_eq!(key(|f| f["from"] = (-0.001).into(), false).0, "bodies[0].mesh_size.from");
+    assert_eq!(key(|f| f["around"] = serde_json::json!([]), false).0, "bodies[0].mesh_size.around");
+    let (k, m) = key(|f| f["nera"] = 0.001.into(), false);
+    assert_eq!(k, "bodies[0].mesh_size.nera", "{m}");
+    let (k, m) = key(|f| f.as_object_mut().unwrap().remove("far").map(|_| ()).unwrap_or(()), false);
+    assert_eq!(k, "bodies[0].mesh_size", "{m}");
+    assert!(m.contains("far"), "{m}");
+    assert_eq!(key(|f| f["near"] = "fine".into(), false).0, "bodies[0].mesh_size.near");
+    assert_eq!(key(|f| f["around"][1] = "excavation".into(), false).0, "bodies[0].mesh_size.around[1]");
+    assert_eq!(key(|f| f["around"][1] = "excavation".into(), true).0, "", "with an excavation it parses");
+    assert_eq!(key(|f| f["around"][0] = serde_json::json!({"pont": [0, 0]}), false).0, "bodies[0].mesh_size.around[0]");
+    assert_eq!(
+        key(|f| f["around"][1] = serde_json::json!({"segment": [[0.01, 0.1], [0.01, 0.1]]}), false).0,
+        "bodies[0].mesh_size.around[1].segment"
+    );
+    assert_eq!(
+        key(|f| f["around"][0]["point"] = serde_json::json!([0.0]), false).0,
+        "bodies[0].mesh_size.around[0].point"
+    );
+    let (k, m) = key(|f| f["around"] = "excavation".into(), true);
+    assert_eq!(k, "bodies[0].mesh_size.around", "{m}");
+    let e = with_size(serde_json::json!(true), false).unwrap_err();
+    assert_eq!(e.key, "bodies[0].mesh_size");
+    assert!(e.message.contains("a number (m) or a size field"), "{e}");
+}
+
+#[test]
+fn bodies_closer_than_the_contact_distance_are_refused() {
+    // The flyer's lower edge at 0.1005 is 0.5 mm above the target: inside 1 mm.
+    let e = with(|v| {
+        for (i, y) in [(0, 0.1005), (1, 0.1005)] {
+            v["bodies"][1]["polygon"][i][1] = y.into();
+        }
+    })
+    .unwrap_err();
+    assert!(e.message.contains("contact distance"), "{e}");
+}
