@@ -70,10 +70,10 @@ pub struct Inter {
     /// Stretch ratio at the force peak (> 1); dc = B - 1.
     #[serde(rename = "B")]
     pub b: f64,
-    /// Compression cap m in units of dc (default 1); null keeps the pure exponential.
+    /// Compression cap m in units of dc, in [0, 700] (default 1); null keeps the pure exponential.
     #[serde(default = "default_cap")]
     pub compression_cap: Option<f64>,
-    /// Failure at D = n dc (default 10).
+    /// Failure at D = n dc, n > 1: past the force peak (default 10).
     #[serde(default = "default_failure")]
     pub failure_factor: f64,
 }
@@ -87,6 +87,10 @@ pub struct Material {
     pub intra: Intra,
     pub inter: Option<Inter>,
 }
+
+/// The largest compression cap accepted (units of B - 1): e^m overflows past m ~ 709, and
+/// anything near that is no cap. The bond law accepts the same range.
+const MAX_CAP: f64 = 700.0;
 
 /// Check every material (`materials.NAME...`): at least one, and each law's numbers.
 pub(crate) fn validate_materials(materials: &BTreeMap<String, Material>) -> Result<(), ScenarioError> {
@@ -116,7 +120,15 @@ pub(crate) fn validate_materials(materials: &BTreeMap<String, Material>) -> Resu
                 ));
             }
             if let Some(cap) = inter.compression_cap {
-                positive(&format!("{k}.inter.compression_cap"), cap, "units of B - 1")?;
+                let ck = format!("{k}.inter.compression_cap");
+                finite(&ck, cap)?;
+                // 0 is a legal cap (linear right below zero strain); e^m overflows past m ~ 709.
+                if !(0.0..=MAX_CAP).contains(&cap) {
+                    return Err(err(
+                        ck,
+                        format!("must lie in [0, {MAX_CAP}] (units of B - 1) or be null, found {cap}"),
+                    ));
+                }
             }
             finite(&format!("{k}.inter.failure_factor"), inter.failure_factor)?;
             if inter.failure_factor <= 1.0 {

@@ -139,3 +139,29 @@ fn bodies_closer_than_the_contact_distance_are_refused() {
     .unwrap_err();
     assert!(e.message.contains("contact distance"), "{e}");
 }
+
+/// The inter-block law's limits are those of the solver's bond law (dvib's `Exponential`):
+/// a compression cap in [0, 700] or null, and failure past the peak (n > 1).
+#[test]
+fn inter_law_limits_match_the_bond_law() {
+    let inter = |key: &'static str, value: serde_json::Value| {
+        with(move |v| v["materials"]["rock"]["inter"][key] = value).map(|s| s.materials["rock"].inter.clone().unwrap())
+    };
+    let cap = "materials.rock.inter.compression_cap";
+    // 0 is a legal cap: linear right below zero strain.
+    assert_eq!(inter("compression_cap", 0.0.into()).unwrap().compression_cap, Some(0.0));
+    assert_eq!(inter("compression_cap", 700.0.into()).unwrap().compression_cap, Some(700.0));
+    assert_eq!(inter("compression_cap", serde_json::Value::Null).unwrap().compression_cap, None);
+    for bad in [-1e-9, -1.0, 700.000001, 1e4] {
+        let e = inter("compression_cap", bad.into()).unwrap_err();
+        assert_eq!(e.key, cap, "{bad}: {e}");
+        assert_eq!(e.message, format!("must lie in [0, 700] (units of B - 1) or be null, found {bad}"));
+    }
+    let failure = "materials.rock.inter.failure_factor";
+    assert_eq!(inter("failure_factor", 1.000001.into()).unwrap().failure_factor, 1.000001);
+    for bad in [1.0, 0.5, 0.0] {
+        let e = inter("failure_factor", bad.into()).unwrap_err();
+        assert_eq!(e.key, failure, "{bad}: {e}");
+        assert_eq!(e.message, format!("must be > 1 (failure lies past the peak), found {bad}"));
+    }
+}
