@@ -6,17 +6,20 @@ use crate::mesh_size::{MeshSize, check_mesh_size};
 use crate::polygon::{self, Location, Point};
 use crate::scene::Scenario;
 use crate::validate::{check_polygon, finite};
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 /// How a body's Voronoi seeds are made.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Blocks {
     /// Number of seeds drawn uniformly inside the body (with `seed`).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub count: Option<usize>,
     /// Seed of the portable random generator.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub seed: Option<u64>,
     /// Explicit seeds (instead of `count`).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub seeds: Option<Vec<Point>>,
     /// Lloyd iterations towards centroidal cells (default 0).
     #[serde(default)]
@@ -24,7 +27,7 @@ pub struct Blocks {
 }
 
 /// A region of a body with its own material.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Zone {
     pub name: String,
@@ -33,7 +36,7 @@ pub struct Zone {
 }
 
 /// One body: an outline filled with a DVIB mesh.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Body {
     pub name: String,
@@ -42,10 +45,12 @@ pub struct Body {
     pub material: String,
     /// Target element size: a number (m), or a size field (fine near features, coarse far).
     pub mesh_size: MeshSize,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub blocks: Option<Blocks>,
     #[serde(default)]
     pub zones: Vec<Zone>,
     /// Initial velocity (m/s), default at rest.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub initial_velocity: Option<[f64; 2]>,
 }
 

@@ -4,10 +4,10 @@
 use crate::error::{ScenarioError, err};
 use crate::scene::Scenario;
 use crate::validate::finite;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 /// A side of a body's bounding box.
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
 pub enum Side {
     Xmin,
@@ -17,7 +17,7 @@ pub enum Side {
 }
 
 /// A displacement component.
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, PartialOrd, Ord)]
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq, PartialOrd, Ord)]
 #[serde(rename_all = "lowercase")]
 pub enum Axis {
     X,
@@ -25,13 +25,15 @@ pub enum Axis {
 }
 
 /// A boundary condition on one side of a body: fixed components or a normal pressure.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Boundary {
     pub body: String,
     pub side: Side,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub fix: Option<Vec<Axis>>,
     /// Compressive normal traction (Pa).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub pressure: Option<f64>,
 }
 

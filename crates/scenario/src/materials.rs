@@ -4,11 +4,11 @@
 
 use crate::error::{ScenarioError, err};
 use crate::validate::{finite, positive};
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 /// Plane stress or plane strain (2D only).
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
 pub enum Plane {
     Stress,
@@ -27,7 +27,7 @@ impl Plane {
 }
 
 /// Which bonds get the inter-block potential (PHYSICS.md section 2).
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
 pub enum InterBlockRule {
     /// Only bonds whose nodes lie in different blocks (default).
@@ -42,13 +42,14 @@ fn required_option<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<f64>
 }
 
 /// The intra-block (elastobrittle) law of a material.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Intra {
     /// Young's modulus (Pa).
     #[serde(rename = "E")]
     pub e: f64,
     /// Breaking stretch ratio l/l0 (> = 1); null (required to be written) = linear elastic.
+    // Written as null when None: the key is required.
     #[serde(deserialize_with = "required_option")]
     pub beta: Option<f64>,
 }
@@ -61,7 +62,7 @@ fn default_failure() -> f64 {
 }
 
 /// The inter-block (exponential cohesion) law of a material.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Inter {
     /// Young's modulus used for calibration (Pa).
@@ -71,6 +72,7 @@ pub struct Inter {
     #[serde(rename = "B")]
     pub b: f64,
     /// Compression cap m in units of dc, in [0, 700] (default 1); null keeps the pure exponential.
+    // Written as null when None: an absent key means the default 1.
     #[serde(default = "default_cap")]
     pub compression_cap: Option<f64>,
     /// Failure at D = n dc, n > 1: past the force peak (default 10).
@@ -79,12 +81,13 @@ pub struct Inter {
 }
 
 /// A material: density and its bond laws.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Material {
     /// Density (kg/m^3).
     pub density: f64,
     pub intra: Intra,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub inter: Option<Inter>,
 }
 

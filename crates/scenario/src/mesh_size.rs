@@ -4,7 +4,7 @@
 use crate::error::{ScenarioError, err};
 use crate::polygon::{self, Location, Point};
 use crate::validate::{MAX_CELLS, check_polygon, finite, positive};
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 /// A body's target element size (m): one number everywhere, or a size field.
 #[derive(Clone, Debug, PartialEq)]
@@ -68,9 +68,19 @@ impl<'de> Deserialize<'de> for MeshSize {
     }
 }
 
+// Written as the file gives it: a number, or the field's object.
+impl Serialize for MeshSize {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            MeshSize::Uniform(h) => s.serialize_f64(*h),
+            MeshSize::Field(f) => f.serialize(s),
+        }
+    }
+}
+
 /// A mesh size field: `near` within `from` of the nearest feature of `around`, `far` beyond
 /// `to`, linear in between (gmsh's Threshold field over a Distance field).
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct SizeField {
     /// Size (m) within `from` of the nearest feature; > 0.
@@ -86,7 +96,7 @@ pub struct SizeField {
 }
 
 /// A feature a size field refines around.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(rename_all = "lowercase")]
 pub enum Feature {
     /// `{"point": [x, y]}` (m).

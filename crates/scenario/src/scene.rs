@@ -4,11 +4,11 @@ use crate::bodies::Body;
 use crate::boundary::Boundary;
 use crate::materials::{InterBlockRule, Material, Plane};
 use crate::stages::{Contact, Dynamic, Excavation, Static};
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 /// A whole scene.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
     pub name: String,
@@ -29,9 +29,11 @@ pub struct Scenario {
     pub gravity: [f64; 2],
     #[serde(default)]
     pub contact: Contact,
-    #[serde(rename = "static")]
+    #[serde(rename = "static", skip_serializing_if = "Option::is_none")]
     pub statics: Option<Static>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub excavation: Option<Excavation>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub dynamic: Option<Dynamic>,
 }
 

@@ -4,20 +4,21 @@
 use crate::error::{ScenarioError, err};
 use crate::polygon::Point;
 use crate::validate::{check_polygon, finite, positive};
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 fn default_one() -> f64 {
     1.0
 }
 
 /// Contact between separate pieces (PHYSICS.md section 5).
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Contact {
     /// Coulomb friction coefficient (default 0).
     #[serde(default)]
     pub friction: f64,
     /// Contact distance (m); default half the median initial bond length.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub distance: Option<f64>,
     /// Penalty stiffness in units of the median bond stiffness (default 1).
     #[serde(default = "default_one")]
@@ -45,7 +46,7 @@ impl Contact {
 }
 
 /// The implicit static stage.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Static {
     pub load_steps: usize,
@@ -72,7 +73,7 @@ impl Static {
 }
 
 /// Cells whose centroid lies inside are removed after the static stage.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Excavation {
     pub polygon: Vec<Point>,
@@ -110,8 +111,18 @@ impl<'de> Deserialize<'de> for TimeStep {
     }
 }
 
+// Written as the file gives it: a number, or the string "auto".
+impl Serialize for TimeStep {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            TimeStep::Auto => s.serialize_str("auto"),
+            TimeStep::Fixed(dt) => s.serialize_f64(*dt),
+        }
+    }
+}
+
 /// Damping of the explicit stage.
-#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Damping {
     /// Mass-proportional damping a (1/s), C = a M.
@@ -123,7 +134,7 @@ pub struct Damping {
 }
 
 /// The explicit dynamic stage.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Dynamic {
     pub dt: TimeStep,
