@@ -5,51 +5,66 @@ use crate::error::{ScenarioError, err};
 use crate::mesh_size::{MeshSize, check_mesh_size};
 use crate::polygon::{self, Location, Point};
 use crate::scene::Scenario;
+use crate::schema::{PointSchema, PolygonSchema};
 use crate::validate::{check_polygon, finite};
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-/// How a body's Voronoi seeds are made.
-#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+/// A body's Voronoi blocks: how their seeds are made. Give either `count` with `seed`, or
+/// `seeds`.
+#[derive(Clone, Debug, Deserialize, Serialize, JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Blocks {
-    /// Number of seeds drawn uniformly inside the body (with `seed`).
+    /// Number of seeds drawn uniformly inside the body (with `seed`); >= 1, at most what the
+    /// body can hold at its mesh size.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub count: Option<usize>,
-    /// Seed of the portable random generator.
+    /// Seed of the portable random generator (with `count`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub seed: Option<u64>,
-    /// Explicit seeds (instead of `count`).
+    /// Explicit seeds [x, y] (m) instead of `count`: inside the body, each once.
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "Option<Vec<PointSchema>>")]
     pub seeds: Option<Vec<Point>>,
-    /// Lloyd iterations towards centroidal cells (default 0).
+    /// Lloyd iterations towards centroidal cells, at most 1000 (default 0).
     #[serde(default)]
     pub relax: u32,
 }
 
 /// A region of a body with its own material.
-#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Zone {
+    /// Zone name: non-empty, without '/' or '"', unique in its body.
     pub name: String,
+    /// Counter-clockwise outline (m), inside the body and not overlapping the body's other zones.
+    #[schemars(with = "PolygonSchema")]
     pub polygon: Vec<Point>,
+    /// The zone's material: a key of `materials` (with an `inter` law if the body has blocks).
     pub material: String,
 }
 
 /// One body: an outline filled with a DVIB mesh.
-#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Body {
+    /// Body name: non-empty, without '/' or '"', unique.
     pub name: String,
-    /// Counter-clockwise outline (m).
+    /// Counter-clockwise outline (m), simple, not overlapping nor within the contact distance
+    /// of another body.
+    #[schemars(with = "PolygonSchema")]
     pub polygon: Vec<Point>,
+    /// The body's material: a key of `materials` (with an `inter` law if the body has blocks).
     pub material: String,
     /// Target element size: a number (m), or a size field (fine near features, coarse far).
     pub mesh_size: MeshSize,
+    /// Voronoi blocks; default none (no inter-block bonds).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub blocks: Option<Blocks>,
+    /// Regions of other materials (default none).
     #[serde(default)]
     pub zones: Vec<Zone>,
-    /// Initial velocity (m/s), default at rest.
+    /// Initial velocity [vx, vy] (m/s), default at rest.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub initial_velocity: Option<[f64; 2]>,
 }

@@ -4,35 +4,46 @@
 use crate::error::{ScenarioError, err};
 use crate::scene::Scenario;
 use crate::validate::finite;
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-/// A side of a body's bounding box.
-#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+/// A side of a body's bounding box: the body's nodes on it.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, JsonSchema, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
 pub enum Side {
+    /// The side at the smallest x.
     Xmin,
+    /// The side at the largest x.
     Xmax,
+    /// The side at the smallest y.
     Ymin,
+    /// The side at the largest y.
     Ymax,
 }
 
 /// A displacement component.
-#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq, PartialOrd, Ord)]
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, JsonSchema, PartialEq, Eq, PartialOrd, Ord)]
 #[serde(rename_all = "lowercase")]
 pub enum Axis {
+    /// The x component.
     X,
+    /// The y component.
     Y,
 }
 
-/// A boundary condition on one side of a body: fixed components or a normal pressure.
-#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+/// A boundary condition on one side of a body: fixed components or a normal pressure (give
+/// exactly one of `fix` and `pressure`).
+#[derive(Clone, Debug, Deserialize, Serialize, JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Boundary {
+    /// The body's name.
     pub body: String,
+    /// The side of the body's bounding box.
     pub side: Side,
+    /// Components held at zero on the side ("x", "y" or both, once each): rollers.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub fix: Option<Vec<Axis>>,
-    /// Compressive normal traction (Pa).
+    /// Compressive normal traction (Pa) on the side's boundary edges.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub pressure: Option<f64>,
 }

@@ -6,6 +6,10 @@
 //! laws, bodies (with blocks, zones and mesh sizes), boundary conditions and the stages
 //! (contact, static, excavation, dynamic) each have their types and checks together, and
 //! [`validate`] runs the checks in document order.
+//!
+//! Every type is also `Serialize` (writing what the file format reads) and `JsonSchema`:
+//! [`json_schema`] is the file's JSON Schema, from the types and their doc comments, for
+//! editors; `docs/scenario.schema.json` is its output through the `scenario-schema` binary.
 
 mod bodies;
 mod boundary;
@@ -14,6 +18,7 @@ mod materials;
 mod mesh_size;
 pub mod polygon;
 mod scene;
+mod schema;
 mod stages;
 mod validate;
 
@@ -23,6 +28,7 @@ pub use error::ScenarioError;
 pub use materials::{Inter, InterBlockRule, Intra, Material, Plane};
 pub use mesh_size::{Feature, MeshSize, SizeField};
 pub use scene::Scenario;
+pub use schema::json_schema;
 pub use stages::{Contact, Damping, Dynamic, Excavation, Static, TimeStep};
 pub use validate::{MIN_EDGE, validate};
 

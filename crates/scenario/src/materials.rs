@@ -4,14 +4,17 @@
 
 use crate::error::{ScenarioError, err};
 use crate::validate::{finite, positive};
+use schemars::{JsonSchema, Schema, SchemaGenerator, json_schema};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
-/// Plane stress or plane strain (2D only).
-#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+/// Plane stress or plane strain (2D only): sets the calibration constant lambda.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, JsonSchema, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
 pub enum Plane {
+    /// Plane stress, a thin slab: lambda = 3, Poisson's ratio 1/3.
     Stress,
+    /// Plane strain, a long body: lambda = 3.2, Poisson's ratio 1/4.
     Strain,
 }
 
@@ -26,8 +29,8 @@ impl Plane {
     }
 }
 
-/// Which bonds get the inter-block potential (PHYSICS.md section 2).
-#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+/// Which bonds get the inter-block potential (PHYSICS.md section 2); default `bond`.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, JsonSchema, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
 pub enum InterBlockRule {
     /// Only bonds whose nodes lie in different blocks (default).
@@ -41,16 +44,24 @@ fn required_option<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<f64>
     Option::<f64>::deserialize(d)
 }
 
-/// The intra-block (elastobrittle) law of a material.
-#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+/// The schema of a [`required_option`] field: a number or null, and required (the schema of
+/// an `Option` would leave the key optional; schemars' `required` would refuse null).
+fn number_or_null(_: &mut SchemaGenerator) -> Schema {
+    json_schema!({"type": ["number", "null"]})
+}
+
+/// The intra-block (elastobrittle) law of a material: the bonds within a block.
+#[derive(Clone, Debug, Deserialize, Serialize, JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Intra {
-    /// Young's modulus (Pa).
+    /// Young's modulus (Pa); > 0.
     #[serde(rename = "E")]
     pub e: f64,
-    /// Breaking stretch ratio l/l0 (> = 1); null (required to be written) = linear elastic.
+    /// Breaking stretch ratio l/l0, >= 1; null = linear elastic, never breaks. Required: write
+    /// null rather than leave it out.
     // Written as null when None: the key is required.
     #[serde(deserialize_with = "required_option")]
+    #[schemars(schema_with = "number_or_null")]
     pub beta: Option<f64>,
 }
 
@@ -61,32 +72,36 @@ fn default_failure() -> f64 {
     10.0
 }
 
-/// The inter-block (exponential cohesion) law of a material.
-#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+/// The inter-block (exponential cohesion) law of a material: the bonds between blocks.
+#[derive(Clone, Debug, Deserialize, Serialize, JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Inter {
-    /// Young's modulus used for calibration (Pa).
+    /// Young's modulus used for calibration (Pa); > 0.
     #[serde(rename = "E")]
     pub e: f64,
-    /// Stretch ratio at the force peak (> 1); dc = B - 1.
+    /// Stretch ratio at the force peak, > 1; dc = B - 1.
     #[serde(rename = "B")]
     pub b: f64,
-    /// Compression cap m in units of dc, in [0, 700] (default 1); null keeps the pure exponential.
+    /// Compression cap m in units of dc, in [0, 700] (default 1): the law is linear below
+    /// D = -m dc; null keeps the pure exponential.
     // Written as null when None: an absent key means the default 1.
     #[serde(default = "default_cap")]
     pub compression_cap: Option<f64>,
-    /// Failure at D = n dc, n > 1: past the force peak (default 10).
+    /// Failure factor n: the bond fails at D = n dc; > 1, past the force peak (default 10).
     #[serde(default = "default_failure")]
     pub failure_factor: f64,
 }
 
 /// A material: density and its bond laws.
-#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Material {
-    /// Density (kg/m^3).
+    /// Density (kg/m^3); > 0.
     pub density: f64,
+    /// The intra-block (elastobrittle) law.
     pub intra: Intra,
+    /// The inter-block (exponential cohesion) law; needed where a body with blocks uses the
+    /// material. Default none.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub inter: Option<Inter>,
 }

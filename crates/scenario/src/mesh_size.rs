@@ -3,8 +3,11 @@
 
 use crate::error::{ScenarioError, err};
 use crate::polygon::{self, Location, Point};
+use crate::schema::PointSchema;
 use crate::validate::{MAX_CELLS, check_polygon, finite, positive};
+use schemars::{JsonSchema, Schema, SchemaGenerator, json_schema};
 use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
 
 /// A body's target element size (m): one number everywhere, or a size field.
 #[derive(Clone, Debug, PartialEq)]
@@ -78,9 +81,31 @@ impl Serialize for MeshSize {
     }
 }
 
+// What the file accepts: a number or a size field object (the derive cannot say it for a
+// hand-written (de)serialisation).
+impl JsonSchema for MeshSize {
+    fn schema_name() -> Cow<'static, str> {
+        "MeshSize".into()
+    }
+
+    fn schema_id() -> Cow<'static, str> {
+        concat!(module_path!(), "::MeshSize").into()
+    }
+
+    fn json_schema(generator: &mut SchemaGenerator) -> Schema {
+        json_schema!({
+            "description": "A body's target element size (m): one number everywhere, or a size field {near, far, from, to, around}.",
+            "anyOf": [
+                {"type": "number", "description": "The same size over the whole body (m); > 0, not larger than the body."},
+                generator.subschema_for::<SizeField>()
+            ]
+        })
+    }
+}
+
 /// A mesh size field: `near` within `from` of the nearest feature of `around`, `far` beyond
 /// `to`, linear in between (gmsh's Threshold field over a Distance field).
-#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct SizeField {
     /// Size (m) within `from` of the nearest feature; > 0.
@@ -96,13 +121,13 @@ pub struct SizeField {
 }
 
 /// A feature a size field refines around.
-#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, JsonSchema, PartialEq)]
 #[serde(rename_all = "lowercase")]
 pub enum Feature {
     /// `{"point": [x, y]}` (m).
-    Point(Point),
+    Point(#[schemars(with = "PointSchema")] Point),
     /// `{"segment": [[x0, y0], [x1, y1]]}` (m), of non-zero length.
-    Segment([Point; 2]),
+    Segment(#[schemars(with = "[PointSchema; 2]")] [Point; 2]),
     /// `"excavation"`: the outline edges of the scenario's `excavation.polygon`.
     Excavation,
 }

@@ -3,24 +3,27 @@
 
 use crate::error::{ScenarioError, err};
 use crate::polygon::Point;
+use crate::schema::PolygonSchema;
 use crate::validate::{check_polygon, finite, positive};
+use schemars::{JsonSchema, Schema, SchemaGenerator, json_schema};
 use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
 
 fn default_one() -> f64 {
     1.0
 }
 
 /// Contact between separate pieces (PHYSICS.md section 5).
-#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Contact {
-    /// Coulomb friction coefficient (default 0).
+    /// Coulomb friction coefficient, >= 0 (default 0).
     #[serde(default)]
     pub friction: f64,
-    /// Contact distance (m); default half the median initial bond length.
+    /// Contact distance (m), > 0; default half the median initial bond length.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub distance: Option<f64>,
-    /// Penalty stiffness in units of the median bond stiffness (default 1).
+    /// Penalty stiffness in units of the median bond stiffness, > 0 (default 1).
     #[serde(default = "default_one")]
     pub stiffness_factor: f64,
 }
@@ -45,13 +48,16 @@ impl Contact {
     }
 }
 
-/// The implicit static stage.
-#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+/// The implicit static stage: gravity and the boundary pressures ramped up in equal load
+/// steps, each solved by Newton-Raphson.
+#[derive(Clone, Debug, Deserialize, Serialize, JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Static {
+    /// Number of equal load increments, >= 1.
     pub load_steps: usize,
-    /// Convergence on the residual relative to the load.
+    /// Convergence on the residual relative to the load, in (0, 1).
     pub tolerance: f64,
+    /// Most Newton iterations per solve at one load level, >= 1.
     pub max_iterations: usize,
 }
 
@@ -73,9 +79,11 @@ impl Static {
 }
 
 /// Cells whose centroid lies inside are removed after the static stage.
-#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Excavation {
+    /// Counter-clockwise outline (m) of the region removed.
+    #[schemars(with = "PolygonSchema")]
     pub polygon: Vec<Point>,
 }
 
@@ -89,7 +97,9 @@ impl Excavation {
 /// The explicit step: a number (s) or the largest stable one.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum TimeStep {
+    /// `"auto"`: the largest stable step.
     Auto,
+    /// A fixed step (s).
     Fixed(f64),
 }
 
@@ -121,27 +131,51 @@ impl Serialize for TimeStep {
     }
 }
 
+// What the file accepts: a number or "auto" (the derive cannot say it for a hand-written
+// (de)serialisation).
+impl JsonSchema for TimeStep {
+    fn schema_name() -> Cow<'static, str> {
+        "TimeStep".into()
+    }
+
+    fn schema_id() -> Cow<'static, str> {
+        concat!(module_path!(), "::TimeStep").into()
+    }
+
+    fn json_schema(_: &mut SchemaGenerator) -> Schema {
+        json_schema!({
+            "description": "The explicit time step: a number (s), > 0, or \"auto\" for the largest stable one.",
+            "anyOf": [
+                {"type": "number", "description": "A fixed step (s); > 0."},
+                {"const": "auto", "description": "The largest stable step."}
+            ]
+        })
+    }
+}
+
 /// Damping of the explicit stage.
-#[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
+#[derive(Clone, Debug, Default, Deserialize, Serialize, JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Damping {
-    /// Mass-proportional damping a (1/s), C = a M.
+    /// Mass-proportional damping a (1/s), C = a M; >= 0 (default 0).
     #[serde(default)]
     pub mass: f64,
-    /// Local (non-viscous) damping factor alpha, 0 <= alpha < 1.
+    /// Local (non-viscous) damping factor alpha, 0 <= alpha < 1 (default 0).
     #[serde(default)]
     pub local: f64,
 }
 
 /// The explicit dynamic stage.
-#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Dynamic {
+    /// The time step: a number (s), > 0, or "auto" for the largest stable one.
     pub dt: TimeStep,
-    /// Simulated time (s).
+    /// Simulated time (s); > 0.
     pub duration: f64,
-    /// Time between frames (s).
+    /// Time between frames (s); > 0.
     pub output_interval: f64,
+    /// Damping (default none).
     #[serde(default)]
     pub damping: Damping,
 }
