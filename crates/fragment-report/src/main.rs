@@ -15,7 +15,7 @@
 //!
 //! Fragment sizes use the reference area of their cells, a cut cell shared by node count like
 //! its lumped mass; the fit is a mass-weighted least-squares fit of the passing curve (see
-//! `report::fragments` and `report::distribution`). A fit needs two distinct fragment sizes:
+//! `fragments::fragmentation` and `fragments::distribution`). A fit needs two distinct fragment sizes:
 //! with one fragment, `xc` and `n` are null. Every output is written atomically; bad input
 //! (a missing field, a frame that is not in the file, a state of another model) gives one line
 //! naming the file, exit status 2 and no output.
@@ -24,10 +24,10 @@ mod frames;
 mod output;
 
 use clap::Parser;
-use report::distribution::{self, PassingCurve, RosinRammler};
-use report::figures;
-use report::fragments::{self, BlockSplit, BrokenBonds, Fragmentation};
-use report::picture;
+use fragments::distribution::{self, PassingCurve, RosinRammler};
+use fragments::{BlockSplit, BrokenBonds, Fragmentation};
+use pictures::figures;
+use pictures::picture;
 use stage::StageError;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -157,7 +157,7 @@ fn run(args: Args) -> Result<(), StageError> {
     let frame = layout.frame(&state_mesh, report_frame).map_err(dyn_err)?;
     let bad_model = |e: fragments::FragmentError| StageError::input(&args.model, e);
     let fragmentation =
-        fragments::fragments(&model, &frame.state, &frame.displacement, &frame.velocity).map_err(bad_model)?;
+        fragments::fragmentation(&model, &frame.state, &frame.displacement, &frame.velocity).map_err(bad_model)?;
     let mut splits = fragments::block_splits(&model, &fragmentation, block_count, args.smash_fraction)
         .map_err(|e| StageError::input(&args.blocks, e))?;
     let split_by_mesh = fragments::unflag_mesh_splits(&model, &frame.state, &mut splits).map_err(bad_model)?;

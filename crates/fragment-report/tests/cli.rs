@@ -1,11 +1,11 @@
 //! fragment-report as a user runs it, on constructed dynamic.msh files of the real small model
-//! (crates/report/tests/common: the chain's model of tests/scenes/small.json with bonds
+//! (crates/fragments/tests/common: the chain's model of tests/scenes/small.json with bonds
 //! broken by hand): golden files, pictures, frame selection, bad inputs.
 //!
 //! Regenerate the goldens with `UPDATE_GOLDENS=1 cargo test -p fragment-report --test cli`
 //! and review them with `git diff data/golden/fragment-report`.
 
-#[path = "../../report/tests/common/mod.rs"]
+#[path = "../../fragments/tests/common/mod.rs"]
 mod common;
 
 use common::*;
@@ -235,7 +235,7 @@ fn the_pictures_have_their_size_and_show_the_fragments() {
     let out = dir.join("out");
     run_ok(&i, &out, &[]);
     let (w, h, rgb) = decode(&out.join("fragments.png"));
-    assert_eq!((w, h), report::figures::strip_size(4), "four panels by default");
+    assert_eq!((w, h), pictures::figures::strip_size(4), "four panels by default");
     assert_eq!((w, h), (1920, 534));
     let (n, ink) = colours(&rgb);
     assert!(n >= 6, "5 fragment colours and the boundary lines at least, got {n}");
@@ -243,11 +243,11 @@ fn the_pictures_have_their_size_and_show_the_fragments() {
     // Every fragment's colour is in the last panel.
     let last_panel: Vec<u8> = rgb.chunks(3 * w as usize).flat_map(|row| row[3 * 1440..].to_vec()).collect();
     for id in 0..5 {
-        let c = report::picture::palette(id);
+        let c = pictures::picture::palette(id);
         assert!(last_panel.chunks(3).any(|p| p == c), "fragment {id} is drawn in its colour");
     }
     let (w, h, rgb) = decode(&out.join("distribution.png"));
-    assert_eq!((w, h), report::figures::DISTRIBUTION_PX);
+    assert_eq!((w, h), pictures::figures::DISTRIBUTION_PX);
     let (n, ink) = colours(&rgb);
     assert!(n > 10 && ink > 0.02, "{n} colours, {ink} ink");
     assert!(rgb.chunks(3).any(|p| p == [210, 30, 30]), "the fit is drawn in red");

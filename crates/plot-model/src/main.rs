@@ -5,7 +5,7 @@
 
 use clap::Parser;
 use dvib::BondKind;
-use report::picture::{self, Scene};
+use pictures::picture::{self, Scene};
 use stage::StageError;
 use std::path::PathBuf;
 use std::process::ExitCode;

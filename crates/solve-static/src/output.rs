@@ -9,7 +9,7 @@ use crate::Component;
 use chain_files::{FrameFields, StateLayout};
 use dvib::BondLaw;
 use msh::Mesh;
-use report::field_picture::{FieldScene, render_field_png};
+use pictures::field_picture::{FieldScene, render_field_png};
 use scenario::Scenario;
 use setup::Loads;
 use stage::StageError;
@@ -183,7 +183,7 @@ pub fn picture(
     component: Component,
     width: u32,
     steps: &[(StepRecord, Vec<serde_json::Value>)],
-) -> Result<Vec<u8>, report::picture::PictureError> {
+) -> Result<Vec<u8>, pictures::picture::PictureError> {
     let model = solver.model();
     let raw: Vec<f64> = f
         .stress

@@ -164,7 +164,7 @@ pub fn deepest_embedment(model: &dvib::Model, frames: &Mesh) -> Result<(f64, f64
 /// although no intra-block bond breaks, and counts as smashed: a mesh too coarse for its
 /// blocks.
 pub fn unresolved_blocks(model: &dvib::Model) -> usize {
-    let mut uf = report::fragments::UnionFind::new(model.nodes.len());
+    let mut uf = fragments::UnionFind::new(model.nodes.len());
     for b in model.bonds.iter().filter(|b| b.kind == dvib::BondKind::Intra) {
         let [i, j] = b.nodes;
         if model.block[i] >= 0 && model.block[i] == model.block[j] {

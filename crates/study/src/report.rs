@@ -1,7 +1,7 @@
 //! The study's Markdown report: sections of text and tables, PNG plots beside it, and every
 //! number also in results.json.
 
-use report::trade::{Axis, Series, render_trade};
+use pictures::trade::{Axis, Series, render_trade};
 use serde_json::Value;
 use std::fmt::Write;
 

@@ -6,7 +6,7 @@ use crate::report::{Report, mean_sd, mean_sd_text, pct, sig};
 use crate::runner::{Run, Runner, Stages};
 use crate::scenes;
 use anyhow::Result;
-use report::trade::Series;
+use pictures::trade::Series;
 use serde_json::{Value, json};
 use std::path::Path;
 

@@ -190,7 +190,7 @@ impl Fragmentation {
 
 /// The fragments of a model at one frame. `state`: per bond (model order) 0 intact, 1 broken,
 /// 2 failed; `displacement`, `velocity`: per node (m, m/s).
-pub fn fragments(
+pub fn fragmentation(
     model: &Model,
     state: &[u8],
     displacement: &[[f64; 2]],
@@ -398,13 +398,13 @@ mod tests {
         let m = square();
         let zero = vec![[0.0; 2]; 4];
         let v = vec![[1.0, 0.0], [1.0, 0.0], [0.0, 3.0], [0.0, 3.0]];
-        let whole = fragments(&m, &[0; 5], &zero, &v).unwrap();
+        let whole = fragmentation(&m, &[0; 5], &zero, &v).unwrap();
         assert_eq!(whole.fragments.len(), 1);
         assert_eq!(whole.fragments[0].blocks, vec![0, 1]);
         assert!((whole.fragments[0].area - 1.0).abs() < 1e-15);
         // Fail the three inter bonds: blocks {0, 1} and {2, 3} part.
         let state = [0, 2, 2, 0, 2];
-        let f = fragments(&m, &state, &zero, &v).unwrap();
+        let f = fragmentation(&m, &state, &zero, &v).unwrap();
         assert_eq!(f.label, vec![0, 0, 1, 1]);
         let (a, b) = (&f.fragments[0], &f.fragments[1]);
         assert_eq!((a.mass, b.mass, a.nodes, a.lowest_node, b.lowest_node), (3.0, 3.0, 2, 0, 2));
@@ -419,7 +419,7 @@ mod tests {
         assert!(block_splits(&m, &f, 2, 0.05).unwrap().iter().all(|s| !s.smashed));
         // Break bond 0-1 too: block 0 splits 1 kg / 2 kg, smashed at 5 %, not at 40 %.
         let state = [1, 2, 2, 0, 2];
-        let f = fragments(&m, &state, &zero, &v).unwrap();
+        let f = fragmentation(&m, &state, &zero, &v).unwrap();
         assert_eq!(f.fragments.len(), 3);
         let s = block_splits(&m, &f, 2, 0.05).unwrap();
         assert_eq!(s[0].pieces, vec![(0, 1.0), (1, 2.0)]);
@@ -446,7 +446,7 @@ mod tests {
         // Every inter bond failed: fragments {0}, {1, 2}, {3}; block 0 = nodes 0 and 3, split.
         let state = [2, 0, 2, 2, 2];
         let zero = vec![[0.0; 2]; 4];
-        let f = fragments(&m, &state, &zero, &zero).unwrap();
+        let f = fragmentation(&m, &state, &zero, &zero).unwrap();
         let mut s = block_splits(&m, &f, 2, 0.05).unwrap();
         assert!(s[0].smashed, "split by fragments");
         assert_eq!(unflag_mesh_splits(&m, &state, &mut s).unwrap(), vec![0]);
@@ -458,12 +458,12 @@ mod tests {
         let m = square();
         let z = vec![[0.0; 2]; 4];
         assert_eq!(
-            fragments(&m, &[0; 4], &z, &z).unwrap_err(),
+            fragmentation(&m, &[0; 4], &z, &z).unwrap_err(),
             FragmentError::Size { what: "the bond state", got: 4, want: 5 }
         );
-        assert_eq!(fragments(&m, &[0, 0, 3, 0, 0], &z, &z).unwrap_err(), FragmentError::State { bond: 2, code: 3 });
-        assert!(matches!(fragments(&m, &[0; 5], &z[..3], &z), Err(FragmentError::Size { .. })));
-        let f = fragments(&m, &[0; 5], &z, &z).unwrap();
+        assert_eq!(fragmentation(&m, &[0, 0, 3, 0, 0], &z, &z).unwrap_err(), FragmentError::State { bond: 2, code: 3 });
+        assert!(matches!(fragmentation(&m, &[0; 5], &z[..3], &z), Err(FragmentError::Size { .. })));
+        let f = fragmentation(&m, &[0; 5], &z, &z).unwrap();
         assert_eq!(block_splits(&m, &f, 1, 0.05).unwrap_err(), FragmentError::Block { node: 2, block: 1, count: 1 });
     }
 }

@@ -4,10 +4,10 @@
 mod common;
 
 use common::*;
-use report::distribution::{fit_rosin_rammler, passing_curve};
-use report::figures::{self, DISTRIBUTION_PX};
-use report::fragments;
-use report::picture::palette;
+use fragments::distribution::{fit_rosin_rammler, passing_curve};
+use pictures::figures::{self, DISTRIBUTION_PX};
+
+use pictures::picture::palette;
 
 /// Keep a picture under the target directory for a look by eye.
 fn keep(name: &str, png: &[u8]) {
@@ -36,7 +36,7 @@ fn colours(rgb: &[u8]) -> (Vec<[u8; 3]>, f64) {
     (set, ink as f64 / px.len() as f64)
 }
 
-fn scene_of(s: &Small, state: &[u8], displacement: &[[f64; 2]]) -> report::picture::Scene {
+fn scene_of(s: &Small, state: &[u8], displacement: &[[f64; 2]]) -> pictures::picture::Scene {
     let (label, _) = fragments::label_nodes(&s.model, state).unwrap();
     figures::fragment_scene(&s.model, displacement, &label, &|l| palette(l))
 }

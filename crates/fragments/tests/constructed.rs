@@ -5,11 +5,11 @@ mod common;
 
 use common::*;
 use dvib::Model;
-use report::fragments::{self, Fragmentation};
+use fragments::Fragmentation;
 
 fn analyse(model: &Model, state: &[u8]) -> Fragmentation {
     let zero = vec![[0.0; 2]; model.nodes.len()];
-    fragments::fragments(model, state, &zero, &zero).expect("a valid state")
+    fragments::fragmentation(model, state, &zero, &zero).expect("a valid state")
 }
 
 fn smashed(s: &Small, f: &Fragmentation, fraction: f64) -> Vec<usize> {
@@ -220,7 +220,7 @@ fn centroid_and_velocity_are_mass_weighted_at_the_deformed_positions() {
     free_block(m, b, &mut spec.state);
     let nodes = block_nodes(m, b);
     spec.drift(&nodes, [30.0, -10.0]);
-    let f = fragments::fragments(m, &spec.state, &spec.displacement, &spec.velocity).unwrap();
+    let f = fragments::fragmentation(m, &spec.state, &spec.displacement, &spec.velocity).unwrap();
     let frag = of(&f, nodes[0]);
     let mass = mass_of(m, &nodes);
     for k in 0..2 {

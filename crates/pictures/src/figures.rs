@@ -18,9 +18,9 @@
 //! Colours come from the caller (fragment-report colours a fragment by the final-frame
 //! fragment of its lowest node, so that a fragment keeps its colour across the strip).
 
-use crate::distribution::{PassingCurve, RosinRammler};
 use crate::picture::{PictureError, Rgb, Scene, encode_png};
 use dvib::Model;
+use fragments::distribution::{PassingCurve, RosinRammler};
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;

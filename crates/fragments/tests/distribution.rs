@@ -1,6 +1,6 @@
 //! The Rosin-Rammler fit recovers a known law from a sample drawn from it, and x50 its median.
 
-use report::distribution::{RosinRammler, fit_linearised, fit_rosin_rammler, passing_curve};
+use fragments::distribution::{RosinRammler, fit_linearised, fit_rosin_rammler, passing_curve};
 
 /// SplitMix64: a tiny seeded generator, the same everywhere.
 struct Rng(u64);
