@@ -20,16 +20,10 @@
 //! (a missing field, a frame that is not in the file, a state of another model) gives one line
 //! naming the file, exit status 2 and no output.
 
-mod frames;
-mod output;
-
 use clap::Parser;
-use fragments::distribution::{self, PassingCurve, RosinRammler};
-use fragments::{BlockSplit, BrokenBonds, Fragmentation};
-use pictures::figures;
-use pictures::picture;
+use fragment_report::{AnalysisError, FIELDS, output};
 use stage::StageError;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// Fragments, smashed blocks and the size distribution of one frame of a dynamic run.
@@ -69,176 +63,71 @@ fn smash_fraction(s: &str) -> Result<f64, String> {
     if f > 0.0 && f <= 0.5 { Ok(f) } else { Err(format!("{f} is not in (0, 0.5]")) }
 }
 
-/// Everything computed for the reported frame.
-pub struct Analysis {
-    pub scenario: String,
-    pub frame: i64,
-    pub time: f64,
-    pub smash_fraction: f64,
-    pub fragmentation: Fragmentation,
-    pub blocks: Vec<BlockSplit>,
-    /// Blocks split with no intra-block bond broken (not smashed: the mesh does not resolve
-    /// them; `fragments::unflag_mesh_splits`).
-    pub split_by_mesh: Vec<usize>,
-    pub broken: BrokenBonds,
-    pub curve: PassingCurve,
-    pub x50: Option<f64>,
-    pub fit: Option<RosinRammler>,
-}
-
-fn read_blocks(path: &Path, s: &scenario::Scenario) -> Result<geometry::BlockSet, StageError> {
-    let text = stage::read_text(path)?;
-    let de = &mut serde_json::Deserializer::from_str(&text);
-    let blocks: geometry::BlockSet = serde_path_to_error::deserialize(de)
-        .map_err(|e| StageError::input(path, format!("{}: {}", e.path(), e.inner())))?;
-    geometry::blocks::check(s, &blocks).map_err(|e| StageError::input(path, e))?;
-    Ok(blocks)
-}
-
-fn plural(n: usize) -> &'static str {
-    if n == 1 { "" } else { "s" }
-}
-
-/// A time for a caption: 0, or four significant digits with an exponent.
-fn seconds(t: f64) -> String {
-    if t == 0.0 { "0".into() } else { format!("{t:.3e}") }
-}
-
 fn run(args: Args) -> Result<(), StageError> {
     let s = stage::read_scenario(&args.scenario)?;
-    let text = stage::read_text(&args.model)?;
-    let model_mesh = msh::read(&text).map_err(|e| StageError::input(&args.model, e))?;
-    drop(text);
-    let blocks = read_blocks(&args.blocks, &s)?;
+    let model_mesh = stage::read_msh(&args.model)?;
+    let blocks = geometry::blocks::parse(&stage::read_text(&args.blocks)?, &s)
+        .map_err(|e| StageError::input(&args.blocks, e))?;
     let block_count: usize = blocks.bodies.iter().map(|b| b.blocks.len()).sum();
-
     let dyn_err = |m: String| StageError::input(&args.dynamic, m);
-    let text = frames::drop_fields(stage::read_text(&args.dynamic)?, &frames::FIELDS);
-    let state_mesh = msh::read(&text).map_err(|e| StageError::input(&args.dynamic, e))?;
-    drop(text);
+    let bytes = std::fs::read(&args.dynamic).map_err(|e| dyn_err(format!("cannot read: {e}")))?;
+    let only = msh::ReadOptions { data: msh::DataFilter::Only(&FIELDS) };
+    let state_mesh = msh::read_bytes_with(&bytes, &only).map_err(|e| dyn_err(e.to_string()))?;
+    drop(bytes);
+    let model = chain_files::from_msh(&model_mesh, s.thickness).map_err(|e| StageError::input(&args.model, e))?;
+    setup::check_model(&s, &model).map_err(|e| StageError::input(&args.model, e))?;
     // After an excavation the state holds a part of the model: report on that part.
-    let (model_mesh, excavated) = frames::restrict_to_state(model_mesh, &state_mesh);
-    let mut model = chain_files::from_msh(&model_mesh, s.thickness).map_err(|e| StageError::input(&args.model, e))?;
-    if excavated {
-        frames::lump_masses(&mut model, &s);
-    }
-    let layout = frames::Layout::new(&model_mesh);
-    layout.check_mesh(&model_mesh, &state_mesh).map_err(dyn_err)?;
-    let available = frames::frame_list(&state_mesh).map_err(dyn_err)?;
-    let range = || {
-        let list: Vec<String> = available.iter().map(|f| f.0.to_string()).collect();
-        if list.len() > 8 {
-            format!("{} .. {} ({} frames)", list[0], list[list.len() - 1], list.len())
-        } else {
-            list.join(", ")
-        }
-    };
+    let (model, layout) = fragment_report::state_model(&s, model, &model_mesh, &state_mesh)
+        .map_err(|e| StageError::input(&args.model, e))?;
+    let reader = chain_files::StateReader::new(&layout, &model_mesh, &state_mesh).map_err(dyn_err)?;
+    let available: Vec<i64> = reader.frames().map_err(dyn_err)?.iter().map(|f| f.0).collect();
     let check_frame = |k: i64| -> Result<i64, StageError> {
-        if available.iter().any(|f| f.0 == k) {
-            Ok(k)
+        if available.contains(&k) {
+            return Ok(k);
+        }
+        let range = if available.len() > 8 {
+            format!("{} .. {} ({} frames)", available[0], available[available.len() - 1], available.len())
         } else {
-            Err(dyn_err(format!("frame {k} is out of range: the file holds frames {}", range())))
-        }
+            available.iter().map(|k| k.to_string()).collect::<Vec<_>>().join(", ")
+        };
+        Err(dyn_err(format!("frame {k} is out of range: the file holds frames {range}")))
     };
-    let report_frame = check_frame(args.frame.unwrap_or(available[available.len() - 1].0))?;
-    let strip: Vec<i64> = match &args.frames {
-        Some(list) if list.is_empty() => return Err(dyn_err("--frames: no frame given".into())),
-        Some(list) => list.iter().map(|&k| check_frame(k)).collect::<Result<_, _>>()?,
-        None => {
-            let upto: Vec<i64> = available.iter().map(|f| f.0).filter(|&k| k <= report_frame).collect();
-            let mut pick: Vec<i64> =
-                (0..4).map(|j| upto[((j * (upto.len() - 1)) as f64 / 3.0).round() as usize]).collect();
-            pick.dedup();
-            pick
-        }
-    };
-
-    // The reported frame.
-    let frame = layout.frame(&state_mesh, report_frame).map_err(dyn_err)?;
-    let bad_model = |e: fragments::FragmentError| StageError::input(&args.model, e);
-    let fragmentation =
-        fragments::fragmentation(&model, &frame.state, &frame.displacement, &frame.velocity).map_err(bad_model)?;
-    let mut splits = fragments::block_splits(&model, &fragmentation, block_count, args.smash_fraction)
-        .map_err(|e| StageError::input(&args.blocks, e))?;
-    let split_by_mesh = fragments::unflag_mesh_splits(&model, &frame.state, &mut splits).map_err(bad_model)?;
-    let broken = fragments::broken_bonds(&model, &frame.state).map_err(bad_model)?;
-    let pieces: Vec<(f64, f64)> = fragmentation.fragments.iter().map(|f| (f.size, f.mass)).collect();
-    let curve = distribution::passing_curve(&pieces);
-    let analysis = Analysis {
-        scenario: s.name.clone(),
-        frame: report_frame,
-        time: frame.time,
-        smash_fraction: args.smash_fraction,
-        x50: curve.x50(),
-        fit: distribution::fit_rosin_rammler(&curve),
-        curve,
-        fragmentation,
-        blocks: splits,
-        split_by_mesh,
-        broken,
-    };
-
-    // The picture strip: each fragment in the colour of the reported frame's fragment that
-    // holds its lowest node, so a fragment keeps its colour across frames where it can.
-    let final_label = &analysis.fragmentation.label;
-    let mut panels = Vec::new();
-    for &k in &strip {
-        let f = if k == report_frame { None } else { Some(layout.frame(&state_mesh, k).map_err(dyn_err)?) };
-        let f = f.as_ref().unwrap_or(&frame);
-        let (label, count) = fragments::label_nodes(&model, &f.state).map_err(bad_model)?;
-        let mut lowest = vec![usize::MAX; count];
-        for (i, &l) in label.iter().enumerate() {
-            lowest[l] = lowest[l].min(i);
-        }
-        let mut split_k = fragments::block_splits(
-            &model,
-            &Fragmentation { label: label.clone(), fragments: Vec::new() },
-            block_count,
-            args.smash_fraction,
-        )
-        .map_err(|e| StageError::input(&args.blocks, e))?;
-        fragments::unflag_mesh_splits(&model, &f.state, &mut split_k).map_err(bad_model)?;
-        let colour = |l: usize| picture::palette(final_label[lowest[l]]);
-        let mut scene = figures::fragment_scene(&model, &f.displacement, &label, &colour);
-        let smashed = split_k.iter().filter(|b| b.smashed).count();
-        scene.caption = vec![
-            format!("t = {} s (frame {})", seconds(f.time), f.index),
-            format!("{count} fragment{}, {smashed} block{} smashed", plural(count), plural(smashed)),
-        ];
-        panels.push(scene);
+    let report_frame = check_frame(args.frame.unwrap_or(available[available.len() - 1]))?;
+    if args.frames.as_ref().is_some_and(|l| l.is_empty()) {
+        return Err(dyn_err("--frames: no frame given".into()));
     }
-    let strip_png = figures::render_strip(&panels).map_err(StageError::run)?;
-    let title = format!(
-        "{}: {} fragment{} at t = {} s (frame {})",
-        s.name,
-        analysis.fragmentation.fragments.len(),
-        plural(analysis.fragmentation.fragments.len()),
-        seconds(analysis.time),
-        analysis.frame
-    );
-    let dist_png = figures::render_distribution(&analysis.curve, analysis.fit.as_ref(), analysis.x50, &title)
-        .map_err(StageError::run)?;
+    let strip: Vec<i64> = fragment_report::strip_frames(&available, report_frame, args.frames.as_deref())
+        .into_iter()
+        .map(check_frame)
+        .collect::<Result<_, _>>()?;
+
+    let frame = reader.frame(report_frame).map_err(dyn_err)?;
+    let a = fragment_report::analyse(&s, &model, &frame, block_count, args.smash_fraction).map_err(|e| match e {
+        AnalysisError::Model(e) => StageError::input(&args.model, e),
+        AnalysisError::Blocks(e) => StageError::input(&args.blocks, e),
+    })?;
+    let frames: Vec<_> = strip.iter().map(|&k| reader.frame(k)).collect::<Result<_, _>>().map_err(dyn_err)?;
+    let strip_png = fragment_report::strip(&model, &a, &frames, block_count).map_err(StageError::run)?;
+    let dist_png = fragment_report::distribution_png(&s, &a).map_err(StageError::run)?;
 
     // Everything is computed: write, the report last (make's target).
     let beside = |name: &str| args.output.with_file_name(name);
-    stage::write_bytes_atomic(&beside("fragments.csv"), output::fragments_csv(&analysis).as_bytes())?;
-    stage::write_bytes_atomic(&beside("distribution.csv"), output::distribution_csv(&analysis).as_bytes())?;
+    stage::write_bytes_atomic(&beside("fragments.csv"), output::fragments_csv(&a).as_bytes())?;
+    stage::write_bytes_atomic(&beside("distribution.csv"), output::distribution_csv(&a).as_bytes())?;
     stage::write_bytes_atomic(&beside("fragments.png"), &strip_png)?;
     stage::write_bytes_atomic(&beside("distribution.png"), &dist_png)?;
-    let mut json =
-        serde_json::to_string_pretty(&output::report_json(&analysis, block_count)).map_err(StageError::run)?;
-    json.push('\n');
-    stage::write_bytes_atomic(&args.output, json.as_bytes())?;
+    stage::write_json_atomic(&args.output, &output::report_json(&a, block_count))?;
     if !args.quiet {
-        let smashed = analysis.blocks.iter().filter(|b| b.smashed).count();
+        let smashed = a.blocks.iter().filter(|b| b.smashed).count();
         println!(
-            "fragment-report: frame {} (t = {:.4e} s): {} fragments, {smashed} of {block_count} blocks smashed, broken bonds {} intra / {} inter; x50 = {}",
-            analysis.frame,
-            analysis.time,
-            analysis.fragmentation.fragments.len(),
-            analysis.broken.intra,
-            analysis.broken.inter,
-            analysis.x50.map_or("-".into(), |x| format!("{x:.4e} m")),
+            "fragment-report: frame {} (t = {:.4e} s): {} fragments, {smashed} of {block_count} blocks smashed, broken \
+             bonds {} intra / {} inter; x50 = {}",
+            a.frame,
+            a.time,
+            a.fragmentation.fragments.len(),
+            a.broken.intra,
+            a.broken.inter,
+            a.x50.map_or("-".into(), |x| format!("{x:.4e} m")),
         );
         println!("fragment-report: {}", args.output.display());
     }
