@@ -1,4 +1,4 @@
-# The chain as make pipelines (DESIGN.md). make's own dependency tracking is the cache: editing
+# The chain as make pipelines (docs/files.md). make's own dependency tracking is the cache: editing
 # one input reruns only the stages after it. Every target that runs code needs `deps` first.
 
 CARGO   ?= cargo

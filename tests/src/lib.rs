@@ -88,7 +88,7 @@ pub fn python(code: &str, args: &[&Path]) -> String {
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
-/// PHYSICS.md sections 1-2 on a classified model: every bond's k l0^2 equals the sum, over the
+/// docs/physics.md, sections 1-2 on a classified model: every bond's k l0^2 equals the sum, over the
 /// cells holding its node pair with its kind, of lambda E V_c / N_c (merged bonds add up;
 /// unmerged ones hold one cell's share), to 1e-12 (the same sums in another order: round-off
 /// only). `rule_cell`: the scene's inter_block_rule is `cell` (every bond of a cut cell is

@@ -4,7 +4,7 @@ use chain_tests::*;
 use dvib::BondKind;
 use std::path::Path;
 
-/// Check the model of a scene against PHYSICS.md sections 1-2, recomputing from the cells.
+/// Check the model of a scene against docs/physics.md, sections 1-2, recomputing from the cells.
 fn check_model(scene: &Path, dir_name: &str, rule_cell: bool) -> dvib::Model {
     let dir = scratch(dir_name);
     let c = geometry_chain(scene, &dir);

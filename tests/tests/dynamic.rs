@@ -184,7 +184,7 @@ fn two_elastic_bodies_colliding_keep_their_energy() {
 
 #[test]
 fn with_breakage_the_balance_closes_and_improves_with_a_smaller_step() {
-    // PHYSICS.md section 6: breakage releases a bond's energy within one step, so the balance
+    // docs/physics.md, section 6: breakage releases a bond's energy within one step, so the balance
     // error is first order in dt; the issue asks 2 % at the auto step and a smaller error at
     // half of it.
     let dir = scratch("dyn-fracture-energy");

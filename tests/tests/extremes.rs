@@ -20,7 +20,7 @@
 //! | case | expected outcome | why |
 //! | --- | --- | --- |
 //! | dt "auto" | runs, dt = 0.9 of `dt_stable` | the default |
-//! | dt = 0.5, 0.9 x bound | runs; bonds break; energy error below 5 %, smaller at 0.5 (measured 1.9e-3 and 1.7e-2) | breakage makes the error first order in dt (PHYSICS.md 6); a fixed 0.9 also stays above the bound that contact lowers (recorded) |
+//! | dt = 0.5, 0.9 x bound | runs; bonds break; energy error below 5 %, smaller at 0.5 (measured 1.9e-3 and 1.7e-2) | breakage makes the error first order in dt (docs/physics.md, section 6); a fixed 0.9 also stays above the bound that contact lowers (recorded) |
 //! | dt = 1.1 x bound | refused, exit 2 naming `dynamic.dt` and the bound | a dt above the bound is bad input unless forced |
 //! | dt = 1.1 x bound, `--allow-unstable` | runs, finite, energy error below 5 % (measured 9.7e-3) | the bound is a Gershgorin bound over the *largest* tangents (the inter bonds' 2e k, three a-priori contacts per surface node): 1.5 and 1.7 still finish (energy errors of 11 % and 126 %), 2 blows up |
 //! | dt = 2 x bound, `--allow-unstable` | stops: exit 1, the watchdog names dt, last good state kept | beyond the true limit |
@@ -415,7 +415,7 @@ fn dt_at_half_nine_tenths_and_eleven_tenths_of_the_bound() {
     assert!(r.stderr.contains("above the stable bound"), "the cause names dt: {}", r.stderr);
 }
 
-/// The stable bound of PHYSICS.md section 4 as crates/solve computes it, recomputed from
+/// The stable bound of docs/physics.md, section 4 as crates/solve computes it, recomputed from
 /// model.msh: omega_max^2 <= max_i 2 (sum_b k_max_b + extra_i) / m_i with k_max = k (intra)
 /// or k e^m (1 + m) (inter, cap m), extra_i = 3 k_p on the surface nodes of each piece (the
 /// a-priori contacts; k_p = stiffness_factor x the median bond stiffness), dt = 2 / omega_max.
@@ -470,7 +470,7 @@ fn inter_to_intra_stiffness_ratio_from_1e_3_to_1e3() {
         let c =
             case(&format!("stiffness-{ratio:e}"), |v| v["materials"]["rock"]["inter"]["E"] = json!(ratio * 6e10), &[]);
         c.ran();
-        // The bound solve-dynamic reports is the one recomputed here (PHYSICS.md section 4).
+        // The bound solve-dynamic reports is the one recomputed here (docs/physics.md, section 4).
         let (bound, share) = bound_from_model(&c.dir.join("model.msh"), 1.0, 1.0);
         let reported = c.num("dt_stable");
         assert!((reported / bound - 1.0).abs() < 1e-9, "ratio {ratio}: dt_stable {reported} vs recomputed {bound}");

@@ -1,4 +1,4 @@
-//! The files the chain writes open in gmsh and read with meshio, with the DESIGN.md fields.
+//! The files the chain writes open in gmsh and read with meshio, with the docs/files.md fields.
 
 use chain_tests::*;
 use std::path::Path;

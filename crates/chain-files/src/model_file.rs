@@ -1,4 +1,4 @@
-//! model.msh (DESIGN.md): the calibrated model as MSH 4.1, and back. Cells keep the mesh's
+//! model.msh (docs/files.md): the calibrated model as MSH 4.1, and back. Cells keep the mesh's
 //! physical groups (`body`, `body/zone`); bonds are 2-node lines in groups `intra` and `inter`.
 //! Node data: `mass` (kg), `body`, `block`; element data: `kind` (0 intra, 1 inter, -1 on
 //! cells), `l0` (m), `stiffness` (N/m), `cell` (owning cell tag), `material` (index into the
@@ -21,7 +21,7 @@ const INTRA: i32 = 1;
 const INTER: i32 = 2;
 
 /// model.msh: the mesh's cells and nodes, the bonds as 2-node lines in groups `intra` and
-/// `inter`, and the fields of DESIGN.md. Element data covers every element in file order
+/// `inter`, and the fields of docs/files.md. Element data covers every element in file order
 /// (meshio assigns it by position), with neutral values on cells for bond fields.
 pub fn to_msh(mesh: &Mesh, model: &Model) -> Mesh {
     let mut out = Mesh {

@@ -1,7 +1,7 @@
 //! classify-bonds SCENARIO.json mesh.msh blocks.json -o model.msh
 //!
 //! Assigns every mesh node to its Voronoi block (exact point location over blocks.json),
-//! makes every node pair of every cell a bond, intra- or inter-block (PHYSICS.md section 2),
+//! makes every node pair of every cell a bond, intra- or inter-block (docs/physics.md, section 2),
 //! calibrates it (k = lambda E V_c / (N_c l0^2)), lumps the masses, merges identical bonds, and
 //! writes model.msh and the summary model.json.
 //!

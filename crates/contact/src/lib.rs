@@ -1,4 +1,4 @@
-//! Contact between the pieces of a 2D DVIB model (PHYSICS.md section 5): a penalty repulsion
+//! Contact between the pieces of a 2D DVIB model (docs/physics.md, section 5): a penalty repulsion
 //! between surface nodes and surface edges of pieces that are not joined by an intact bond,
 //! with regularised Coulomb friction, a uniform-grid broad phase and a Verlet-skin candidate
 //! list. No I/O; the explicit solver calls [`Contact::forces`] once per step.
@@ -155,7 +155,7 @@
 //! [`Contact::node_stiffness`] gives, per node, k_p times the number of candidate pairs it
 //! is in: a safe bound on the penalty stiffness it can see until the next rebuild, to be
 //! added to the bond stiffness in the solver's bound omega^2 <= max_i 2 sum k / m_i and
-//! re-checked after every rebuild (PHYSICS.md section 5). A dt chosen at a rebuild is safe
+//! re-checked after every rebuild (docs/physics.md, section 5). A dt chosen at a rebuild is safe
 //! until the next one: any pair that can become active before it is a candidate already.
 //! Friction adds no stiffness (see above).
 //!

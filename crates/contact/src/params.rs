@@ -1,4 +1,4 @@
-//! Contact parameters and the defaults of PHYSICS.md section 5.
+//! Contact parameters and the defaults of docs/physics.md, section 5.
 
 use serde::{Deserialize, Serialize};
 
@@ -52,7 +52,7 @@ impl ContactParams {
         }
     }
 
-    /// The defaults of PHYSICS.md section 5 from the initial bond lengths l0 (m) and bond
+    /// The defaults of docs/physics.md, section 5 from the initial bond lengths l0 (m) and bond
     /// stiffnesses (N/m) of the model: d_c = median(l0) / 2, k_p = factor x median(k), with
     /// friction mu.
     pub fn from_bonds(
@@ -109,14 +109,14 @@ fn median(values: &[f64], what: &'static str) -> Result<f64, ContactError> {
 }
 
 /// Default contact distance d_c (m): half the median initial bond length `l0` (m) of the
-/// model (PHYSICS.md section 5). Errors on an empty list or a non-finite or non-positive
+/// model (docs/physics.md, section 5). Errors on an empty list or a non-finite or non-positive
 /// length.
 pub fn default_distance(bond_lengths: &[f64]) -> Result<f64, ContactError> {
     Ok(0.5 * median(bond_lengths, "bond length")?)
 }
 
 /// Default penalty stiffness k_p (N/m): `factor` (-, default [`DEFAULT_STIFFNESS_FACTOR`])
-/// times the median bond stiffness (N/m) (PHYSICS.md section 5). Errors on an empty list, a
+/// times the median bond stiffness (N/m) (docs/physics.md, section 5). Errors on an empty list, a
 /// non-finite or non-positive stiffness, or a factor that is not finite and > 0.
 pub fn default_stiffness(bond_stiffness: &[f64], factor: f64) -> Result<f64, ContactError> {
     if !(factor.is_finite() && factor > 0.0) {

@@ -1,4 +1,4 @@
-//! Bond cells to bonds (PHYSICS.md sections 1 and 2): every node pair of every cell is a bond,
+//! Bond cells to bonds (docs/physics.md, sections 1 and 2): every node pair of every cell is a bond,
 //! calibrated as k = lambda E V_c / (N_c l0^2), with the cell's mass lumped equally on its nodes.
 
 use crate::model::{Bond, BondKind, Cell, Model};

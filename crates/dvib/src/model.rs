@@ -1,6 +1,6 @@
 //! The in-memory bond model that classify-bonds builds and the solvers read.
 
-/// Which potential family a bond belongs to (PHYSICS.md section 2).
+/// Which potential family a bond belongs to (docs/physics.md, section 2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum BondKind {
     /// Both nodes in one Voronoi block (or the body has no blocks): elastobrittle.

@@ -1,4 +1,4 @@
-//! Checks of the bond potentials against PHYSICS.md section 3 and 7 ("Limits").
+//! Checks of the bond potentials against docs/physics.md, section 3 and 7 ("Limits").
 //!
 //! Finite-difference tolerance: central differences with a step `h` in the bond length have a
 //! truncation error `h^2 |f'''| / 6` and a round-off error about `eps |E| / h`. With

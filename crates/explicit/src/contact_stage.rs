@@ -1,4 +1,4 @@
-//! Contact between pieces (PHYSICS.md section 5) inside the explicit loop: the `contact`
+//! Contact between pieces (docs/physics.md, section 5) inside the explicit loop: the `contact`
 //! crate's penalty forces are added to the external force array before each force pass, the
 //! pieces are recomputed when bonds have broken, and the contact stiffness is counted in the
 //! stable bound after every rebuild of the candidate list. With one piece nothing is done.

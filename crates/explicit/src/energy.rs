@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-/// One entry of `history` in dynamic.json (DESIGN.md): energies in J, counts of bonds.
+/// One entry of `history` in dynamic.json (docs/files.md): energies in J, counts of bonds.
 /// `kinetic + strain + contact + dissipated - external_work` is conserved.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct HistoryRecord {

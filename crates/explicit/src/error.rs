@@ -23,7 +23,7 @@ pub enum SolveError {
     /// An option is out of range; `key` names the field of [`crate::ExplicitOptions`].
     #[error("option `{key}`: {what}")]
     InvalidOption { key: &'static str, what: String },
-    /// The time step exceeds the stable bound of PHYSICS.md section 4 and
+    /// The time step exceeds the stable bound of docs/physics.md, section 4 and
     /// `allow_unstable_dt` was not set.
     #[error(
         "dt = {dt:e} s is above the stable bound {bound:e} s (set by node {node}); lower dt or \

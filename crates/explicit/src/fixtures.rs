@@ -2,7 +2,7 @@
 //!
 //! A plate of `nx` x `ny` squares is triangulated either into two right triangles per square
 //! (diagonal from lower left to upper right) or criss-cross (four triangles around a centre
-//! node). Calibration per PHYSICS.md section 1: a triangle of volume `V = area * thickness`
+//! node). Calibration per docs/physics.md, section 1: a triangle of volume `V = area * thickness`
 //! gives each of its three bonds `k = lambda E V / (3 l0^2)` and each of its nodes the mass
 //! `rho V / 3`. A node pair shared by two triangles is one merged bond with the summed
 //! stiffness (both contributions have the same law and l0); its `cell` is the lower tag.

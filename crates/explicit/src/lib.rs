@@ -1,4 +1,4 @@
-//! Explicit dynamics of a [`dvib::Model`] (PHYSICS.md section 4): velocity Verlet with the
+//! Explicit dynamics of a [`dvib::Model`] (docs/physics.md, section 4): velocity Verlet with the
 //! lumped mass, mass-proportional and local damping, fixed and prescribed-velocity degrees of
 //! freedom, the stable time step bound, energy accounting and a watchdog. No file I/O: the
 //! `solve-dynamic` stage reads and writes around it.

@@ -72,7 +72,7 @@ pub struct ExplicitOptions {
     pub runaway_factor: f64,
     /// Energy floor of the runaway test (J); `None` for `1e-9 * sum k l0^2`.
     pub energy_floor: Option<f64>,
-    /// Contact between pieces not joined by an intact bond (PHYSICS.md section 5); `None`
+    /// Contact between pieces not joined by an intact bond (docs/physics.md, section 5); `None`
     /// for none. With one piece it costs nothing.
     pub contact: Option<contact::ContactParams>,
 }
@@ -99,7 +99,7 @@ impl Default for ExplicitOptions {
     }
 }
 
-/// The stable time step bound of PHYSICS.md section 4:
+/// The stable time step bound of docs/physics.md, section 4:
 /// `omega_max^2 <= max_i 2 (sum_b k_max_b + extra_i) / m_i`, `dt <= 2 / omega_max`.
 #[derive(Clone, Debug, PartialEq)]
 pub enum StableDt {

@@ -1,5 +1,5 @@
 //! Energy conservation of two undamped, unbroken elastic bodies colliding through contact
-//! (PHYSICS.md sections 4-5): kinetic + strain + contact - external work must stay within
+//! (docs/physics.md, sections 4-5): kinetic + strain + contact - external work must stay within
 //! 0.5 % of its initial value over the collision at 0.9 of the stable bound (the bound with
 //! the contact stiffness, which the automatic dt follows down at every rebuild).
 //!

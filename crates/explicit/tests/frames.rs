@@ -56,7 +56,7 @@ fn virial_stress_of_a_uniform_strain() {
     }
 }
 
-/// The history record serialises with exactly the dynamic.json keys of DESIGN.md.
+/// The history record serialises with exactly the dynamic.json keys of docs/files.md.
 #[test]
 fn history_has_the_dynamic_json_keys() {
     let model = plate(4, 4, 0.1, PlateMesh::RightTriangle).build();

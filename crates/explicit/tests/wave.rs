@@ -13,7 +13,7 @@
 //!   gives sigma_xx = (3/4) E a: the bar speed is sqrt(3 E / (4 rho)) = 0.866 c0. Under
 //!   uniaxial strain (b = 0: the sides held in y) sigma_xx = E a exactly: speed c0.
 //!
-//! The isotropic nu = 1/3 of PHYSICS.md is an unstructured-mesh property; these structured
+//! The isotropic nu = 1/3 of docs/physics.md is an unstructured-mesh property; these structured
 //! lattices are anisotropic, which is why the expected speed depends on the mesh.
 //!
 //! Measurement: a block of the bar's first 5 cm is given v0 = 1 m/s along x; half of it runs

@@ -1,6 +1,6 @@
 //! fragment-report SCENARIO.json model.msh dynamic.msh blocks.json -o report.json
 //!
-//! The fragments of one frame of a dynamic run (PHYSICS.md section 6): connected components of
+//! The fragments of one frame of a dynamic run (docs/physics.md, section 6): connected components of
 //! the nodes over the bonds that are neither broken nor failed. Writes
 //! - `report.json` (the `-o` path): `fragments` {`count`, `list` (by id: fragments are
 //!   numbered by their lowest node, so fragment 0 holds node 0): per fragment `mass` (kg),

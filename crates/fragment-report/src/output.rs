@@ -10,7 +10,7 @@ fn num(x: f64) -> Value {
     if x.is_finite() { json!(x) } else { Value::Null }
 }
 
-/// report.json: the keys of DESIGN.md, plus `scenario`, `frame`, `time`, `smash_fraction`
+/// report.json: the keys of docs/files.md, plus `scenario`, `frame`, `time`, `smash_fraction`
 /// and, per fragment, `id`, `nodes`, `area`.
 pub fn report_json(a: &Analysis, block_count: usize) -> Value {
     let list: Vec<Value> = a

@@ -171,7 +171,7 @@ fn the_constructed_run_matches_its_goldens() {
     assert!(freed.is_some(), "block {c} flies off whole");
     assert!(r["distribution"]["x50"].as_f64().unwrap() > 0.0);
     assert!(r["distribution"]["rosin_rammler"]["n"].as_f64().unwrap() > 0.0);
-    // The report has exactly the DESIGN.md keys (and the documented extras).
+    // The report has exactly the docs/files.md keys (and the documented extras).
     let keys = |v: &serde_json::Value| v.as_object().unwrap().keys().cloned().collect::<Vec<_>>();
     assert_eq!(
         keys(&r),

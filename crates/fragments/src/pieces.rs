@@ -1,4 +1,4 @@
-//! Fragments of a bond model at one frame (PHYSICS.md section 6): connected components of the
+//! Fragments of a bond model at one frame (docs/physics.md, section 6): connected components of the
 //! nodes over the bonds that are neither broken nor failed, their mass, size, centroid and
 //! velocity, the Voronoi blocks they hold, which blocks are smashed, and the broken bonds by
 //! kind. No I/O: the stage reads the frame and hands it over as slices.
@@ -9,7 +9,7 @@
 //! belongs to it whole. A *cut* cell (its nodes in two or more fragments, i.e. a crack runs
 //! through it) is shared among those fragments by node count: each node carries `A_c / N_c` of
 //! every cell around it, exactly as it carries `rho V_c / N_c` of the cell's mass in the lumped
-//! mass matrix (PHYSICS.md section 1). So:
+//! mass matrix (docs/physics.md, section 1). So:
 //! - `A = mass / (rho t)` exactly for a one-material fragment, and the areas of all fragments
 //!   sum to the model's area, as their masses sum to its mass;
 //! - no density has to be guessed for a node where two materials meet (the alternative,
@@ -264,7 +264,7 @@ pub struct BlockSplit {
 
 /// Per block `0..block_count`, how its nodes' mass splits over the fragments; a block is
 /// smashed when two or more fragments each hold at least `fraction` (e.g. 0.05) of its mass
-/// (PHYSICS.md section 6). Nodes with block -1 (bodies without blocks) are ignored.
+/// (docs/physics.md, section 6). Nodes with block -1 (bodies without blocks) are ignored.
 pub fn block_splits(
     model: &Model,
     frag: &Fragmentation,

@@ -1,4 +1,4 @@
-//! The blocks of every body: blocks.json's content (DESIGN.md field names), how it is made from
+//! The blocks of every body: blocks.json's content (docs/files.md field names), how it is made from
 //! a scenario, and the checks a hand-edited file must pass before nodes are assigned to it.
 
 use crate::{GeometryError, err, seeds};

@@ -1,7 +1,7 @@
 //! The gmsh script (.geo) that meshes a scene: each body's outline as a plane surface, cut by
 //! its zone outlines (OpenCASCADE BooleanFragments) so that no cell straddles a zone boundary,
 //! with the body's mesh size on its points. Which zone a cell belongs to is decided afterwards
-//! by its centroid (PHYSICS.md section 2), not by entity numbering.
+//! by its centroid (docs/physics.md, section 2), not by entity numbering.
 //!
 //! A body whose `mesh_size` is a number gets it on its points, as before. When any body has a
 //! size field, the sizes come from gmsh fields instead (see [`fields`]).

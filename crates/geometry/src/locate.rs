@@ -1,4 +1,4 @@
-//! Which block each mesh node lies in (PHYSICS.md section 2), by exact point location over the
+//! Which block each mesh node lies in (docs/physics.md, section 2), by exact point location over the
 //! block polygons of blocks.json, so that a hand-edited file is honoured.
 
 use crate::{BodyBlocks, GeometryError, err};

@@ -1,6 +1,6 @@
 //! The background mesh of a scene as the chain stores it (mesh.msh): gmsh's triangles,
 //! renumbered, made counter-clockwise, and grouped per body and per zone (`body`, `body/zone`)
-//! with the zone of a cell decided by its centroid (PHYSICS.md section 2).
+//! with the zone of a cell decided by its centroid (docs/physics.md, section 2).
 
 use crate::{GeometryError, err};
 use msh::{Element, Entity, Mesh, Node, PhysicalName};

@@ -79,7 +79,6 @@ pub(crate) fn validate_bodies(s: &Scenario) -> Result<(), ScenarioError> {
         validate_body(s, bi, b)?;
     }
     // Bodies must neither overlap nor start within the contact distance of each other.
-    let gap = s.nominal_contact_distance();
     for (i, a) in s.bodies.iter().enumerate() {
         for (j, b) in s.bodies.iter().enumerate().skip(i + 1) {
             if polygon::interiors_overlap(&a.polygon, &b.polygon) {
@@ -88,19 +87,35 @@ pub(crate) fn validate_bodies(s: &Scenario) -> Result<(), ScenarioError> {
                     format!("body '{}' overlaps body '{}'", b.name, a.name),
                 ));
             }
-            let d = polygon::outline_distance(&a.polygon, &b.polygon);
-            if d <= gap {
-                return Err(err(
-                    format!("bodies[{j}].polygon"),
-                    format!(
-                        "body '{}' starts {d:.3e} m from body '{}', within the contact distance {gap:.3e} m",
-                        b.name, a.name
-                    ),
-                ));
-            }
         }
     }
-    Ok(())
+    let source = if s.contact.distance.is_some() { "contact.distance" } else { "half the smallest mesh size" };
+    s.check_start_gaps(s.nominal_contact_distance(), source)
+}
+
+impl Scenario {
+    /// Bodies must start farther apart than the contact distance `distance` (m): a pair that
+    /// starts inside it would be pushed apart by penalty energy from nothing. `source` says
+    /// where the distance comes from. The scenario checks it with its estimate before a mesh
+    /// exists; the dynamic stage again with the distance it uses.
+    pub fn check_start_gaps(&self, distance: f64, source: &str) -> Result<(), ScenarioError> {
+        for (i, a) in self.bodies.iter().enumerate() {
+            for (j, b) in self.bodies.iter().enumerate().skip(i + 1) {
+                let d = polygon::outline_distance(&a.polygon, &b.polygon);
+                if d <= distance {
+                    return Err(err(
+                        format!("bodies[{j}].polygon"),
+                        format!(
+                            "body '{}' starts {d:.3e} m from body '{}', within the contact distance {distance:.3e} m \
+                             ({source}): move the bodies apart or set contact.distance",
+                            b.name, a.name
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
 }
 
 fn validate_body(s: &Scenario, bi: usize, b: &Body) -> Result<(), ScenarioError> {

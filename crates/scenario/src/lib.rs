@@ -1,4 +1,4 @@
-//! The scenario file: one JSON document per scene (DESIGN.md, "The scenario file"), its types,
+//! The scenario file: one JSON document per scene (docs/scenario.md), its types,
 //! defaults and validation. Every stage parses its scenario through [`parse`], so a broken scene
 //! fails at its first stage with a message that names the key.
 //!

@@ -19,7 +19,7 @@ pub enum Plane {
 }
 
 impl Plane {
-    /// The DVIB calibration constant lambda of PHYSICS.md section 1: 3 (plane stress) or 3.2
+    /// The DVIB calibration constant lambda of docs/physics.md, section 1: 3 (plane stress) or 3.2
     /// (plane strain). The implied Poisson's ratio is 1/3 or 1/4.
     pub fn lambda(self) -> f64 {
         match self {
@@ -29,7 +29,7 @@ impl Plane {
     }
 }
 
-/// Which bonds get the inter-block potential (PHYSICS.md section 2); default `bond`.
+/// Which bonds get the inter-block potential (docs/physics.md, section 2); default `bond`.
 #[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, JsonSchema, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
 pub enum InterBlockRule {

@@ -13,7 +13,7 @@ fn default_one() -> f64 {
     1.0
 }
 
-/// Contact between separate pieces (PHYSICS.md section 5).
+/// Contact between separate pieces (docs/physics.md, section 5).
 #[derive(Clone, Debug, Deserialize, Serialize, JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Contact {

@@ -1,4 +1,4 @@
-//! Validation: the rules of DESIGN.md's scenario section that can be checked before meshing.
+//! Validation: the rules of docs/scenario.md that can be checked before meshing.
 //! Each concept's own checks sit beside its types; this holds [`validate`], which runs them in
 //! document order (the first error found is the one reported), and the shared checks.
 
@@ -59,7 +59,7 @@ pub(crate) fn check_polygon(key: &str, poly: &[Point]) -> Result<(), ScenarioErr
 /// The shortest polygon edge accepted (m): 10 x OpenCASCADE's confusion tolerance.
 pub const MIN_EDGE: f64 = 1e-6;
 
-/// Check every rule of DESIGN.md's scenario section that can be checked before meshing.
+/// Check every rule of docs/scenario.md that can be checked before meshing.
 pub fn validate(s: &Scenario) -> Result<(), ScenarioError> {
     if s.dimension != 2 {
         return Err(err("dimension", format!("only 2 is supported yet, found {}", s.dimension)));

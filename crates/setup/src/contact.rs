@@ -29,23 +29,10 @@ pub fn contact_params(s: &Scenario, model: &Model) -> Result<contact::ContactPar
     Ok(p)
 }
 
-/// Bodies must start farther apart than the contact distance the solver uses (the scenario
-/// checked half the smallest mesh size, an estimate before the mesh existed): a pair that
-/// starts inside it would be pushed apart by penalty energy from nothing.
-pub fn check_start_gaps(s: &Scenario, distance: f64) -> Result<(), String> {
-    for (i, a) in s.bodies.iter().enumerate() {
-        for b in &s.bodies[i + 1..] {
-            let d = scenario::polygon::outline_distance(&a.polygon, &b.polygon);
-            if d <= distance {
-                return Err(format!(
-                    "body '{}' starts {d:.3e} m from body '{}', within the contact distance {distance:.3e} m \
-                     (half the median bond length of the finest body): move the bodies apart or set contact.distance",
-                    b.name, a.name
-                ));
-            }
-        }
-    }
-    Ok(())
+/// The bodies' start gaps against the contact distance the solver uses
+/// ([`Scenario::check_start_gaps`]; the scenario checked its estimate before the mesh existed).
+pub fn check_start_gaps(s: &Scenario, distance: f64) -> Result<(), scenario::ScenarioError> {
+    s.check_start_gaps(distance, "half the median bond length of the finest body")
 }
 
 fn median(v: &[f64]) -> f64 {
@@ -65,6 +52,6 @@ mod tests {
         let s = scenario::parse(&text).unwrap();
         assert!(super::check_start_gaps(&s, 0.0024).is_ok());
         let e = super::check_start_gaps(&s, 0.0026).unwrap_err();
-        assert!(e.contains("2.500e-3 m") && e.contains("contact distance 2.600e-3 m"), "{e}");
+        assert!(e.message.contains("2.500e-3 m") && e.message.contains("contact distance 2.600e-3 m"), "{e}");
     }
 }

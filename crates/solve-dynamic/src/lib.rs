@@ -65,7 +65,7 @@ pub fn start(
     let params = setup::contact_params(s, &model).map_err(|e| StageError::input(files.model, e))?;
     if initial.is_none() {
         setup::check_start_gaps(s, params.distance)
-            .map_err(|e| StageError::input(files.scenario, format!("bodies: {e}")))?;
+            .map_err(|e| StageError::input(files.scenario, e))?;
     }
     options.contact = Some(params);
     let (nodes, bonds) = (model.nodes.len(), model.bonds.len());

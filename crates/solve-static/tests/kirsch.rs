@@ -1,4 +1,4 @@
-//! Kirsch (PHYSICS.md section 7): a quarter plate 1 m x 1 m with a circular hole of radius
+//! Kirsch (docs/physics.md, section 7): a quarter plate 1 m x 1 m with a circular hole of radius
 //! a = 0.1 m (outer size 10 a), rollers on the symmetry lines, pressures 10 MPa on xmax and
 //! 7.5 MPa on ymax (far-field sx = -10, sy = -7.5 MPa), no gravity, linear elastic bonds, no
 //! blocks. At the wall the hoop stress is 3 sx - sy = -22.5 MPa at the crown (theta = 90 deg)
@@ -15,7 +15,7 @@
 //! The cell stress used here is the virial of each cell's own bonds, with a merged bond
 //! (one bond for the two cells sharing an edge, summed stiffness) split between those cells
 //! in proportion to their areas, i.e. the stress of the unmerged model. The file's `stress`
-//! field (DESIGN.md: a merged bond counts in its owning cell) puts the whole edge in one of
+//! field (docs/files.md: a merged bond counts in its owning cell) puts the whole edge in one of
 //! the two cells: its single-cell values scatter by tens of percent, and its averages over
 //! the few cells at the wall are biased (+4 to +12 % here); this test prints them beside.
 //! "Next to the wall": cells with at least one node on the wall (r < a + h / 10), averaged

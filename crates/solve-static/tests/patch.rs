@@ -1,4 +1,4 @@
-//! Patch test (PHYSICS.md section 7): an unstructured plate (gmsh triangles) under uniaxial
+//! Patch test (docs/physics.md, section 7): an unstructured plate (gmsh triangles) under uniaxial
 //! pressure on xmax, rollers on xmin (x) and ymin (y), linear elastic bonds. The measured
 //! modulus and Poisson's ratio must be the calibrated ones: E within 3 % and nu within 0.03
 //! of 1/3 (plane stress) and 1/4 (plane strain).

@@ -1,4 +1,4 @@
-//! Implicit statics of a DVIB bond model (PHYSICS.md section 4, "Implicit statics"): the
+//! Implicit statics of a DVIB bond model (docs/physics.md, section 4, "Implicit statics"): the
 //! loads (gravity on the lumped masses, boundary pressures as nodal forces) are ramped
 //! linearly over load steps; at each level `F_int(u) = lambda R` is solved by Newton-Raphson
 //! with the consistent bond tangent

@@ -6,7 +6,7 @@
 //! K_b = k_t n (x) n + (f / l) (I - n (x) n)
 //! ```
 //!
-//! (PHYSICS.md section 4) into the pattern's value array through positions computed once.
+//! (docs/physics.md, section 4) into the pattern's value array through positions computed once.
 
 use crate::error::StaticError;
 use dvib::{BondPotential, History, Model};

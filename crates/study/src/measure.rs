@@ -35,7 +35,7 @@ pub fn last_node_field(m: &Mesh, name: &str) -> Result<Vec<[f64; 2]>> {
     aligned(m, b)
 }
 
-/// Patch test (PHYSICS.md section 7) on a plate lx x ly with rollers on xmin and ymin and a
+/// Patch test (docs/physics.md, section 7) on a plate lx x ly with rollers on xmin and ymin and a
 /// pressure on xmax: (E_eff / E, nu_eff) in plane stress, from the mean displacements of the
 /// loaded side and the top (a testing machine's global measurement).
 pub fn patch(m: &Mesh, (lx, ly): (f64, f64), pressure: f64, e: f64) -> Result<(f64, f64)> {
@@ -87,7 +87,7 @@ pub fn wave_speed(m: &Mesh, l: f64, pressure: f64, e: f64) -> Result<(f64, usize
     Ok((4.0 * l / period, ups.len() - 1))
 }
 
-/// Kirsch (PHYSICS.md section 7): a quarter plate with a hole of radius `a` at the origin,
+/// Kirsch (docs/physics.md, section 7): a quarter plate with a hole of radius `a` at the origin,
 /// far-field stresses sx, sy. The hoop stress averaged (area-weighted) over the cells with a
 /// node on the wall (r < a + h/10) within 15 degrees of each axis, from the file's `stress`
 /// field (the unmerged model's virial, dvib::Model::stress_shares). Returns the relative

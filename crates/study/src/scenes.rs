@@ -20,7 +20,7 @@ fn rock() -> Value {
 }
 
 /// Patch test plate 0.1 m x 0.1 m, plane stress, rollers on xmin and ymin, `PATCH_PRESSURE`
-/// on xmax (PHYSICS.md section 7).
+/// on xmax (docs/physics.md, section 7).
 pub const PATCH_SIZE: f64 = 0.1;
 pub const PATCH_PRESSURE: f64 = 10e6;
 pub fn patch(h: f64) -> Value {

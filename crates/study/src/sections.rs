@@ -647,7 +647,7 @@ pub fn inter_block_rule(r: &Runner, root: &Path, plan: &Plan, rep: &mut Report) 
     rep.heading("5. inter_block_rule `bond` against `cell`");
     rep.para(
         "`bond`: a bond is inter-block when its two nodes lie in different blocks; `cell`: every bond of a cell that a block \
-         boundary cuts (PHYSICS.md section 2). Both impact scenes, seed 2020, the scene's mesh size.",
+         boundary cuts (docs/physics.md, section 2). Both impact scenes, seed 2020, the scene's mesh size.",
     );
     let header = [
         "scene",

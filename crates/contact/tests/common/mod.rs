@@ -119,7 +119,7 @@ impl Scene {
         pieces(self.x.len(), self.bonds.iter().map(|b| b.n)).unwrap()
     }
 
-    /// Default contact parameters of PHYSICS.md section 5 from the springs.
+    /// Default contact parameters of docs/physics.md, section 5 from the springs.
     pub fn default_params(&self, friction: f64) -> ContactParams {
         let l0: Vec<f64> = self.bonds.iter().map(|b| b.l0).collect();
         let k: Vec<f64> = self.bonds.iter().map(|b| b.k).collect();
