@@ -1,11 +1,13 @@
 //! Running the real stage binaries on a scenario variant, as a user's make pipeline does, and
 //! keeping what each stage cost (wall time; peak memory where /usr/bin/time is there).
 //!
-//! A run's directory holds the scenario it ran and `run.json`; a run whose scenario, stages
-//! and stage binaries (their modification times) are unchanged is read back instead of
-//! rerun, so `make study` after an edit of one sweep reruns only that sweep.
+//! A run's directory holds the scenario it ran (a typed [`Scenario`], validated, written with
+//! serde as the stages read it) and `run.json`; a run whose scenario, stages and stage binaries
+//! (their modification times) are unchanged is read back instead of rerun, so `make study`
+//! after an edit of one sweep reruns only that sweep.
 
 use anyhow::{Context, Result};
+use scenario::Scenario;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use std::collections::BTreeMap;
@@ -35,7 +37,8 @@ impl Stages {
 pub struct Run {
     pub name: String,
     pub dir: PathBuf,
-    /// What decides whether the run is up to date: scenario, stages, binaries' stamps.
+    /// What decides whether the run is up to date: the scenario (as written), stages,
+    /// binaries' stamps.
     pub key: Value,
     /// Wall time per stage (s), in the order run.
     pub seconds: BTreeMap<String, f64>,
@@ -55,6 +58,13 @@ impl Run {
         let p = self.file(name);
         let text = std::fs::read_to_string(&p).with_context(|| format!("{}", p.display()))?;
         serde_json::from_str(&text).with_context(|| format!("{}", p.display()))
+    }
+
+    /// The scenario the run ran (scenario.json), parsed.
+    pub fn scenario(&self) -> Result<Scenario> {
+        let p = self.file("scenario.json");
+        let text = std::fs::read_to_string(&p).with_context(|| format!("{}", p.display()))?;
+        scenario::parse(&text).with_context(|| format!("{}", p.display()))
     }
 
     /// An MSH file the stages wrote.
@@ -126,10 +136,14 @@ impl Runner {
         })
     }
 
-    /// Run the chain on `scenario` in `<root>/<name>/`, or read back an up-to-date run.
-    pub fn run(&self, name: &str, scenario: &Value, stages: Stages) -> Result<Run> {
+    /// Run the chain on `scenario` in `<root>/<name>/`, or read back an up-to-date run. A
+    /// scenario that does not validate is a failed run (its first stage would refuse it).
+    pub fn run(&self, name: &str, scenario: &Scenario, stages: Stages) -> Result<Run> {
         let dir = self.root.join(name);
-        let key = serde_json::json!({ "scenario": scenario, "stages": stages, "binaries": self.stamps, "threads": self.threads });
+        // The key holds the scenario as written: the file's text, parsed back.
+        let text = serde_json::to_string_pretty(scenario)?;
+        let written: Value = serde_json::from_str(&text)?;
+        let key = serde_json::json!({ "scenario": written, "stages": stages, "binaries": self.stamps, "threads": self.threads });
         let record = dir.join("run.json");
         if let Ok(text) = std::fs::read_to_string(&record)
             && let Ok(old) = serde_json::from_str::<Run>(&text)
@@ -140,10 +154,7 @@ impl Runner {
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir)?;
         let scen = dir.join("scenario.json");
-        std::fs::write(&scen, serde_json::to_string_pretty(scenario)?)?;
-        if self.verbose {
-            eprintln!("study: running {name}");
-        }
+        std::fs::write(&scen, text)?;
         let mut run = Run {
             name: name.into(),
             dir: dir.clone(),
@@ -152,6 +163,17 @@ impl Runner {
             peak_mb: BTreeMap::new(),
             failed: None,
         };
+        if let Err(e) = scenario::validate(scenario) {
+            if self.verbose {
+                eprintln!("study: {name}: the scenario is invalid: {e}");
+            }
+            run.failed = Some(format!("scenario: {e}"));
+            std::fs::write(&record, serde_json::to_string_pretty(&run)?)?;
+            return Ok(run);
+        }
+        if self.verbose {
+            eprintln!("study: running {name}");
+        }
         let f = |n: &str| dir.join(n).into_os_string();
         let s = scen.clone().into_os_string();
         let o: OsString = "-o".into();
@@ -235,5 +257,33 @@ impl Runner {
             .and_then(|t| t.lines().last()?.trim().parse::<f64>().ok())
             .map(|kb| kb / 1024.0);
         Ok((secs, peak))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_invalid_scenario_is_a_failed_run_that_runs_no_stage() {
+        let dir = std::env::temp_dir().join(format!("study-runner-test-{}", std::process::id()));
+        let bins = dir.join("bins");
+        std::fs::create_dir_all(&bins).unwrap();
+        // Stand-ins for the stage binaries: the runner only stamps them unless a stage runs.
+        for s in STAGES {
+            std::fs::write(bins.join(s), "").unwrap();
+        }
+        let mut runner = Runner::new(&bins, &dir.join("runs"), None).unwrap();
+        runner.verbose = false;
+        let run = runner.run("bad", &crate::scenes::patch(-1.0), Stages::STATIC).unwrap();
+        let failed = run.failed.clone().unwrap();
+        assert!(failed.starts_with("scenario: ") && failed.contains("mesh_size"), "{failed}");
+        assert!(run.seconds.is_empty());
+        // The scenario is written as it was given, and the failure is kept like any run's.
+        let text = std::fs::read_to_string(run.file("scenario.json")).unwrap();
+        assert!(text.contains("\"mesh_size\": -1.0"), "{text}");
+        let again = runner.run("bad", &crate::scenes::patch(-1.0), Stages::STATIC).unwrap();
+        assert_eq!((again.key, again.failed), (run.key, run.failed));
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

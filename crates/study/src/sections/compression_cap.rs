@@ -10,6 +10,7 @@ use crate::runner::{Runner, Stages};
 use crate::scenes;
 use anyhow::Result;
 use pictures::trade::Series;
+use scenario::TimeStep;
 use serde_json::{Value, json};
 use std::path::Path;
 
@@ -17,8 +18,8 @@ pub fn compression_cap(r: &Runner, root: &Path, plan: &Plan, rep: &mut Report) -
     rep.heading("4. The compression cap m against embedment, stable dt and cost");
     let mut base = impact_base(root, "impact-fast", plan)?;
     // Frames every 20 us (the embedment is sampled at the frames).
-    let d = base["dynamic"]["duration"].as_f64().unwrap_or(1e-3);
-    base["dynamic"]["output_interval"] = (d / 50.0).into();
+    let dy = scenes::dynamic(&mut base)?;
+    dy.output_interval = dy.duration / 50.0;
     rep.para(
         "The 100 m/s impact (seed 2020) with the inter-block compression cap m (in units of dc) at 1 (the default), 3, 6 and \
          none (the pure exponential); dt automatic (0.9 of the bound) with a cap, and without one 0.9 of the smallest capped bound (no bound exists: the tangent grows without limit in compression). Deepest embedment: over 50 frames and every inter-block bond, the largest \
@@ -50,7 +51,7 @@ pub fn compression_cap(r: &Runner, root: &Path, plan: &Plan, rep: &mut Report) -
         let name = m.map_or("none".to_string(), |m| format!("{m}"));
         let mut v = scenes::with_cap(base.clone(), m);
         if m.is_none() && smallest_bound.is_finite() {
-            v["dynamic"]["dt"] = (0.9 * smallest_bound).into();
+            scenes::dynamic(&mut v)?.dt = TimeStep::Fixed(0.9 * smallest_bound);
         }
         let run = r.run(&format!("impact-fast-cap-{name}"), &v, Stages::IMPACT)?;
         if !run.ok() {
@@ -61,9 +62,8 @@ pub fn compression_cap(r: &Runner, root: &Path, plan: &Plan, rep: &mut Report) -
         if m.is_some() {
             smallest_bound = smallest_bound.min(o.dt_stable);
         }
-        let thickness = v["thickness"].as_f64().unwrap_or(1.0);
-        let (depth, stretch) = measure::deepest_embedment(&run.model(thickness)?, &run.msh("dynamic.msh")?)?;
-        let dc = v["materials"]["rock"]["inter"]["B"].as_f64().unwrap_or(f64::NAN) - 1.0;
+        let (depth, stretch) = measure::deepest_embedment(&run.model(v.thickness)?, &run.msh("dynamic.msh")?)?;
+        let dc = scenes::inter_dc(&v);
         pts.push((o.dt, depth * 1e6));
         rows.push(vec![
             name.clone(),

@@ -8,6 +8,7 @@ use crate::report::mean_sd;
 use crate::runner::Run;
 use crate::scenes;
 use anyhow::Result;
+use scenario::Scenario;
 use serde_json::{Value, json};
 use std::path::Path;
 
@@ -38,7 +39,7 @@ pub fn outcome(run: &Run) -> Result<Outcome> {
     let dy = run.json("dynamic.json")?;
     let rp = run.json("report.json")?;
     let f = |v: &Value| v.as_f64().unwrap_or(f64::NAN);
-    let thickness = run.json("scenario.json")?["thickness"].as_f64().unwrap_or(1.0);
+    let thickness = run.scenario()?.thickness;
     Ok(Outcome {
         unresolved: measure::unresolved_blocks(&run.model(thickness)?),
         bonds: f(&model["bonds"]["total"]),
@@ -79,15 +80,6 @@ pub(crate) fn impact_within(a: &[Outcome], reference: &[Outcome]) -> bool {
 }
 
 /// The impact scene variant: the scene with its duration shortened in the quick plan.
-pub(crate) fn impact_base(root: &Path, scene: &str, plan: &Plan) -> Result<Value> {
-    let mut v = scenes::load(root, &format!("pipelines/impact/{scene}.json"))?;
-    if let Some(d) = plan.impact_duration {
-        v["dynamic"]["duration"] = d.into();
-        v["dynamic"]["output_interval"] = (d / 4.0).into();
-    }
-    Ok(v)
-}
-
-pub(crate) fn scene_mesh_size(v: &Value) -> f64 {
-    v["bodies"][0]["mesh_size"].as_f64().unwrap_or(f64::NAN)
+pub(crate) fn impact_base(root: &Path, scene: &str, plan: &Plan) -> Result<Scenario> {
+    scenes::shortened(root, &format!("pipelines/impact/{scene}.json"), plan.impact_duration)
 }

@@ -2,7 +2,7 @@
 //! size within 5 % of the finest.
 
 use super::common::{Choice, VALID_ENERGY_ERROR, cheapest_converged, tag};
-use super::impact::{Outcome, impact_base, impact_within, outcome, outcome_json, scene_mesh_size};
+use super::impact::{Outcome, impact_base, impact_within, outcome, outcome_json};
 use super::plan::Plan;
 use crate::report::{Report, mean_sd_text, pct, sig};
 use crate::runner::{Runner, Stages};
@@ -36,7 +36,7 @@ pub fn impact_mesh_and_seeds(
     let mut all = serde_json::Map::new();
     for scene in ["impact", "impact-fast"] {
         let base = impact_base(root, scene, plan)?;
-        let default_h = scene_mesh_size(&base);
+        let default_h = scenes::mesh_size(&base);
         let mut per_size: Vec<(f64, Vec<Outcome>)> = Vec::new();
         let mut rows = Vec::new();
         let header = [

@@ -1,11 +1,13 @@
 //! Section 5: the inter-block rule `bond` against `cell` on both impact scenes.
 
 use super::common::{failed_row, tag};
-use super::impact::{impact_base, outcome, outcome_json, scene_mesh_size};
+use super::impact::{impact_base, outcome, outcome_json};
 use super::plan::Plan;
 use crate::report::{Report, pct, sig};
 use crate::runner::{Runner, Stages};
+use crate::scenes;
 use anyhow::Result;
+use scenario::InterBlockRule;
 use serde_json::{Value, json};
 use std::path::Path;
 
@@ -31,16 +33,16 @@ pub fn inter_block_rule(r: &Runner, root: &Path, plan: &Plan, rep: &mut Report) 
     let mut jsn = Vec::new();
     for scene in ["impact", "impact-fast"] {
         let base = impact_base(root, scene, plan)?;
-        for rule in ["bond", "cell"] {
+        for rule in [InterBlockRule::Bond, InterBlockRule::Cell] {
             let mut v = base.clone();
-            v["inter_block_rule"] = rule.into();
-            // The default rule is the scene itself: the same run as section 2's seed 2020.
-            let name = if rule == "bond" {
-                format!("{scene}-{}-seed2020", tag(scene_mesh_size(&v)))
+            v.inter_block_rule = rule;
+            let rule = rule_name(rule);
+            // The scene's own rule is the scene itself: the same run as section 2's seed 2020.
+            let name = if v == base {
+                format!("{scene}-{}-seed2020", tag(scenes::mesh_size(&v)))
             } else {
-                format!("{scene}-rule-cell")
+                format!("{scene}-rule-{rule}")
             };
-            let v = if rule == "bond" { base.clone() } else { v };
             let run = r.run(&name, &v, Stages::IMPACT)?;
             if !run.ok() {
                 rows.push(failed_row(&run, vec![scene.into(), rule.into()], header.len()));
@@ -65,4 +67,12 @@ pub fn inter_block_rule(r: &Runner, root: &Path, plan: &Plan, rep: &mut Report) 
     rep.table(&header, &rows);
     rep.data.insert("inter_block_rule".into(), Value::Array(jsn));
     Ok(())
+}
+
+/// The rule as the scenario file names it.
+fn rule_name(rule: InterBlockRule) -> &'static str {
+    match rule {
+        InterBlockRule::Bond => "bond",
+        InterBlockRule::Cell => "cell",
+    }
 }

@@ -11,6 +11,7 @@ use crate::report::{Report, mean_sd_text, pct, sig};
 use crate::runner::{Runner, Stages};
 use crate::scenes;
 use anyhow::Result;
+use scenario::{Feature, MeshSize};
 use serde_json::{Value, json};
 use std::path::Path;
 
@@ -32,7 +33,7 @@ pub fn size_fields(
         sig(Some(near * 1e3), 3)
     ));
     let base = impact_base(root, "impact-fast", plan)?;
-    let field = scenes::size_field(near, far, 0.01, 0.05, json!([{ "segment": [[0.03, 0.1], [0.07, 0.1]] }]));
+    let field = scenes::size_field(near, far, 0.01, 0.05, vec![Feature::Segment([[0.03, 0.1], [0.07, 0.1]])]);
     let header = [
         "mesh",
         "bonds",
@@ -48,23 +49,22 @@ pub fn size_fields(
     let mut rows = Vec::new();
     let mut groups: Vec<(String, Vec<Outcome>)> = Vec::new();
     for (label, mesh) in [
-        (format!("uniform {} mm", sig(Some(far * 1e3), 3)), Value::from(far)),
+        (format!("uniform {} mm", sig(Some(far * 1e3), 3)), MeshSize::Uniform(far)),
         (format!("graded {}-{} mm", sig(Some(near * 1e3), 3), sig(Some(far * 1e3), 3)), field.clone()),
-        (format!("uniform {} mm", sig(Some(near * 1e3), 3)), Value::from(near)),
+        (format!("uniform {} mm", sig(Some(near * 1e3), 3)), MeshSize::Uniform(near)),
     ] {
         let mut outs = Vec::new();
         for &seed in &plan.seeds {
-            let v = if mesh.is_object() {
-                scenes::impact_with_field(base.clone(), mesh.clone(), near)
-            } else {
-                scenes::impact_mesh(base.clone(), mesh.as_f64().unwrap_or(near))
+            let (v, name) = match &mesh {
+                MeshSize::Uniform(h) => {
+                    (scenes::impact_mesh(base.clone(), *h), format!("impact-fast-{}-seed{seed}", tag(*h)))
+                }
+                MeshSize::Field(_) => (
+                    scenes::impact_with_field(base.clone(), mesh.clone(), near),
+                    format!("impact-fast-graded-seed{seed}"),
+                ),
             };
             let v = scenes::with_seed(v, seed);
-            let name = if let Some(h) = mesh.as_f64() {
-                format!("impact-fast-{}-seed{seed}", tag(h))
-            } else {
-                format!("impact-fast-graded-seed{seed}")
-            };
             let run = r.run(&name, &v, Stages::IMPACT)?;
             if run.ok() {
                 outs.push(outcome(&run)?);
@@ -110,7 +110,7 @@ pub fn size_fields(
         sig(Some(tf), 3)
     ));
     let tb = tunnel_base(root, plan)?;
-    let tfield = scenes::size_field(tn, tf, 1.0, 6.0, json!(["excavation"]));
+    let tfield = scenes::size_field(tn, tf, 1.0, 6.0, vec![Feature::Excavation]);
     let glabel = format!("graded {}-{} m", sig(Some(tn), 3), sig(Some(tf), 3));
     let (graded, failed) =
         tunnel_group(r, &scenes::with_mesh_size(tb, tfield), "tunnel-graded", plan, &glabel, TUNNEL_HEADER.len() + 1)?;

@@ -2,19 +2,21 @@
 //! cost, and the largest fraction within 5 % of the smallest.
 
 use super::common::{Choice, failed_row, tag};
-use super::impact::{Outcome, impact_base, impact_within, outcome, outcome_json, scene_mesh_size};
+use super::impact::{Outcome, impact_base, impact_within, outcome, outcome_json};
 use super::plan::Plan;
 use crate::report::{Report, pct, sig};
 use crate::runner::{Runner, Stages};
+use crate::scenes;
 use anyhow::Result;
 use pictures::trade::Series;
+use scenario::TimeStep;
 use serde_json::json;
 use std::path::Path;
 
 pub fn time_step(r: &Runner, root: &Path, plan: &Plan, rep: &mut Report, choices: &mut Vec<Choice>) -> Result<()> {
     rep.heading("3. Time step against energy error and cost");
     let base = impact_base(root, "impact-fast", plan)?;
-    let h = scene_mesh_size(&base);
+    let h = scenes::mesh_size(&base);
     rep.para(&format!(
         "The 100 m/s impact (seed 2020, {} mm), a fixed dt at a fraction of the stable bound that the automatic run reports \
          (dt_stable in dynamic.json; `auto` takes 0.9 of it). Energy error: the largest drift of the energy balance over the \
@@ -45,7 +47,7 @@ pub fn time_step(r: &Runner, root: &Path, plan: &Plan, rep: &mut Report, choices
     ];
     for &f in &plan.dt_fractions {
         let mut v = base.clone();
-        v["dynamic"]["dt"] = (f * bound).into();
+        scenes::dynamic(&mut v)?.dt = TimeStep::Fixed(f * bound);
         let run = r.run(&format!("impact-fast-dt{:.0}pc", 100.0 * f), &v, Stages::IMPACT)?;
         if !run.ok() {
             rows.push(failed_row(&run, vec![sig(Some(f), 2), sig(Some(f * bound), 3)], header.len()));

@@ -2,7 +2,6 @@
 //! the tunnel outcomes, groups and rows that section 7 compares its graded mesh with.
 
 use super::common::{Choice, TOLERANCE, VALID_ENERGY_ERROR, cheapest_converged, failed_row, tag};
-use super::impact::scene_mesh_size;
 use super::plan::Plan;
 use crate::measure;
 use crate::report::{Report, mean_sd_text, pct, sig};
@@ -10,6 +9,7 @@ use crate::runner::{Run, Runner, Stages};
 use crate::scenes;
 use anyhow::Result;
 use pictures::trade::Series;
+use scenario::{MeshSize, Scenario};
 use serde_json::{Value, json};
 use std::path::Path;
 
@@ -61,7 +61,7 @@ pub(crate) fn tunnel_within(a: &TunnelOutcome, b: &TunnelOutcome) -> bool {
 /// first), `name-seedN` for the others. Returns the outcomes and a row per failed run.
 pub(crate) fn tunnel_group(
     r: &Runner,
-    v: &Value,
+    v: &Scenario,
     name: &str,
     plan: &Plan,
     label: &str,
@@ -141,13 +141,8 @@ pub(crate) const TUNNEL_HEADER: [&str; 13] = [
     "peak (MB)",
 ];
 
-pub(crate) fn tunnel_base(root: &Path, plan: &Plan) -> Result<Value> {
-    let mut v = scenes::load(root, "pipelines/tunnel/tunnel.json")?;
-    if let Some(d) = plan.tunnel_duration {
-        v["dynamic"]["duration"] = d.into();
-        v["dynamic"]["output_interval"] = (d / 4.0).into();
-    }
-    Ok(v)
+pub(crate) fn tunnel_base(root: &Path, plan: &Plan) -> Result<Scenario> {
+    scenes::shortened(root, "pipelines/tunnel/tunnel.json", plan.tunnel_duration)
 }
 
 pub fn tunnel_mesh(
@@ -159,8 +154,8 @@ pub fn tunnel_mesh(
 ) -> Result<Vec<(f64, Option<TunnelRef>)>> {
     rep.heading("6. The tunnel scene against mesh size");
     let base = tunnel_base(root, plan)?;
-    let default_h = scene_mesh_size(&base);
-    let duration = base["dynamic"]["duration"].as_f64().unwrap_or(f64::NAN);
+    let default_h = scenes::mesh_size(&base);
+    let duration = base.dynamic.as_ref().map_or(f64::NAN, |d| d.duration);
     let seeds = plan.tunnel_seeds.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(", ");
     rep.para(&format!(
         "The roadway scene (pipelines/tunnel/tunnel.json: static stage with in-situ stresses and gravity, excavation, collapse \
@@ -176,7 +171,7 @@ pub fn tunnel_mesh(
     let mut jsn = Vec::new();
     let mut pts = (vec![], vec![]);
     for &h in &plan.tunnel_sizes {
-        let v = scenes::with_mesh_size(base.clone(), h.into());
+        let v = scenes::with_mesh_size(base.clone(), MeshSize::Uniform(h));
         let label = format!("uniform {} m", sig(Some(h), 3));
         let (group, failed) = tunnel_group(r, &v, &format!("tunnel-{}", tag(h)), plan, &label, TUNNEL_HEADER.len())?;
         rows.extend(failed);

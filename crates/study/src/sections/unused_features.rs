@@ -26,8 +26,7 @@ pub fn unused_features(r: &Runner, root: &Path, plan: &Plan, bins: &Path, rep: &
         let mut best: Option<(f64, Run)> = None;
         let mut failed = None;
         for rep in 0..3 {
-            let run =
-                r.run(&format!("cost-plate-{k}-run{rep}"), &scenes::named(v.clone(), "study-cost"), Stages::DYNAMIC)?;
+            let run = r.run(&format!("cost-plate-{k}-run{rep}"), v, Stages::DYNAMIC)?;
             if !run.ok() {
                 failed = Some(run);
                 break;
@@ -103,16 +102,15 @@ pub fn unused_features(r: &Runner, root: &Path, plan: &Plan, bins: &Path, rep: &
     let mut srows = Vec::new();
     for (dir, scene) in pipeline_scenes(root)? {
         let v = scenes::load(root, &format!("pipelines/{dir}/{scene}.json"))?;
-        let g = v["gravity"].as_array().is_some_and(|g| g.iter().any(|x| x.as_f64().unwrap_or(0.0) != 0.0));
-        let p = v["boundary"].as_array().is_some_and(|b| b.iter().any(|x| x["pressure"].is_number()));
+        let loads = scenes::has_initial_loads(&v);
         let planned = pipeline_has_static(root, &scene)?;
         srows.push(vec![
             scene.clone(),
-            format!("{}", g || p),
+            format!("{loads}"),
             format!("{planned}"),
-            if (g || p) == planned { "yes".into() } else { "NO".into() },
+            if loads == planned { "yes".into() } else { "NO".into() },
         ]);
-        jsn.push(json!({"scene": scene, "initial_loads": g || p, "static_stage": planned}));
+        jsn.push(json!({"scene": scene, "initial_loads": loads, "static_stage": planned}));
     }
     rep.para("Static stage: a scene's pipeline runs solve-static exactly when the scene has initial loads (gravity or a boundary pressure); from `make -n` of each pipeline.");
     rep.table(&["scene", "initial loads", "pipeline runs solve-static", "as it should"], &srows);
