@@ -64,8 +64,7 @@ pub fn start(
     options.threads = threads;
     let params = setup::contact_params(s, &model).map_err(|e| StageError::input(files.model, e))?;
     if initial.is_none() {
-        setup::check_start_gaps(s, params.distance)
-            .map_err(|e| StageError::input(files.scenario, e))?;
+        setup::check_start_gaps(s, params.distance).map_err(|e| StageError::input(files.scenario, e))?;
     }
     options.contact = Some(params);
     let (nodes, bonds) = (model.nodes.len(), model.bonds.len());
