@@ -2,6 +2,7 @@
 //! impact scenes' breakage, no overlap of flyer and target, determinism across threads.
 
 use chain_tests::*;
+use math::Point;
 use std::path::{Path, PathBuf};
 
 fn json(path: &Path) -> serde_json::Value {
@@ -128,14 +129,15 @@ fn no_overlap(c: &Chain, out: &Path) {
         let mut x = model.nodes.clone();
         for (t, v) in disp.iter() {
             if let Some(i) = index.get(t) {
-                x[i] = [x[i][0] + v[0], x[i][1] + v[1]];
+                x[i] = Point::new(x[i].x + v[0], x[i].y + v[1]);
             }
         }
         for (i, p) in x.iter().enumerate().filter(|(i, _)| model.body[*i] == 1) {
             for cell in model.cells.iter().filter(|c| c.body == 0) {
-                let poly: Vec<[f64; 2]> = cell.nodes.iter().map(|&k| x[k]).collect();
+                // The CGAL bridge takes coordinate arrays.
+                let poly: Vec<[f64; 2]> = cell.nodes.iter().map(|&k| x[k].into()).collect();
                 assert_ne!(
-                    cgal_bridge::locate(*p, &poly),
+                    cgal_bridge::locate((*p).into(), &poly),
                     cgal_bridge::Side::Inside,
                     "flyer node {i} inside target cell {} at t = {}",
                     cell.tag,

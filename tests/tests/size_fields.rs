@@ -9,11 +9,12 @@
 //! with the wrong numbers: those are off by the far/near ratio, 4.
 
 use chain_tests::*;
+use math::Point;
 use scenario::{MeshSize, Scenario, SizeField};
 use std::path::{Path, PathBuf};
 
 /// Cells of a mesh.msh as (centroid, mean edge length), and its node count.
-fn cells(s: &Scenario, mesh_path: &Path) -> (Vec<([f64; 2], f64)>, usize) {
+fn cells(s: &Scenario, mesh_path: &Path) -> (Vec<(Point, f64)>, usize) {
     let raw = mesh(mesh_path);
     let m = geometry::mesh::cells(s, &raw).expect("mesh.msh reads back");
     // Every node is a cell's: the field's helper points left nothing behind in mesh.msh.
@@ -23,11 +24,16 @@ fn cells(s: &Scenario, mesh_path: &Path) -> (Vec<([f64; 2], f64)>, usize) {
         .cells
         .iter()
         .map(|c| {
-            let p: Vec<[f64; 2]> = c.nodes.iter().map(|&i| m.points[i]).collect();
+            let p: Vec<Point> = c.nodes.iter().map(|&i| m.points[i]).collect();
             let n = p.len();
-            let edge = (0..n).map(|a| (p[a][0] - p[(a + 1) % n][0]).hypot(p[a][1] - p[(a + 1) % n][1])).sum::<f64>()
+            let edge = (0..n)
+                .map(|a| {
+                    let d = p[a] - p[(a + 1) % n];
+                    d.x.hypot(d.y)
+                })
+                .sum::<f64>()
                 / n as f64;
-            let g = p.iter().fold([0.0, 0.0], |g, q| [g[0] + q[0] / n as f64, g[1] + q[1] / n as f64]);
+            let g = p.iter().fold(Point::origin(), |g, q| g + q.coords / n as f64);
             (g, edge)
         })
         .collect();
@@ -52,13 +58,13 @@ fn node_count(scene: &Path, out: &Path) -> usize {
 
 /// The band means of a graded mesh: cells within `from` of the features, four equal bands from
 /// `from` to `to`, and beyond `to`. Returns per band (cells, mean edge, mean field size there).
-fn bands(s: &Scenario, field: &SizeField, cells: &[([f64; 2], f64)]) -> Vec<(usize, f64, f64)> {
+fn bands(s: &Scenario, field: &SizeField, cells: &[(Point, f64)]) -> Vec<(usize, f64, f64)> {
     let excavation = s.excavation.as_ref().map(|e| e.polygon.as_slice());
     let step = (field.to - field.from) / 4.0;
     let edges: Vec<f64> = (0..=4).map(|k| field.from + k as f64 * step).collect();
     let mut out = vec![(0usize, 0.0, 0.0); 6];
     for (g, edge) in cells {
-        let d = field.distance(*g, excavation);
+        let d = field.distance((*g).into(), excavation);
         let band = if d <= field.from {
             0
         } else if d >= field.to {
@@ -176,8 +182,8 @@ fn a_uniform_body_beside_a_field_body_keeps_its_size() {
     let uniform = dir.join("uniform.msh");
     run_ok("dvib-mesh", &[&src, Path::new("-o"), &uniform]);
     // Flyer cells: centroids above the target's top edge.
-    let flyer = |cells: &[([f64; 2], f64)]| {
-        let e: Vec<f64> = cells.iter().filter(|(g, _)| g[1] > 0.1).map(|(_, e)| *e).collect();
+    let flyer = |cells: &[(Point, f64)]| {
+        let e: Vec<f64> = cells.iter().filter(|(g, _)| g.y > 0.1).map(|(_, e)| *e).collect();
         (e.len(), e.iter().sum::<f64>() / e.len() as f64)
     };
     let (n_field, e_field) = flyer(&cells(&s, &out).0);

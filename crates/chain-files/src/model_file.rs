@@ -5,6 +5,7 @@
 //! scenario's sorted material names).
 
 use dvib::{Bond, BondKind, Cell, Model};
+use math::Point;
 use msh::{DataBlock, DataSection, Element, Entity, Mesh, PhysicalName};
 
 /// A model.msh that does not hold a model.
@@ -167,7 +168,7 @@ pub fn from_msh(mesh: &Mesh, thickness: f64) -> Result<Model, ModelFileError> {
     let material = element_field("material")?;
     let mut model = Model {
         node_tags,
-        nodes: mesh.nodes.iter().map(|x| [x.xyz[0], x.xyz[1]]).collect(),
+        nodes: mesh.nodes.iter().map(|x| Point::new(x.xyz[0], x.xyz[1])).collect(),
         mass,
         body: body.iter().map(|v| as_index(*v, "body")).collect::<Result<_, _>>()?,
         block: block.iter().map(|v| v.round() as i64).collect(),
@@ -236,7 +237,7 @@ mod tests {
 
     #[test]
     fn a_model_survives_the_file_bit_for_bit() {
-        let pts = [[0.0, 0.0], [0.1, 0.0], [0.1, 0.1], [0.0, 0.1], [0.05, 0.05]];
+        let pts = math::points(&[[0.0, 0.0], [0.1, 0.0], [0.1, 0.1], [0.0, 0.1], [0.05, 0.05]]);
         let cells: Vec<CellSpec> = [[0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4]]
             .iter()
             .enumerate()

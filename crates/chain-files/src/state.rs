@@ -14,6 +14,7 @@ use std::collections::HashSet;
 use std::io::{self, Write};
 
 use dvib::{BondState, History};
+use math::{Matrix, Vector};
 use msh::{DataBlock, DataSection, Format, Mesh, TagIndex};
 
 /// Node field: displacement from the reference position (m).
@@ -78,23 +79,23 @@ pub struct FrameFields<'a> {
     pub time: f64,
     pub index: i64,
     /// Per node (m, m/s).
-    pub displacement: &'a [[f64; 2]],
-    pub velocity: &'a [[f64; 2]],
+    pub displacement: &'a [Vector],
+    pub velocity: &'a [Vector],
     /// Per bond.
     pub history: &'a [History],
     /// Per bond (N).
     pub force: &'a [f64],
     /// Per cell (Pa).
-    pub stress: &'a [[[f64; 2]; 2]],
+    pub stress: &'a [Matrix],
 }
 
 /// Appends one frame to a state file whose mesh is `layout.mesh(..)`.
 pub fn write_frame(mut w: impl Write, layout: &StateLayout, f: &FrameFields, format: Format) -> io::Result<()> {
     let (t, k) = (f.time, f.index);
-    let node_vec = |name: &str, v: &[[f64; 2]]| {
+    let node_vec = |name: &str, v: &[Vector]| {
         let mut b = DataBlock::new(name, t, k, 3);
         for (tag, x) in layout.node_tags.iter().zip(v) {
-            b.push(*tag, &[x[0], x[1], 0.0]);
+            b.push(*tag, &[x.x, x.y, 0.0]);
         }
         b
     };
@@ -107,7 +108,7 @@ pub fn write_frame(mut w: impl Write, layout: &StateLayout, f: &FrameFields, for
     for (&tag, s) in layout.cell_tags.iter().zip(f.stress) {
         state.push(tag, &[-1.0]);
         force.push(tag, &[0.0]);
-        stress.push(tag, &[s[0][0], s[0][1], 0.0, s[1][0], s[1][1], 0.0, 0.0, 0.0, 0.0]);
+        stress.push(tag, &[s[(0, 0)], s[(0, 1)], 0.0, s[(1, 0)], s[(1, 1)], 0.0, 0.0, 0.0, 0.0]);
     }
     for ((&tag, h), &fb) in layout.bond_tags.iter().zip(f.history).zip(f.force) {
         state.push(tag, &[h.state.code() as f64]);
@@ -127,8 +128,8 @@ pub struct StateFrame {
     pub index: i64,
     pub time: f64,
     /// Per node (m, m/s).
-    pub displacement: Vec<[f64; 2]>,
-    pub velocity: Vec<[f64; 2]>,
+    pub displacement: Vec<Vector>,
+    pub velocity: Vec<Vector>,
     /// Per bond.
     pub history: Vec<History>,
 }
@@ -217,12 +218,12 @@ impl<'a> StateReader<'a> {
         self.frame(index)
     }
 
-    fn node_vectors(&self, b: &DataBlock, index: i64) -> Result<Vec<[f64; 2]>, String> {
+    fn node_vectors(&self, b: &DataBlock, index: i64) -> Result<Vec<Vector>, String> {
         if b.components < 2 {
             return Err(format!("\"{}\" at frame {index} has {} components, expected 3", b.name, b.components));
         }
         let n = self.layout.node_tags.len();
-        let mut out = vec![[f64::NAN; 2]; n];
+        let mut out = vec![Vector::repeat(f64::NAN); n];
         let mut seen = vec![false; n];
         for (tag, v) in b.iter() {
             let i = self.node_index.get(tag).ok_or_else(|| {
@@ -231,7 +232,7 @@ impl<'a> StateReader<'a> {
             if !(v[0].is_finite() && v[1].is_finite()) {
                 return Err(format!("\"{}\" at frame {index} is not finite at node {tag}", b.name));
             }
-            out[i] = [v[0], v[1]];
+            out[i] = Vector::new(v[0], v[1]);
             seen[i] = true;
         }
         if let Some(i) = seen.iter().position(|s| !s) {

@@ -22,7 +22,8 @@ pub fn build(s: &Scenario, scene: &SceneMesh, blocks: &BlockSet) -> Result<(Mode
     let mut block = vec![-1i64; scene.points.len()];
     for (b, body) in s.bodies.iter().enumerate() {
         let idx: Vec<usize> = (0..scene.points.len()).filter(|&i| node_body[i] == b).collect();
-        let pts: Vec<[f64; 2]> = idx.iter().map(|&i| scene.points[i]).collect();
+        // Blocks are located in blocks.json's polygons, in its point type (exact predicates).
+        let pts: Vec<scenario::polygon::Point> = idx.iter().map(|&i| scene.points[i].into()).collect();
         let area = scenario::polygon::signed_area(&body.polygon);
         let assigned = geometry::locate::assign(&pts, &blocks.bodies[b], &format!("bodies[{b}]"), 1e-9 * area.sqrt())
             .map_err(|e| (1, e.to_string()))?;

@@ -1,6 +1,8 @@
 //! Bond cells to bonds (docs/physics.md, sections 1 and 2): every node pair of every cell is a bond,
 //! calibrated as k = lambda E V_c / (N_c l0^2), with the cell's mass lumped equally on its nodes.
 
+use math::Point;
+
 use crate::model::{Bond, BondKind, Cell, Model};
 
 /// Which bonds get the inter-block potential.
@@ -88,13 +90,12 @@ pub fn node_mass_share(density: f64, volume: f64, nodes: usize) -> f64 {
 }
 
 /// Signed area (m^2) of a cell's polygon.
-pub fn polygon_area(points: &[[f64; 2]], nodes: &[usize]) -> f64 {
+pub fn polygon_area(points: &[Point], nodes: &[usize]) -> f64 {
     let n = nodes.len();
     let mut twice = 0.0;
     for a in 0..n {
-        let [x0, y0] = points[nodes[a]];
-        let [x1, y1] = points[nodes[(a + 1) % n]];
-        twice += x0 * y1 - x1 * y0;
+        let (p0, p1) = (points[nodes[a]], points[nodes[(a + 1) % n]]);
+        twice += p0.x * p1.y - p1.x * p0.y;
     }
     0.5 * twice
 }
@@ -110,7 +111,7 @@ fn is_cut(block: &[i64], nodes: &[usize]) -> bool {
 /// (counter-clockwise); `tag` names the cell in errors.
 #[allow(clippy::too_many_arguments)]
 pub fn for_each_cell_bond(
-    points: &[[f64; 2]],
+    points: &[Point],
     block: &[i64],
     tag: usize,
     nodes: &[usize],
@@ -138,7 +139,8 @@ pub fn for_each_cell_bond(
                     material.e_inter.ok_or(CalibrationError::MissingInterLaw { tag, material: material_index })?
                 }
             };
-            let l0 = (points[j][0] - points[i][0]).hypot(points[j][1] - points[i][1]);
+            let d = points[j] - points[i];
+            let l0 = d.x.hypot(d.y);
             if !(l0 > 0.0) {
                 return Err(CalibrationError::ZeroLengthBond { tag });
             }
@@ -153,7 +155,7 @@ pub fn for_each_cell_bond(
 /// `lambda`: 3 (plane stress) or 3.2 (plane strain); `thickness` (m).
 #[allow(clippy::too_many_arguments)]
 pub fn calibrate(
-    points: &[[f64; 2]],
+    points: &[Point],
     node_tags: Vec<usize>,
     block: Vec<i64>,
     cells: &[CellSpec],
@@ -237,7 +239,7 @@ mod tests {
 
     /// Two triangles sharing the diagonal of the unit square.
     fn square(blocks: Vec<i64>, rule: Rule) -> (Model, CalibrationSummary) {
-        let pts = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+        let pts = math::points(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
         let cells = [
             CellSpec { tag: 1, nodes: vec![0, 1, 2], body: 0, material: 0 },
             CellSpec { tag: 2, nodes: vec![0, 3, 2], body: 0, material: 0 }, // clockwise on purpose

@@ -1,5 +1,7 @@
 //! The in-memory bond model that classify-bonds builds and the solvers read.
 
+use math::Point;
+
 /// Which potential family a bond belongs to (docs/physics.md, section 2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum BondKind {
@@ -64,7 +66,7 @@ pub struct Model {
     /// Node tags of the mesh file, one per node.
     pub node_tags: Vec<usize>,
     /// Reference positions (m).
-    pub nodes: Vec<[f64; 2]>,
+    pub nodes: Vec<Point>,
     /// Lumped mass per node (kg).
     pub mass: Vec<f64>,
     /// Body index per node.

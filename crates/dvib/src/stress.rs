@@ -12,6 +12,8 @@
 //! instead scatters single-cell values by tens of percent. `sum_c V_c sigma_c` over the model
 //! counts every bond once, whatever the shares.
 
+use math::{Matrix, Vector};
+
 use crate::model::Model;
 
 /// The shares and volumes the virial needs, built once per model.
@@ -29,11 +31,12 @@ impl CellStress {
         CellStress { shares: stress_shares(model), volumes: model.cells.iter().map(|c| c.volume).collect() }
     }
 
-    /// The stress of every cell (Pa), `[[sxx, sxy], [syx, syy]]`, tension positive. `bond(b)`
+    /// The stress of every cell (Pa), the symmetric matrix `[[sxx, sxy], [syx, syy]]`, tension
+    /// positive. `bond(b)`
     /// gives bond b's current vector `d` (m, from its first node to its second), length `l`
     /// (m) and force `f` (N); a bond of zero length adds nothing.
-    pub fn compute(&self, mut bond: impl FnMut(usize) -> ([f64; 2], f64, f64)) -> Vec<[[f64; 2]; 2]> {
-        let mut out = vec![[[0.0; 2]; 2]; self.volumes.len()];
+    pub fn compute(&self, mut bond: impl FnMut(usize) -> (Vector, f64, f64)) -> Vec<Matrix> {
+        let mut out = vec![Matrix::zeros(); self.volumes.len()];
         for (b, w) in self.shares.iter().enumerate() {
             let (d, l, f) = bond(b);
             if !(l > 0.0) {
@@ -42,17 +45,17 @@ impl CellStress {
             let g = f / l;
             for &(c, weight) in w {
                 let s = &mut out[c];
-                s[0][0] += weight * g * d[0] * d[0];
-                s[0][1] += weight * g * d[0] * d[1];
-                s[1][1] += weight * g * d[1] * d[1];
+                s[(0, 0)] += weight * g * d.x * d.x;
+                s[(0, 1)] += weight * g * d.x * d.y;
+                s[(1, 1)] += weight * g * d.y * d.y;
             }
         }
         // Symmetric by construction: the off-diagonal is summed once.
         for (s, v) in out.iter_mut().zip(&self.volumes) {
-            s[0][0] /= v;
-            s[0][1] /= v;
-            s[1][1] /= v;
-            s[1][0] = s[0][1];
+            s[(0, 0)] /= v;
+            s[(0, 1)] /= v;
+            s[(1, 1)] /= v;
+            s[(1, 0)] = s[(0, 1)];
         }
         out
     }

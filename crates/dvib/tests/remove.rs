@@ -4,13 +4,14 @@
 use dvib::calibrate::{CellSpec, MaterialConstants, Rule, calibrate};
 use dvib::remove::remove_cells;
 use dvib::{BondKind, Model};
+use math::Point;
 
 /// A grid of `nx` x `ny` unit squares, each cut into two triangles; rows below `interface`
 /// are material 0, the others material 1 (two zones meeting on the line y = interface). The
 /// nodes right of x = `block_x` are block 1, the others block 0.
-fn grid(nx: usize, ny: usize, interface: usize, block_x: f64) -> (Vec<[f64; 2]>, Vec<i64>, Vec<CellSpec>) {
+fn grid(nx: usize, ny: usize, interface: usize, block_x: f64) -> (Vec<Point>, Vec<i64>, Vec<CellSpec>) {
     let id = |i: usize, j: usize| j * (nx + 1) + i;
-    let points: Vec<[f64; 2]> = (0..=ny).flat_map(|j| (0..=nx).map(move |i| [i as f64, j as f64])).collect();
+    let points: Vec<Point> = (0..=ny).flat_map(|j| (0..=nx).map(move |i| Point::new(i as f64, j as f64))).collect();
     let block = points.iter().map(|p| if p[0] > block_x { 1 } else { 0 }).collect();
     let mut cells = Vec::new();
     for j in 0..ny {
@@ -34,13 +35,13 @@ fn materials() -> Vec<MaterialConstants> {
     ]
 }
 
-fn build(points: &[[f64; 2]], block: &[i64], cells: &[CellSpec], rule: Rule) -> Model {
+fn build(points: &[Point], block: &[i64], cells: &[CellSpec], rule: Rule) -> Model {
     let tags = (1..=points.len()).collect();
     calibrate(points, tags, block.to_vec(), cells, &materials(), 3.2, 1.0, rule).unwrap().0
 }
 
 /// The model calibrated from `cells` alone, restricted to the nodes they hold.
-fn alone(points: &[[f64; 2]], block: &[i64], cells: &[CellSpec], rule: Rule) -> Model {
+fn alone(points: &[Point], block: &[i64], cells: &[CellSpec], rule: Rule) -> Model {
     let m = build(points, block, cells, rule);
     let mut used = vec![false; points.len()];
     cells.iter().flat_map(|c| &c.nodes).for_each(|&i| used[i] = true);

@@ -14,6 +14,7 @@
 //! uniaxial strain. Only unstructured meshes approach the isotropic `nu = 1/3`.
 
 use dvib::{Bond, BondKind, Cell, Model};
+use math::{Point, Vector};
 
 /// How each square of the plate is split.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -36,7 +37,7 @@ pub struct Plate {
     /// Size along y (m).
     pub height: f64,
     /// Lower-left corner (m).
-    pub origin: [f64; 2],
+    pub origin: Point,
     /// Thickness t (m), default 1.
     pub thickness: f64,
     /// Young's modulus of intra-block bonds (Pa), default 10 GPa.
@@ -62,7 +63,7 @@ impl Plate {
             ny,
             width,
             height,
-            origin: [0.0, 0.0],
+            origin: Point::origin(),
             thickness: 1.0,
             young: 10e9,
             young_inter: 10e9,
@@ -80,20 +81,21 @@ impl Plate {
     }
 
     /// Square size (m) along x and y.
-    pub fn spacing(&self) -> [f64; 2] {
-        [self.width / self.nx as f64, self.height / self.ny as f64]
+    pub fn spacing(&self) -> Vector {
+        Vector::new(self.width / self.nx as f64, self.height / self.ny as f64)
     }
 
     /// Builds the calibrated model (material 0, body 0; cell tags from 1).
     pub fn build(&self) -> Model {
         let (nx, ny) = (self.nx, self.ny);
-        let [hx, hy] = self.spacing();
+        let s = self.spacing();
+        let (hx, hy) = (s.x, s.y);
         let corners = (nx + 1) * (ny + 1);
         let c = |i: usize, j: usize| j * (nx + 1) + i;
         let mut nodes = Vec::with_capacity(corners + if self.mesh == PlateMesh::CrissCross { nx * ny } else { 0 });
         for j in 0..=ny {
             for i in 0..=nx {
-                nodes.push([self.origin[0] + i as f64 * hx, self.origin[1] + j as f64 * hy]);
+                nodes.push(Point::new(self.origin.x + i as f64 * hx, self.origin.y + j as f64 * hy));
             }
         }
         let per_square = match self.mesh {
@@ -103,17 +105,18 @@ impl Plate {
         if self.mesh == PlateMesh::CrissCross {
             for j in 0..ny {
                 for i in 0..nx {
-                    nodes.push([self.origin[0] + (i as f64 + 0.5) * hx, self.origin[1] + (j as f64 + 0.5) * hy]);
+                    nodes
+                        .push(Point::new(self.origin.x + (i as f64 + 0.5) * hx, self.origin.y + (j as f64 + 0.5) * hy));
                 }
             }
         }
         let m = |i: usize, j: usize| corners + j * nx + i;
         let volume = hx * hy / per_square as f64 * self.thickness;
-        let block_of = |p: [f64; 2]| -> i64 {
+        let block_of = |p: Point| -> i64 {
             if self.block_splits_x.is_empty() {
                 -1
             } else {
-                self.block_splits_x.iter().filter(|&&s| p[0] >= s).count() as i64
+                self.block_splits_x.iter().filter(|&&s| p.x >= s).count() as i64
             }
         };
         let block: Vec<i64> = nodes.iter().map(|&p| block_of(p)).collect();
@@ -230,6 +233,6 @@ impl Plate {
 }
 
 /// Model indices of the nodes whose reference position satisfies `pred`.
-pub fn nodes_where(model: &Model, pred: impl Fn([f64; 2]) -> bool) -> Vec<usize> {
+pub fn nodes_where(model: &Model, pred: impl Fn(Point) -> bool) -> Vec<usize> {
     model.nodes.iter().enumerate().filter(|(_, p)| pred(**p)).map(|(i, _)| i).collect()
 }

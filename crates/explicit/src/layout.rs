@@ -159,7 +159,7 @@ pub(crate) fn build(mut model: Model, n_laws: usize) -> Result<Layout, SolveErro
     for (k, &i) in node_of.iter().enumerate() {
         node_at[i as usize] = k as u32;
     }
-    let x0: Vec<[f64; 2]> = huge::collect(node_of.iter().map(|&i| model.nodes[i as usize]));
+    let x0: Vec<[f64; 2]> = huge::collect(node_of.iter().map(|&i| model.nodes[i as usize].into()));
     let mass: Vec<f64> = huge::collect(node_of.iter().map(|&i| model.mass[i as usize]));
     model.nodes = Vec::new();
     model.mass = Vec::new();

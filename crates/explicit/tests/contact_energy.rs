@@ -61,7 +61,7 @@ fn impact(x0: f64, gap_factor: f64, speed: f64, fraction: f64) -> Impact {
     let target = plate(tx, ty, h, PlateMesh::RightTriangle).build();
     let mut flyer_plate = plate(fx, fy, h, PlateMesh::RightTriangle);
     let dc_guess = 0.5 * h;
-    flyer_plate.origin = [x0, ty as f64 * h + gap_factor * dc_guess];
+    flyer_plate.origin = math::Point::new(x0, ty as f64 * h + gap_factor * dc_guess);
     let flyer = flyer_plate.build();
     let n_target = target.nodes.len();
     let model = merge(target, flyer);

@@ -26,18 +26,18 @@ fn virial_stress_of_a_uniform_strain() {
         let (x, f) = (s.positions(), s.bond_forces());
         let sigma = stress.compute(|b| {
             let [i, j] = bonds[b];
-            let d = [x[j][0] - x[i][0], x[j][1] - x[i][1]];
-            (d, d[0].hypot(d[1]), f[b])
+            let d = math::Vector::new(x[j][0] - x[i][0], x[j][1] - x[i][1]);
+            (d, d.x.hypot(d.y), f[b])
         });
         let v_total: f64 = vol.iter().sum();
         let mut avg = [[0.0; 2]; 2];
         for (c, v) in sigma.iter().zip(&vol) {
             for a in 0..2 {
                 for b in 0..2 {
-                    avg[a][b] += c[a][b] * v / v_total;
+                    avg[a][b] += c[(a, b)] * v / v_total;
                 }
             }
-            assert_eq!(c[0][1], c[1][0]);
+            assert_eq!(c[(0, 1)], c[(1, 0)]);
         }
         let scale = E * eps;
         println!(

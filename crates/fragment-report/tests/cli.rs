@@ -9,6 +9,7 @@
 mod common;
 
 use common::*;
+use math::{Point, Vector};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -77,18 +78,18 @@ fn golden_state() -> (Vec<u8>, i64, i64) {
     let flyer: Vec<usize> = (0..m.nodes.len()).filter(|&i| m.body[i] == 1).collect();
     let centre = |nodes: &[usize]| {
         let n = nodes.len() as f64;
-        [nodes.iter().map(|&i| m.nodes[i][0]).sum::<f64>() / n, nodes.iter().map(|&i| m.nodes[i][1]).sum::<f64>() / n]
+        Point::new(
+            nodes.iter().map(|&i| m.nodes[i].x).sum::<f64>() / n,
+            nodes.iter().map(|&i| m.nodes[i].y).sum::<f64>() / n,
+        )
     };
     // Away from `from` at 2500 1/s times the distance (m/s).
-    let away = |nodes: &[usize], from: [f64; 2]| {
-        let c = centre(nodes);
-        [2500.0 * (c[0] - from[0]), 2500.0 * (c[1] - from[1])]
-    };
-    let target = [0.01, 0.01];
+    let away = |nodes: &[usize], from: Point| 2500.0 * (centre(nodes) - from);
+    let target = Point::new(0.01, 0.01);
     let mut frames = Vec::new();
     for k in 0..4 {
         let mut f = FrameSpec::rest(m, k as f64 * 1e-4);
-        f.drift(&flyer, [0.0, 10.0]);
+        f.drift(&flyer, Vector::new(0.0, 10.0));
         if k >= 2 {
             free_block(m, c, &mut f.state);
             let nodes = block_nodes(m, c);
@@ -98,8 +99,7 @@ fn golden_state() -> (Vec<u8>, i64, i64) {
             let (left, right) = cut_block(m, b, &mut f.state);
             let mid = centre(&block_nodes(m, b));
             for half in [&left, &right] {
-                let (v, w) = (away(half, target), away(half, mid));
-                f.drift(half, [v[0] + w[0], v[1] + w[1]]);
+                f.drift(half, away(half, target) + away(half, mid));
             }
         }
         frames.push(f);

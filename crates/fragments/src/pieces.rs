@@ -21,6 +21,7 @@
 //! deformed positions `x + u`.
 
 use dvib::{BondKind, Model};
+use math::{Point, Vector};
 
 /// A bond state code as dynamic.msh writes it (`state` element data).
 pub const INTACT: u8 = 0;
@@ -157,9 +158,9 @@ pub struct Fragment {
     /// Equivalent diameter `sqrt(4 area / pi)` (m).
     pub size: f64,
     /// Mass-weighted centroid of the deformed positions (m).
-    pub centroid: [f64; 2],
+    pub centroid: Point,
     /// Mass-weighted velocity (m/s).
-    pub velocity: [f64; 2],
+    pub velocity: Vector,
     /// The ids of the Voronoi blocks it holds nodes of, ascending (empty for a body without
     /// blocks).
     pub blocks: Vec<usize>,
@@ -193,8 +194,8 @@ impl Fragmentation {
 pub fn fragmentation(
     model: &Model,
     state: &[u8],
-    displacement: &[[f64; 2]],
-    velocity: &[[f64; 2]],
+    displacement: &[Vector],
+    velocity: &[Vector],
 ) -> Result<Fragmentation, FragmentError> {
     let n = model.nodes.len();
     check_len("the displacement", displacement.len(), n)?;
@@ -210,8 +211,8 @@ pub fn fragmentation(
             mass: 0.0,
             area: 0.0,
             size: 0.0,
-            centroid: [0.0; 2],
-            velocity: [0.0; 2],
+            centroid: Point::origin(),
+            velocity: Vector::zeros(),
             blocks: Vec::new(),
         })
         .collect();
@@ -222,10 +223,8 @@ pub fn fragmentation(
         f.nodes += 1;
         f.mass += m;
         f.area += area[i];
-        for k in 0..2 {
-            f.centroid[k] += m * (model.nodes[i][k] + displacement[i][k]);
-            f.velocity[k] += m * velocity[i][k];
-        }
+        f.centroid += m * (model.nodes[i] + displacement[i]).coords;
+        f.velocity += m * velocity[i];
         if model.block[i] >= 0 {
             f.blocks.push(model.block[i] as usize);
         }
@@ -233,14 +232,12 @@ pub fn fragmentation(
     for f in &mut frags {
         f.size = equivalent_diameter(f.area);
         if f.mass > 0.0 {
-            for k in 0..2 {
-                f.centroid[k] /= f.mass;
-                f.velocity[k] /= f.mass;
-            }
+            f.centroid /= f.mass;
+            f.velocity /= f.mass;
         } else {
             // A massless fragment (a node with no cell): its own position and velocity.
             let i = f.lowest_node;
-            f.centroid = [model.nodes[i][0] + displacement[i][0], model.nodes[i][1] + displacement[i][1]];
+            f.centroid = model.nodes[i] + displacement[i];
             f.velocity = velocity[i];
         }
         f.blocks.sort_unstable();
@@ -356,7 +353,7 @@ mod tests {
 
     /// Two unit triangles sharing an edge (a unit square), one node per block corner.
     fn square() -> Model {
-        let nodes = vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+        let nodes = math::points(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
         let bond = |i, j, kind| Bond { nodes: [i, j], kind, l0: 1.0, stiffness: 1.0, cell: 1, material: 0 };
         Model {
             node_tags: vec![1, 2, 3, 4],
@@ -396,8 +393,8 @@ mod tests {
     #[test]
     fn cutting_the_square_between_its_blocks() {
         let m = square();
-        let zero = vec![[0.0; 2]; 4];
-        let v = vec![[1.0, 0.0], [1.0, 0.0], [0.0, 3.0], [0.0, 3.0]];
+        let zero = vec![Vector::zeros(); 4];
+        let v = [[1.0, 0.0], [1.0, 0.0], [0.0, 3.0], [0.0, 3.0]].map(Vector::from);
         let whole = fragmentation(&m, &[0; 5], &zero, &v).unwrap();
         assert_eq!(whole.fragments.len(), 1);
         assert_eq!(whole.fragments[0].blocks, vec![0, 1]);
@@ -408,9 +405,9 @@ mod tests {
         assert_eq!(f.label, vec![0, 0, 1, 1]);
         let (a, b) = (&f.fragments[0], &f.fragments[1]);
         assert_eq!((a.mass, b.mass, a.nodes, a.lowest_node, b.lowest_node), (3.0, 3.0, 2, 0, 2));
-        assert_eq!(a.velocity, [1.0, 0.0]);
-        assert_eq!(b.velocity, [0.0, 3.0]);
-        assert_eq!(a.centroid, [2.0 / 3.0, 0.0]);
+        assert_eq!(a.velocity, Vector::new(1.0, 0.0));
+        assert_eq!(b.velocity, Vector::new(0.0, 3.0));
+        assert_eq!(a.centroid, Point::new(2.0 / 3.0, 0.0));
         assert_eq!((a.area, b.area), (0.5, 0.5));
         assert_eq!((a.blocks.clone(), b.blocks.clone()), (vec![0], vec![1]));
         assert_eq!(f.cell_fragment(&[0, 1, 2]), None);
@@ -445,7 +442,7 @@ mod tests {
         ];
         // Every inter bond failed: fragments {0}, {1, 2}, {3}; block 0 = nodes 0 and 3, split.
         let state = [2, 0, 2, 2, 2];
-        let zero = vec![[0.0; 2]; 4];
+        let zero = vec![Vector::zeros(); 4];
         let f = fragmentation(&m, &state, &zero, &zero).unwrap();
         let mut s = block_splits(&m, &f, 2, 0.05).unwrap();
         assert!(s[0].smashed, "split by fragments");
@@ -456,7 +453,7 @@ mod tests {
     #[test]
     fn bad_inputs_are_errors() {
         let m = square();
-        let z = vec![[0.0; 2]; 4];
+        let z = vec![Vector::zeros(); 4];
         assert_eq!(
             fragmentation(&m, &[0; 4], &z, &z).unwrap_err(),
             FragmentError::Size { what: "the bond state", got: 4, want: 5 }

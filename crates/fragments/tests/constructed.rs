@@ -6,9 +6,10 @@ mod common;
 use common::*;
 use dvib::Model;
 use fragments::Fragmentation;
+use math::Vector;
 
 fn analyse(model: &Model, state: &[u8]) -> Fragmentation {
-    let zero = vec![[0.0; 2]; model.nodes.len()];
+    let zero = vec![Vector::zeros(); model.nodes.len()];
     fragments::fragmentation(model, state, &zero, &zero).expect("a valid state")
 }
 
@@ -219,7 +220,7 @@ fn centroid_and_velocity_are_mass_weighted_at_the_deformed_positions() {
     let mut spec = FrameSpec::rest(m, 2e-5);
     free_block(m, b, &mut spec.state);
     let nodes = block_nodes(m, b);
-    spec.drift(&nodes, [30.0, -10.0]);
+    spec.drift(&nodes, Vector::new(30.0, -10.0));
     let f = fragments::fragmentation(m, &spec.state, &spec.displacement, &spec.velocity).unwrap();
     let frag = of(&f, nodes[0]);
     let mass = mass_of(m, &nodes);
@@ -230,5 +231,5 @@ fn centroid_and_velocity_are_mass_weighted_at_the_deformed_positions() {
     assert!((frag.velocity[0] - 30.0).abs() < 1e-12 && (frag.velocity[1] + 10.0).abs() < 1e-12);
     // The rest of the target does not move.
     let rest = of(&f, 0);
-    assert_eq!(rest.velocity, [0.0, 0.0]);
+    assert_eq!(rest.velocity, Vector::zeros());
 }

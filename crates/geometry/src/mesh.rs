@@ -24,11 +24,14 @@ pub struct MeshCell {
 #[derive(Clone, Debug, PartialEq)]
 pub struct SceneMesh {
     pub node_tags: Vec<usize>,
-    pub points: Vec<[f64; 2]>,
+    /// Node positions (m), in the chain's type: the file's `xyz` without `z`.
+    pub points: Vec<math::Point>,
     pub cells: Vec<MeshCell>,
 }
 
-fn cell_centroid(points: &[[f64; 2]], nodes: &[usize]) -> [f64; 2] {
+/// The centroid of a cell, in the scenario's point type: it is located in the scenario's zone
+/// polygons.
+fn cell_centroid(points: &[polygon::Point], nodes: &[usize]) -> polygon::Point {
     let n = nodes.len() as f64;
     let (x, y) = nodes.iter().fold((0.0, 0.0), |(x, y), &i| (x + points[i][0], y + points[i][1]));
     [x / n, y / n]
@@ -63,7 +66,7 @@ pub fn from_gmsh(s: &Scenario, raw: &Mesh) -> Result<Mesh, GeometryError> {
         for t in &e.nodes {
             nodes.push(index.get(*t).ok_or_else(|| err("mesh", format!("element {} names node {t}", e.tag)))?);
         }
-        let pts: Vec<[f64; 2]> = nodes.iter().map(|&i| [raw.nodes[i].xyz[0], raw.nodes[i].xyz[1]]).collect();
+        let pts: Vec<polygon::Point> = nodes.iter().map(|&i| [raw.nodes[i].xyz[0], raw.nodes[i].xyz[1]]).collect();
         let mut area2 = 0.0;
         for a in 0..pts.len() {
             let (p, q) = (pts[a], pts[(a + 1) % pts.len()]);
@@ -180,7 +183,7 @@ pub fn cells(s: &Scenario, mesh: &Mesh) -> Result<SceneMesh, GeometryError> {
         if used[i] {
             new_index[i] = points.len();
             node_tags.push(n.tag);
-            points.push([n.xyz[0], n.xyz[1]]);
+            points.push(math::Point::new(n.xyz[0], n.xyz[1]));
         }
     }
     for c in &mut cells {

@@ -17,6 +17,7 @@
 //!
 //! [`Vector`] is nalgebra's fixed-size column vector `SVector<Real, DIM>` and [`Point`] its
 //! point `Point<Real, DIM>`; a point minus a point is a vector, a point plus a vector a point.
+//! [`Matrix`] (`SMatrix<Real, DIM, DIM>`) holds tensors such as the cell stress.
 //! Both are `#[repr(C)]` wrappers around `[Real; DIM]` (checked at compile time below), so the
 //! kernels' arrays, `Vec<Point>` for positions and `Vec<Vector>` for displacements,
 //! velocities and forces, have the memory layout of the `Vec<[f64; 2]>` they replace, and
@@ -42,7 +43,9 @@
 //! Files and foreign functions keep their own formats: the scenario's JSON points, the blocks
 //! file and the CGAL bridge are `[f64; 2]`. [`to_array`], [`from_array`], [`point`],
 //! [`point_to_array`] and the slice conversions turn one form into the other at those
-//! boundaries (nalgebra's `From` conversions do the same, one value at a time).
+//! boundaries (nalgebra's `From` conversions do the same, one value at a time), and
+//! [`points_of_arrays`], [`vectors_of_arrays`] and [`vectors_of_arrays_mut`] view a slice of
+//! arrays as points or vectors without a copy, which the shared layout allows.
 
 #[cfg(feature = "dim3")]
 compile_error!(
@@ -70,6 +73,10 @@ pub type Vector = nalgebra::SVector<Real, DIM>;
 
 /// A point of space: a position.
 pub type Point = nalgebra::Point<Real, DIM>;
+
+/// A `DIM` x `DIM` matrix: a stress or strain tensor. Indexed `m[(row, column)]`; stored
+/// column by column.
+pub type Matrix = nalgebra::SMatrix<Real, DIM, DIM>;
 
 // The layout promise of the crate docs: a point and a vector are a `[Real; DIM]`.
 const _: () = {
@@ -118,6 +125,27 @@ pub fn vector_arrays(v: &[Vector]) -> Vec<[Real; DIM]> {
     v.iter().map(|&v| to_array(v)).collect()
 }
 
+/// Points viewing a slice of coordinate arrays, without a copy (e.g. positions handed over as
+/// flat `[x0, y0, x1, y1, ...]` through `as_chunks`).
+pub fn points_of_arrays(a: &[[Real; DIM]]) -> &[Point] {
+    // SAFETY: `Point` is `#[repr(C)]` around `Vector`, which is `#[repr(C)]` around a
+    // `#[repr(transparent)]` `[[Real; DIM]; 1]` (and a zero-sized marker): the same size and
+    // alignment as `[Real; DIM]` (asserted above), every bit pattern valid.
+    unsafe { std::slice::from_raw_parts(a.as_ptr().cast::<Point>(), a.len()) }
+}
+
+/// Vectors viewing a slice of component arrays, without a copy.
+pub fn vectors_of_arrays(a: &[[Real; DIM]]) -> &[Vector] {
+    // SAFETY: as in `points_of_arrays`.
+    unsafe { std::slice::from_raw_parts(a.as_ptr().cast::<Vector>(), a.len()) }
+}
+
+/// Vectors viewing a mutable slice of component arrays, without a copy.
+pub fn vectors_of_arrays_mut(a: &mut [[Real; DIM]]) -> &mut [Vector] {
+    // SAFETY: as in `points_of_arrays`; the borrow is moved into the result.
+    unsafe { std::slice::from_raw_parts_mut(a.as_mut_ptr().cast::<Vector>(), a.len()) }
+}
+
 /// The 2D vector `(x, y)`.
 ///
 /// 2D only.
@@ -159,6 +187,11 @@ mod tests {
         assert_eq!(points(&a), v);
         assert_eq!(to_array(from_array([5.0, -6.0])), [5.0, -6.0]);
         assert_eq!(vector_arrays(&[vector(1.0, -0.0)])[0][1].to_bits(), (-0.0f64).to_bits());
+        let mut raw = [[1.0, 2.0], [3.0, 4.0]];
+        assert_eq!(points_of_arrays(&raw), &v[..]);
+        assert_eq!(vectors_of_arrays(&raw)[1], vector(3.0, 4.0));
+        vectors_of_arrays_mut(&mut raw)[0] += vector(0.5, 0.5);
+        assert_eq!(raw, [[1.5, 2.5], [3.0, 4.0]]);
     }
 
     #[test]

@@ -7,6 +7,7 @@
 //! always comes from the data.
 
 use crate::picture::{PictureError, Rgb, encode_png};
+use math::{DIM, Point};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
@@ -23,7 +24,7 @@ pub enum ColourMap {
 #[derive(Clone, Debug, Default)]
 pub struct FieldScene {
     /// Cell polygons in model coordinates (m).
-    pub cells: Vec<Vec<[f64; 2]>>,
+    pub cells: Vec<Vec<Point>>,
     /// One value per cell, in the unit of `bar_label`. Non-finite values are drawn grey.
     pub values: Vec<f64>,
     /// Caption lines at the top.
@@ -133,20 +134,20 @@ pub fn render_field_png(scene: &FieldScene, width: u32) -> Result<Vec<u8>, Pictu
     if scene.cells.is_empty() || scene.cells.len() != scene.values.len() {
         return Err(PictureError::Empty);
     }
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    let (mut lo, mut hi) = (Point::from([f64::INFINITY; DIM]), Point::from([f64::NEG_INFINITY; DIM]));
     for p in scene.cells.iter().flatten() {
-        for k in 0..2 {
+        for k in 0..DIM {
             lo[k] = lo[k].min(p[k]);
             hi[k] = hi[k].max(p[k]);
         }
     }
-    if !(lo[0] < hi[0] && lo[1] < hi[1]) {
+    if !(lo.x < hi.x && lo.y < hi.y) {
         return Err(PictureError::Empty);
     }
     let width = width.max(BAR_COLUMN + 100);
     let plot_w = width - BAR_COLUMN;
-    let margin = 0.02 * (hi[0] - lo[0]).max(hi[1] - lo[1]);
-    let (x0, x1, y0, y1) = (lo[0] - margin, hi[0] + margin, lo[1] - margin, hi[1] + margin);
+    let margin = 0.02 * (hi.x - lo.x).max(hi.y - lo.y);
+    let (x0, x1, y0, y1) = (lo.x - margin, hi.x + margin, lo.y - margin, hi.y + margin);
     let text = crate::picture::font_ready();
     let caption_px = if text && !scene.caption.is_empty() { 22 * scene.caption.len() as u32 + 10 } else { 0 };
     let plot_h = ((plot_w as f64) * (y1 - y0) / (x1 - x0)).round().max(200.0) as u32;
@@ -183,7 +184,7 @@ pub fn render_field_png(scene: &FieldScene, width: u32) -> Result<Vec<u8>, Pictu
         ));
         let rgb = |c: Rgb| RGBColor(c[0], c[1], c[2]);
         for (poly, v) in scene.cells.iter().zip(&scene.values) {
-            let pts: Vec<(f64, f64)> = poly.iter().map(|p| (p[0], -p[1])).collect();
+            let pts: Vec<(f64, f64)> = poly.iter().map(|p| (p.x, -p.y)).collect();
             plot.draw(&Polygon::new(pts, rgb(colour(*v)).filled())).map_err(|e| draw_err(&e))?;
         }
         // The colour bar: a gradient column with ticks and labels, its title above.
@@ -259,7 +260,7 @@ mod tests {
 
     #[test]
     fn cells_take_their_colour_and_the_bar_is_drawn() {
-        let square = |x: f64| vec![[x, 0.0], [x + 1.0, 0.0], [x + 1.0, 1.0], [x, 1.0]];
+        let square = |x: f64| math::points(&[[x, 0.0], [x + 1.0, 0.0], [x + 1.0, 1.0], [x, 1.0]]);
         let scene = FieldScene {
             cells: vec![square(0.0), square(1.0)],
             values: vec![-1.0, 1.0],

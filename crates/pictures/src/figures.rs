@@ -21,6 +21,7 @@
 use crate::picture::{PictureError, Rgb, Scene, encode_png};
 use dvib::Model;
 use fragments::distribution::{PassingCurve, RosinRammler};
+use math::{DIM, Point, Vector};
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
@@ -54,13 +55,8 @@ fn cell_block(model: &Model, nodes: &[usize]) -> i64 {
 /// One frame of the model as a scene: cells coloured by fragment, cut cells as their nodes'
 /// corners, block boundaries (see the module documentation). `label`: fragment per node;
 /// `colour`: the colour of a fragment label; `displacement` per node (m).
-pub fn fragment_scene(
-    model: &Model,
-    displacement: &[[f64; 2]],
-    label: &[usize],
-    colour: &dyn Fn(usize) -> Rgb,
-) -> Scene {
-    let at = |i: usize| [model.nodes[i][0] + displacement[i][0], model.nodes[i][1] + displacement[i][1]];
+pub fn fragment_scene(model: &Model, displacement: &[Vector], label: &[usize], colour: &dyn Fn(usize) -> Rgb) -> Scene {
+    let at = |i: usize| model.nodes[i] + displacement[i];
     let mut scene = Scene::default();
     for c in &model.cells {
         let first = label[c.nodes[0]];
@@ -69,13 +65,14 @@ pub fn fragment_scene(
             continue;
         }
         let k = c.nodes.len();
-        let p: Vec<[f64; 2]> = c.nodes.iter().map(|&i| model.nodes[i]).collect();
-        let centre = [p.iter().map(|q| q[0]).sum::<f64>() / k as f64, p.iter().map(|q| q[1]).sum::<f64>() / k as f64];
-        let mid = |a: [f64; 2], b: [f64; 2]| [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])];
+        let p: Vec<Point> = c.nodes.iter().map(|&i| model.nodes[i]).collect();
+        let centre =
+            Point::new(p.iter().map(|q| q.x).sum::<f64>() / k as f64, p.iter().map(|q| q.y).sum::<f64>() / k as f64);
+        let mid = |a: Point, b: Point| Point::new(0.5 * (a.x + b.x), 0.5 * (a.y + b.y));
         for (j, &i) in c.nodes.iter().enumerate() {
             let u = displacement[i];
             let corner = [p[j], mid(p[j], p[(j + 1) % k]), centre, mid(p[(j + k - 1) % k], p[j])];
-            scene.polygons.push((corner.iter().map(|q| [q[0] + u[0], q[1] + u[1]]).collect(), colour(label[i])));
+            scene.polygons.push((corner.iter().map(|q| q + u).collect(), colour(label[i])));
         }
     }
     // Cell edges between cells of different blocks, once each, in a deterministic order.
@@ -106,8 +103,8 @@ pub fn fragment_scene(
 }
 
 /// The model-space box of a scene's polygons, outlines and lines: `[lo, hi]`.
-fn bounds<'a>(scenes: impl Iterator<Item = &'a Scene>) -> Option<([f64; 2], [f64; 2])> {
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+fn bounds<'a>(scenes: impl Iterator<Item = &'a Scene>) -> Option<(Point, Point)> {
+    let (mut lo, mut hi) = (Point::from([f64::INFINITY; DIM]), Point::from([f64::NEG_INFINITY; DIM]));
     for s in scenes {
         let pts = s
             .polygons
@@ -115,14 +112,14 @@ fn bounds<'a>(scenes: impl Iterator<Item = &'a Scene>) -> Option<([f64; 2], [f64
             .flat_map(|(p, _)| p.iter())
             .chain(s.outlines.iter().flat_map(|(p, _, _)| p.iter()))
             .chain(s.lines.iter().flat_map(|(a, b, _, _)| [a, b]));
-        for p in pts.filter(|p| p[0].is_finite() && p[1].is_finite()) {
-            for k in 0..2 {
+        for p in pts.filter(|p| p.x.is_finite() && p.y.is_finite()) {
+            for k in 0..DIM {
                 lo[k] = lo[k].min(p[k]);
                 hi[k] = hi[k].max(p[k]);
             }
         }
     }
-    (lo[0] <= hi[0] && lo[1] <= hi[1]).then_some((lo, hi))
+    (lo.x <= hi.x && lo.y <= hi.y).then_some((lo, hi))
 }
 
 /// The pixel size of a strip of `panels` panels: `(panels * PANEL_PX, PANEL_CAPTION_PX +
@@ -140,10 +137,10 @@ pub fn render_strip(panels: &[Scene]) -> Result<Vec<u8>, PictureError> {
         return Err(PictureError::Empty);
     }
     // A square model window around the box, with a margin, so that x and y share a scale.
-    let side = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(f64::MIN_POSITIVE) * 1.04;
-    let centre = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])];
-    let (x0, x1) = (centre[0] - 0.5 * side, centre[0] + 0.5 * side);
-    let (y0, y1) = (centre[1] - 0.5 * side, centre[1] + 0.5 * side);
+    let side = (hi.x - lo.x).max(hi.y - lo.y).max(f64::MIN_POSITIVE) * 1.04;
+    let centre = Point::new(0.5 * (lo.x + hi.x), 0.5 * (lo.y + hi.y));
+    let (x0, x1) = (centre.x - 0.5 * side, centre.x + 0.5 * side);
+    let (y0, y1) = (centre.y - 0.5 * side, centre.y + 0.5 * side);
     let (width, height) = strip_size(panels.len());
     let mut buf = vec![255u8; (width * height * 3) as usize];
     let text = crate::picture::font_ready();
@@ -151,7 +148,7 @@ pub fn render_strip(panels: &[Scene]) -> Result<Vec<u8>, PictureError> {
         let root = BitMapBackend::with_buffer(&mut buf, (width, height)).into_drawing_area();
         root.fill(&WHITE).map_err(draw_err)?;
         let rgb = |c: Rgb| RGBColor(c[0], c[1], c[2]);
-        let pt = |p: &[f64; 2]| (p[0], -p[1]);
+        let pt = |p: &Point| (p.x, -p.y);
         for (k, scene) in panels.iter().enumerate() {
             let left = (k as u32 * PANEL_PX) as i32;
             let area = root.clone().shrink((left, 0), (PANEL_PX, height));

@@ -1,6 +1,7 @@
 //! Pictures of a 2D model: filled cells, lines over them (bonds, block outlines) and a caption,
 //! drawn with plotters into a memory buffer and encoded as PNG (so a stage writes it atomically).
 
+use math::{DIM, Point};
 use plotters::prelude::*;
 use std::sync::OnceLock;
 
@@ -22,11 +23,11 @@ pub type Rgb = [u8; 3];
 #[derive(Default)]
 pub struct Scene {
     /// Filled polygons (cells) with their colour.
-    pub polygons: Vec<(Vec<[f64; 2]>, Rgb)>,
+    pub polygons: Vec<(Vec<Point>, Rgb)>,
     /// Line segments drawn over the fill, with colour and width (px).
-    pub lines: Vec<([f64; 2], [f64; 2], Rgb, u32)>,
+    pub lines: Vec<(Point, Point, Rgb, u32)>,
     /// Closed outlines drawn last, with colour and width (px).
-    pub outlines: Vec<(Vec<[f64; 2]>, Rgb, u32)>,
+    pub outlines: Vec<(Vec<Point>, Rgb, u32)>,
     /// Caption lines at the top.
     pub caption: Vec<String>,
 }
@@ -60,20 +61,20 @@ pub fn palette(i: usize) -> Rgb {
 
 /// Draw the scene into a PNG of `width` px (height from the aspect ratio), white background.
 pub fn render_png(scene: &Scene, width: u32) -> Result<Vec<u8>, PictureError> {
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    let (mut lo, mut hi) = (Point::from([f64::INFINITY; DIM]), Point::from([f64::NEG_INFINITY; DIM]));
     let all =
         scene.polygons.iter().flat_map(|(p, _)| p.iter()).chain(scene.outlines.iter().flat_map(|(p, _, _)| p.iter()));
     for p in all {
-        for k in 0..2 {
+        for k in 0..DIM {
             lo[k] = lo[k].min(p[k]);
             hi[k] = hi[k].max(p[k]);
         }
     }
-    if !(lo[0] < hi[0] && lo[1] < hi[1]) {
+    if !(lo.x < hi.x && lo.y < hi.y) {
         return Err(PictureError::Empty);
     }
-    let margin = 0.02 * (hi[0] - lo[0]).max(hi[1] - lo[1]);
-    let (x0, x1, y0, y1) = (lo[0] - margin, hi[0] + margin, lo[1] - margin, hi[1] + margin);
+    let margin = 0.02 * (hi.x - lo.x).max(hi.y - lo.y);
+    let (x0, x1, y0, y1) = (lo.x - margin, hi.x + margin, lo.y - margin, hi.y + margin);
     let text = font_ready() && !scene.caption.is_empty();
     let caption_px = if text { 22 * scene.caption.len() as u32 + 10 } else { 0 };
     let plot_h = ((width as f64) * (y1 - y0) / (x1 - x0)).round().max(16.0) as u32;
@@ -99,7 +100,7 @@ pub fn render_png(scene: &Scene, width: u32) -> Result<Vec<u8>, PictureError> {
             (0..width as i32, caption_px as i32..(caption_px + plot_h) as i32), // absolute pixels
         ));
         let rgb = |c: Rgb| RGBColor(c[0], c[1], c[2]);
-        let pt = |p: &[f64; 2]| (p[0], -p[1]);
+        let pt = |p: &Point| (p.x, -p.y);
         for (poly, c) in &scene.polygons {
             plot.draw(&Polygon::new(poly.iter().map(pt).collect::<Vec<_>>(), rgb(*c).filled()))
                 .map_err(|e| draw_err(&e))?;
@@ -139,7 +140,7 @@ mod tests {
     #[test]
     fn a_square_is_drawn_in_its_colour() {
         let scene = Scene {
-            polygons: vec![(vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]], [200, 30, 30])],
+            polygons: vec![(math::points(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]), [200, 30, 30])],
             ..Scene::default()
         };
         let png_bytes = render_png(&scene, 100).unwrap();

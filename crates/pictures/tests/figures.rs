@@ -5,6 +5,7 @@ mod common;
 
 use common::*;
 use fragments::distribution::{fit_rosin_rammler, passing_curve};
+use math::Vector;
 use pictures::figures::{self, DISTRIBUTION_PX};
 
 use pictures::picture::palette;
@@ -36,7 +37,7 @@ fn colours(rgb: &[u8]) -> (Vec<[u8; 3]>, f64) {
     (set, ink as f64 / px.len() as f64)
 }
 
-fn scene_of(s: &Small, state: &[u8], displacement: &[[f64; 2]]) -> pictures::picture::Scene {
+fn scene_of(s: &Small, state: &[u8], displacement: &[Vector]) -> pictures::picture::Scene {
     let (label, _) = fragments::label_nodes(&s.model, state).unwrap();
     figures::fragment_scene(&s.model, displacement, &label, &|l| palette(l))
 }
@@ -46,13 +47,13 @@ fn a_strip_of_three_states_has_its_size_and_every_fragment_colour() {
     let s = small();
     let m = &s.model;
     let n = m.nodes.len();
-    let zero = vec![[0.0; 2]; n];
+    let zero = vec![Vector::zeros(); n];
     let intact = vec![0; m.bonds.len()];
     let mut cut = intact.clone();
     let (left, _) = cut_block(m, 2, &mut cut);
     let mut moved = zero.clone();
     for &i in &left {
-        moved[i] = [-0.004, 0.0];
+        moved[i] = Vector::new(-0.004, 0.0);
     }
     let all: Vec<u8> = m.bonds.iter().map(|b| broken(b.kind)).collect();
     let panels = vec![scene_of(&s, &intact, &zero), scene_of(&s, &cut, &moved), scene_of(&s, &all, &zero)];

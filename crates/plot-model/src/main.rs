@@ -58,14 +58,14 @@ fn run(args: Args) -> Result<(), StageError> {
     let mut n_blocks = 0;
     for body in &blocks.bodies {
         for b in &body.blocks {
-            scene.outlines.push((b.polygon.clone(), [0, 0, 0], 2));
+            scene.outlines.push((math::points(&b.polygon), [0, 0, 0], 2));
             n_blocks += 1;
         }
     }
     for body in &s.bodies {
-        scene.outlines.push((body.polygon.clone(), [0, 0, 0], 2));
+        scene.outlines.push((math::points(&body.polygon), [0, 0, 0], 2));
         for z in &body.zones {
-            scene.outlines.push((z.polygon.clone(), [0, 60, 200], 3));
+            scene.outlines.push((math::points(&z.polygon), [0, 60, 200], 3));
         }
     }
     scene.caption = vec![

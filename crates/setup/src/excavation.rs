@@ -4,21 +4,22 @@
 
 use dvib::Model;
 use dvib::remove::{Removal, RemovalError, remove_cells};
+use math::Point;
 use scenario::Scenario;
 use scenario::polygon::{self, Location};
 
 use crate::laws::{material_constants, rule};
 
-/// Which cells remain: those whose centroid is not strictly inside `region`.
-pub fn cells_kept(model: &Model, region: &[[f64; 2]]) -> Vec<bool> {
+/// Which cells remain: those whose centroid is not strictly inside `region` (a polygon of the
+/// scenario file).
+pub fn cells_kept(model: &Model, region: &[polygon::Point]) -> Vec<bool> {
     model
         .cells
         .iter()
         .map(|c| {
             let n = c.nodes.len() as f64;
-            let g =
-                c.nodes.iter().fold([0.0, 0.0], |a, &i| [a[0] + model.nodes[i][0] / n, a[1] + model.nodes[i][1] / n]);
-            polygon::locate(g, region, 0.0) != Location::Inside
+            let g = c.nodes.iter().fold(Point::origin(), |a, &i| a + model.nodes[i].coords / n);
+            polygon::locate(g.into(), region, 0.0) != Location::Inside
         })
         .collect()
 }

@@ -27,7 +27,7 @@ pub fn explicit_options(s: &Scenario, model: &Model) -> ExplicitOptions {
     }
     let l = loads(s, model);
     o.fixed = l.fixed.iter().map(|d| FixedDof::fixed(d.node, d.component)).collect();
-    o.nodal_forces = l.rules.iter().flat_map(|r| r.forces.iter().copied()).collect();
+    o.nodal_forces = l.rules.iter().flat_map(|r| r.forces.iter().map(|&(i, f)| (i, f.into()))).collect();
     if s.bodies.iter().any(|b| b.initial_velocity.is_some()) {
         o.initial_velocity = model.body.iter().map(|&b| s.bodies[b].initial_velocity.unwrap_or([0.0; 2])).collect();
     }

@@ -8,6 +8,7 @@
 //! - gravity: m_i * g on every node's lumped mass.
 
 use dvib::{FixedDof, Model};
+use math::{DIM, Point, Vector};
 use scenario::{Axis, Scenario, Side};
 
 /// Edges used by exactly one cell: the outline of every body (node index pairs).
@@ -38,19 +39,19 @@ pub fn boundary_edges(model: &Model) -> Vec<[usize; 2]> {
 
 /// The nodes of body `b` on one side of its bounding box, within a relative tolerance.
 pub fn side_nodes(model: &Model, b: usize, side: Side) -> Vec<usize> {
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    let (mut lo, mut hi) = (Point::from([f64::INFINITY; DIM]), Point::from([f64::NEG_INFINITY; DIM]));
     for (p, _) in model.nodes.iter().zip(&model.body).filter(|(_, x)| **x == b) {
-        for k in 0..2 {
+        for k in 0..DIM {
             lo[k] = lo[k].min(p[k]);
             hi[k] = hi[k].max(p[k]);
         }
     }
-    let tol = 1e-9 * (hi[0] - lo[0]).max(hi[1] - lo[1]);
-    let on = |p: &[f64; 2]| match side {
-        Side::Xmin => (p[0] - lo[0]).abs() <= tol,
-        Side::Xmax => (p[0] - hi[0]).abs() <= tol,
-        Side::Ymin => (p[1] - lo[1]).abs() <= tol,
-        Side::Ymax => (p[1] - hi[1]).abs() <= tol,
+    let tol = 1e-9 * (hi.x - lo.x).max(hi.y - lo.y);
+    let on = |p: &Point| match side {
+        Side::Xmin => (p.x - lo.x).abs() <= tol,
+        Side::Xmax => (p.x - hi.x).abs() <= tol,
+        Side::Ymin => (p.y - lo.y).abs() <= tol,
+        Side::Ymax => (p.y - hi.y).abs() <= tol,
     };
     (0..model.nodes.len()).filter(|&i| model.body[i] == b && on(&model.nodes[i])).collect()
 }
@@ -60,7 +61,7 @@ pub fn side_nodes(model: &Model, b: usize, side: Side) -> Vec<usize> {
 #[derive(Clone, Debug, Default)]
 pub struct Rule {
     pub fixed: Vec<FixedDof>,
-    pub forces: Vec<(usize, [f64; 2])>,
+    pub forces: Vec<(usize, Vector)>,
 }
 
 /// The static problem of a scene: supports, reference load per node, and each rule's part.
@@ -68,9 +69,9 @@ pub struct Loads {
     /// Every fixed component once (a corner on two sides is fixed once).
     pub fixed: Vec<FixedDof>,
     /// Reference load per node at load factor 1 (N): gravity plus pressures.
-    pub load: Vec<[f64; 2]>,
+    pub load: Vec<Vector>,
     /// Gravity's share of `load`, summed (N).
-    pub gravity_total: [f64; 2],
+    pub gravity_total: Vector,
     /// Per `boundary` rule, in scenario order.
     pub rules: Vec<Rule>,
 }
@@ -78,12 +79,13 @@ pub struct Loads {
 /// Supports and loads from the scenario's `boundary` and `gravity`.
 pub fn loads(s: &Scenario, model: &Model) -> Loads {
     let n = model.nodes.len();
-    let mut load = vec![[0.0; 2]; n];
-    let mut gravity_total = [0.0; 2];
+    let mut load = vec![Vector::zeros(); n];
+    let mut gravity_total = Vector::zeros();
+    let gravity = math::from_array(s.gravity);
     for (i, m) in model.mass.iter().enumerate() {
-        for k in 0..2 {
-            load[i][k] += m * s.gravity[k];
-            gravity_total[k] += m * s.gravity[k];
+        for k in 0..DIM {
+            load[i][k] += m * gravity[k];
+            gravity_total[k] += m * gravity[k];
         }
     }
     let edges = boundary_edges(model);
@@ -111,20 +113,19 @@ pub fn loads(s: &Scenario, model: &Model) -> Loads {
             }
             // Inward normal of the side: a compressive pressure pushes into the body.
             let normal = match bc.side {
-                Side::Xmin => [1.0, 0.0],
-                Side::Xmax => [-1.0, 0.0],
-                Side::Ymin => [0.0, 1.0],
-                Side::Ymax => [0.0, -1.0],
+                Side::Xmin => Vector::new(1.0, 0.0),
+                Side::Xmax => Vector::new(-1.0, 0.0),
+                Side::Ymin => Vector::new(0.0, 1.0),
+                Side::Ymax => Vector::new(0.0, -1.0),
             };
             for &[i, j] in edges.iter().filter(|[i, j]| on[*i] && on[*j]) {
-                let (a, c) = (model.nodes[i], model.nodes[j]);
-                let half = 0.5 * p * (c[0] - a[0]).hypot(c[1] - a[1]) * s.thickness;
-                let f = [half * normal[0], half * normal[1]];
+                let edge = model.nodes[j] - model.nodes[i];
+                let half = 0.5 * p * edge.x.hypot(edge.y) * s.thickness;
+                let f = half * normal;
                 rule.forces.push((i, f));
                 rule.forces.push((j, f));
                 for node in [i, j] {
-                    load[node][0] += f[0];
-                    load[node][1] += f[1];
+                    load[node] += f;
                 }
             }
         }

@@ -8,6 +8,7 @@
 use crate::Component;
 use chain_files::{FrameFields, StateLayout};
 use dvib::BondLaw;
+use math::{Matrix, Vector};
 use msh::Mesh;
 use pictures::field_picture::{FieldScene, render_field_png};
 use scenario::Scenario;
@@ -18,10 +19,10 @@ use std::path::Path;
 
 /// The final state's fields, in model order.
 pub struct Fields {
-    pub displacement: Vec<[f64; 2]>,
+    pub displacement: Vec<Vector>,
     pub history: Vec<dvib::History>,
     pub forces: Vec<f64>,
-    pub stress: Vec<[[f64; 2]; 2]>,
+    pub stress: Vec<Matrix>,
 }
 
 impl Fields {
@@ -46,7 +47,7 @@ pub fn write_msh(
     f: &Fields,
     load_steps: usize,
 ) -> Result<(), StageError> {
-    let velocity = vec![[0.0; 2]; f.displacement.len()];
+    let velocity = vec![Vector::zeros(); f.displacement.len()];
     let frame = FrameFields {
         time: 1.0,
         index: load_steps as i64,
@@ -71,7 +72,7 @@ pub fn rule_forces(s: &Scenario, loads: &Loads, solver: &StaticSolver<BondLaw>) 
         .iter()
         .zip(&loads.rules)
         .map(|(bc, rule)| {
-            let mut sum = [0.0; 2];
+            let mut sum = Vector::zeros();
             let kind = if bc.fix.is_some() {
                 for d in &rule.fixed {
                     sum[d.component] += reactions[d.node][d.component];
@@ -79,8 +80,7 @@ pub fn rule_forces(s: &Scenario, loads: &Loads, solver: &StaticSolver<BondLaw>) 
                 "reaction"
             } else {
                 for (_, f) in &rule.forces {
-                    sum[0] += lf * f[0];
-                    sum[1] += lf * f[1];
+                    sum += lf * f;
                 }
                 "pressure"
             };
@@ -89,7 +89,7 @@ pub fn rule_forces(s: &Scenario, loads: &Loads, solver: &StaticSolver<BondLaw>) 
                 "side": format!("{:?}", bc.side).to_lowercase(),
                 "type": kind,
                 "components": rule.fixed.len(),
-                "force": sum,
+                "force": math::to_array(sum),
             })
         })
         .collect()
@@ -135,15 +135,14 @@ pub fn summary(s: &Scenario, solved: &crate::Solved, wall: f64) -> serde_json::V
     // Balance at the final level: reactions on every fixed component (once) plus the load.
     let applied = solver.applied();
     let reactions = solver.reactions();
-    let (mut load_sum, mut reaction_sum, mut scale) = ([0.0; 2], [0.0; 2], 0.0);
+    let (mut load_sum, mut reaction_sum, mut scale) = (Vector::zeros(), Vector::zeros(), 0.0);
     for (a, r) in applied.iter().zip(&reactions) {
-        for k in 0..2 {
-            load_sum[k] += a[k];
-            reaction_sum[k] += r[k];
-        }
-        scale += a[0].hypot(a[1]);
+        load_sum += a;
+        reaction_sum += r;
+        scale += a.x.hypot(a.y);
     }
-    let imbalance = (load_sum[0] + reaction_sum[0]).hypot(load_sum[1] + reaction_sum[1]);
+    let balance = load_sum + reaction_sum;
+    let imbalance = balance.x.hypot(balance.y);
     serde_json::json!({
         "scenario": s.name,
         "nodes": model.nodes.len(),
@@ -164,9 +163,9 @@ pub fn summary(s: &Scenario, solved: &crate::Solved, wall: f64) -> serde_json::V
             "rounds": rounds,
             "broken_intra": broken,
             "failed_inter": failed,
-            "applied": load_sum,
-            "gravity": loads.gravity_total,
-            "reaction": reaction_sum,
+            "applied": math::to_array(load_sum),
+            "gravity": math::to_array(loads.gravity_total),
+            "reaction": math::to_array(reaction_sum),
             "imbalance": imbalance,
             "balance": if scale > 0.0 { imbalance / scale } else { 0.0 },
             "times": times_json(&total),
@@ -189,10 +188,10 @@ pub fn picture(
         .stress
         .iter()
         .map(|t| match component {
-            Component::Mean => 0.5 * (t[0][0] + t[1][1]),
-            Component::Xx => t[0][0],
-            Component::Yy => t[1][1],
-            Component::Xy => t[0][1],
+            Component::Mean => 0.5 * (t[(0, 0)] + t[(1, 1)]),
+            Component::Xx => t[(0, 0)],
+            Component::Yy => t[(1, 1)],
+            Component::Xy => t[(0, 1)],
         })
         .collect();
     let peak = raw.iter().fold(0.0f64, |m, v| m.max(v.abs()));

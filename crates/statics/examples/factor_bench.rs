@@ -11,6 +11,7 @@
 
 use dvib::calibrate::{CellSpec, MaterialConstants, Rule, calibrate};
 use dvib::{BondLaw, Model};
+use math::{Point, Vector};
 use statics::{FixedDof, LinearSolver, Method, StaticOptions, StaticSolver};
 use std::time::Instant;
 
@@ -33,7 +34,7 @@ fn plate(nx: usize) -> Model {
             if j > 0 && j < nx - 1 {
                 y += 0.4 * h * (next() - 0.5);
             }
-            pts.push([x, y]);
+            pts.push(Point::new(x, y));
         }
     }
     let mut cells = Vec::with_capacity(2 * (nx - 1) * (nx - 1));
@@ -69,7 +70,7 @@ fn run(nx: usize, with_lu: bool) -> Row {
     let model = plate(nx);
     let n = model.nodes.len();
     let mut fixed = Vec::new();
-    let mut load = vec![[0.0; 2]; n];
+    let mut load = vec![Vector::zeros(); n];
     let h = 1.0 / (nx - 1) as f64;
     for j in 0..nx {
         fixed.push(FixedDof { node: j * nx, component: 0 }); // xmin: x

@@ -6,6 +6,7 @@ use crate::supports::check_supports;
 use crate::system::{Bonds, FIXED, System, reference_lengths};
 use crate::{FixedDof, law_slot};
 use dvib::{BondPotential, BondState, History, Model};
+use math::{DIM, Matrix, Point, Vector};
 use std::time::Instant;
 
 /// Backtracking on the residual norm: the step `alpha du` is accepted when
@@ -146,7 +147,7 @@ impl<L: BondPotential> StaticSolver<L> {
     /// lists the components held at zero; `load` is the reference load per node (N) at load
     /// factor 1 (gravity and pressures, already turned into nodal forces). Refuses a model
     /// whose supports leave a rigid-body motion free ([`StaticError::Mechanism`]).
-    pub fn new(model: Model, laws: Vec<L>, fixed: &[FixedDof], load: Vec<[f64; 2]>) -> Result<Self, StaticError> {
+    pub fn new(model: Model, laws: Vec<L>, fixed: &[FixedDof], load: Vec<Vector>) -> Result<Self, StaticError> {
         let n = model.nodes.len();
         for (i, l) in laws.iter().enumerate() {
             l.validate().map_err(|m| StaticError::Input(format!("law {i}: {m}")))?;
@@ -170,7 +171,7 @@ impl<L: BondPotential> StaticSolver<L> {
         if load.len() != n {
             return Err(StaticError::Input(format!("{} nodal loads for {n} nodes", load.len())));
         }
-        if let Some(i) = load.iter().position(|f| !(f[0].is_finite() && f[1].is_finite())) {
+        if let Some(i) = load.iter().position(|f| !(f.x.is_finite() && f.y.is_finite())) {
             return Err(StaticError::Input(format!("the load on node {i} is not finite")));
         }
         let mut fixed_mask = vec![false; 2 * n];
@@ -183,21 +184,22 @@ impl<L: BondPotential> StaticSolver<L> {
         check_supports(&model, fixed)?;
         let sys = System::new(&model, &fixed_mask)?;
         let lin = LinearSolver::new(sys.free, sys.col_ptr.clone(), sys.row_idx.clone());
-        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        let (mut lo, mut hi) = (Point::from([f64::INFINITY; DIM]), Point::from([f64::NEG_INFINITY; DIM]));
         for p in &model.nodes {
-            for k in 0..2 {
+            for k in 0..DIM {
                 lo[k] = lo[k].min(p[k]);
                 hi[k] = hi[k].max(p[k]);
             }
         }
-        let size = (hi[0] - lo[0]).hypot(hi[1] - lo[1]);
+        let diagonal = hi - lo;
+        let size = diagonal.x.hypot(diagonal.y);
         let nnz = sys.nonzeros();
         Ok(StaticSolver {
             states: vec![History::default(); model.bonds.len()],
             u: vec![0.0; 2 * n],
             f_int: vec![0.0; 2 * n],
             values: vec![0.0; nnz],
-            load: load.iter().flat_map(|f| [f[0], f[1]]).collect(),
+            load: load.iter().flat_map(|f| [f.x, f.y]).collect(),
             fixed: fixed_mask,
             ref_len: reference_lengths(&model),
             model,
@@ -454,8 +456,8 @@ impl<L: BondPotential> StaticSolver<L> {
     }
 
     /// Displacement per node (m).
-    pub fn displacements(&self) -> Vec<[f64; 2]> {
-        self.u.chunks_exact(2).map(|c| [c[0], c[1]]).collect()
+    pub fn displacements(&self) -> Vec<Vector> {
+        self.u.chunks_exact(2).map(|c| Vector::new(c[0], c[1])).collect()
     }
 
     /// Bond histories (state and law value), in model order.
@@ -475,26 +477,26 @@ impl<L: BondPotential> StaticSolver<L> {
     }
 
     /// Internal force per node (N) at the current displacements.
-    pub fn internal_forces(&self) -> Vec<[f64; 2]> {
+    pub fn internal_forces(&self) -> Vec<Vector> {
         let mut f = vec![0.0; self.u.len()];
         let _ = self.bonds().internal_forces(&self.u, &self.states, &mut f);
-        f.chunks_exact(2).map(|c| [c[0], c[1]]).collect()
+        f.chunks_exact(2).map(|c| Vector::new(c[0], c[1])).collect()
     }
 
     /// Applied load per node (N) at the current load factor.
-    pub fn applied(&self) -> Vec<[f64; 2]> {
-        self.load.chunks_exact(2).map(|c| [self.load_factor * c[0], self.load_factor * c[1]]).collect()
+    pub fn applied(&self) -> Vec<Vector> {
+        self.load.chunks_exact(2).map(|c| Vector::new(self.load_factor * c[0], self.load_factor * c[1])).collect()
     }
 
     /// Support reaction per node (N): the force the supports exert on the body at each fixed
     /// component, `F_int - lambda R` there; zero on free components.
-    pub fn reactions(&self) -> Vec<[f64; 2]> {
+    pub fn reactions(&self) -> Vec<Vector> {
         let f = self.internal_forces();
         let r = self.applied();
         (0..f.len())
             .map(|i| {
-                let mut out = [0.0; 2];
-                for c in 0..2 {
+                let mut out = Vector::zeros();
+                for c in 0..DIM {
                     if self.fixed[2 * i + c] {
                         out[c] = f[i][c] - r[i][c];
                     }
@@ -506,7 +508,7 @@ impl<L: BondPotential> StaticSolver<L> {
 
     /// The virial stress of every cell (Pa) in the current configuration, merged bonds shared
     /// by their cells ([`dvib::CellStress`]).
-    pub fn cell_stress(&self) -> Vec<[[f64; 2]; 2]> {
+    pub fn cell_stress(&self) -> Vec<Matrix> {
         let ev = self.bonds();
         dvib::CellStress::new(&self.model).compute(|b| {
             let e = ev.eval(b, &self.u, self.states[b]);
@@ -515,7 +517,7 @@ impl<L: BondPotential> StaticSolver<L> {
     }
 
     /// Set the displacements (m) of every node; fixed components are set to zero.
-    pub fn set_displacements(&mut self, u: &[[f64; 2]]) -> Result<(), StaticError> {
+    pub fn set_displacements(&mut self, u: &[Vector]) -> Result<(), StaticError> {
         if u.len() != self.model.nodes.len() {
             return Err(StaticError::Input(format!("{} displacements for {} nodes", u.len(), self.model.nodes.len())));
         }

@@ -5,6 +5,7 @@
 use crate::FixedDof;
 use crate::error::StaticError;
 use dvib::Model;
+use math::{DIM, Point};
 
 /// Connected components of the nodes over all bonds (union-find), as a label per node.
 pub fn components(model: &Model) -> Vec<usize> {
@@ -84,15 +85,15 @@ pub fn check_supports(model: &Model, fixed: &[FixedDof]) -> Result<(), StaticErr
         if nodes.is_empty() || label[root] != root {
             continue;
         }
-        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        let (mut lo, mut hi) = (Point::from([f64::INFINITY; DIM]), Point::from([f64::NEG_INFINITY; DIM]));
         for &i in nodes {
-            for k in 0..2 {
+            for k in 0..DIM {
                 lo[k] = lo[k].min(model.nodes[i][k]);
                 hi[k] = hi[k].max(model.nodes[i][k]);
             }
         }
-        let centre = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])];
-        let size = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+        let centre = Point::new(0.5 * (lo.x + hi.x), 0.5 * (lo.y + hi.y));
+        let size = (hi.x - lo.x).max(hi.y - lo.y);
         let single = nodes.len() == 1 || size == 0.0;
         // Gram matrix of the constraint rows in the basis (tx, ty, rotation * size).
         let mut g = [[0.0; 3]; 3];
@@ -100,7 +101,7 @@ pub fn check_supports(model: &Model, fixed: &[FixedDof]) -> Result<(), StaticErr
         let (mut has_x, mut has_y) = (false, false);
         for &i in nodes {
             let p = model.nodes[i];
-            let (x, y) = if single { (0.0, 0.0) } else { ((p[0] - centre[0]) / size, (p[1] - centre[1]) / size) };
+            let (x, y) = if single { (0.0, 0.0) } else { ((p.x - centre.x) / size, (p.y - centre.y) / size) };
             for comp in 0..2 {
                 if !by_node[i][comp] {
                     continue;

@@ -10,6 +10,7 @@
 
 use crate::error::StaticError;
 use dvib::{BondPotential, History, Model};
+use math::Vector;
 
 /// No equation: a fixed component.
 pub(crate) const FIXED: u32 = u32::MAX;
@@ -137,7 +138,7 @@ impl System {
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct BondEval {
     /// Current vector from node i to node j (m).
-    pub dx: [f64; 2],
+    pub dx: Vector,
     /// Current length (m).
     pub l: f64,
     /// Strain D = l / l0 - 1.
@@ -162,8 +163,8 @@ pub(crate) fn reference_lengths(model: &Model) -> Vec<f64> {
         .bonds
         .iter()
         .map(|b| {
-            let (p, q) = (model.nodes[b.nodes[0]], model.nodes[b.nodes[1]]);
-            (q[0] - p[0]).hypot(q[1] - p[1])
+            let d = model.nodes[b.nodes[1]] - model.nodes[b.nodes[0]];
+            d.x.hypot(d.y)
         })
         .collect()
 }
@@ -178,12 +179,13 @@ impl<L: BondPotential> Bonds<'_, L> {
         let bond = &self.model.bonds[b];
         let [i, j] = bond.nodes;
         let (pi, pj) = (self.model.nodes[i], self.model.nodes[j]);
-        let big = [pj[0] - pi[0], pj[1] - pi[1]];
-        let du = [u[2 * j] - u[2 * i], u[2 * j + 1] - u[2 * i + 1]];
-        let dx = [big[0] + du[0], big[1] + du[1]];
-        let l = dx[0].hypot(dx[1]);
+        let big = pj - pi;
+        let du = Vector::new(u[2 * j] - u[2 * i], u[2 * j + 1] - u[2 * i + 1]);
+        let dx = big + du;
+        let l = dx.x.hypot(dx.y);
         let lref = self.ref_len[b];
-        let stretch = (2.0 * (big[0] * du[0] + big[1] * du[1]) + du[0] * du[0] + du[1] * du[1]) / (l + lref);
+        // `du.x * du.x + du.y * du.y` written out: added one at a time, as in `l^2 - L^2`.
+        let stretch = (2.0 * big.dot(&du) + du.x * du.x + du.y * du.y) / (l + lref);
         let d = (lref - bond.l0) / bond.l0 + stretch / bond.l0;
         let f = self.laws[self.law[b] as usize].force(bond.stiffness, bond.l0, d, state);
         BondEval { dx, l, d, f }
@@ -199,7 +201,7 @@ impl<L: BondPotential> Bonds<'_, L> {
                 return Err(b);
             }
             let [i, j] = self.model.bonds[b].nodes;
-            let (fx, fy) = (e.f * e.dx[0] / e.l, e.f * e.dx[1] / e.l);
+            let (fx, fy) = (e.f * e.dx.x / e.l, e.f * e.dx.y / e.l);
             out[2 * i] -= fx;
             out[2 * i + 1] -= fy;
             out[2 * j] += fx;
@@ -226,8 +228,8 @@ impl<L: BondPotential> Bonds<'_, L> {
                 return Err(b);
             }
             let [i, j] = bond.nodes;
-            let n = [e.dx[0] / e.l, e.dx[1] / e.l];
-            let (fx, fy) = (e.f * n[0], e.f * n[1]);
+            let n = e.dx / e.l;
+            let (fx, fy) = (e.f * n.x, e.f * n.y);
             forces[2 * i] -= fx;
             forces[2 * i + 1] -= fy;
             forces[2 * j] += fx;

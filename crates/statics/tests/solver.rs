@@ -4,6 +4,7 @@
 
 use dvib::calibrate::{CellSpec, MaterialConstants, Rule, calibrate};
 use dvib::{BondKind, BondLaw, BondState, Model};
+use math::{Point, Vector};
 use statics::{FixedDof, StaticError, StaticOptions, StaticSolver};
 
 /// An n x n-node plate of side `size` (m), jittered, triangulated; blocks split it in two
@@ -20,7 +21,7 @@ fn plate(n: usize, size: f64, blocks: bool) -> Model {
         for i in 0..n {
             let jx = if i > 0 && i < n - 1 { 0.3 * h * (next() - 0.5) } else { 0.0 };
             let jy = if j > 0 && j < n - 1 { 0.3 * h * (next() - 0.5) } else { 0.0 };
-            pts.push([i as f64 * h + jx, j as f64 * h + jy]);
+            pts.push(Point::new(i as f64 * h + jx, j as f64 * h + jy));
         }
     }
     let mut cells = Vec::new();
@@ -38,7 +39,7 @@ fn plate(n: usize, size: f64, blocks: bool) -> Model {
     calibrate(&pts, (1..=np).collect(), block, &cells, &[mat], 3.0, 1.0, Rule::Bond).unwrap().0
 }
 
-fn nodes_where(m: &Model, f: impl Fn([f64; 2]) -> bool) -> Vec<usize> {
+fn nodes_where(m: &Model, f: impl Fn(Point) -> bool) -> Vec<usize> {
     (0..m.nodes.len()).filter(|&i| f(m.nodes[i])).collect()
 }
 
@@ -67,14 +68,14 @@ fn the_tangent_is_the_derivative_of_the_internal_forces() {
     assert!(m.bonds.iter().any(|b| b.kind == BondKind::Inter));
     let n = m.nodes.len();
     let fixed = rollers(&m);
-    let mut s = StaticSolver::new(m, laws(), &fixed, vec![[0.0; 2]; n]).unwrap();
+    let mut s = StaticSolver::new(m, laws(), &fixed, vec![Vector::zeros(); n]).unwrap();
     let mut seed = 7u64;
     let mut next = || {
         seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
     };
     // Displacements of 2e-6 m on bonds of 2e-3 m: strains up to about 1e-3 (D/dc up to 1).
-    let u: Vec<[f64; 2]> = (0..n).map(|_| [2e-6 * next(), 2e-6 * next()]).collect();
+    let u: Vec<Vector> = (0..n).map(|_| Vector::new(2e-6 * next(), 2e-6 * next())).collect();
     s.set_displacements(&u).unwrap();
     let k = s.tangent().unwrap();
     let scale = k.values.iter().fold(0.0f64, |a, v| a.max(v.abs()));
@@ -118,7 +119,7 @@ fn a_single_bond_reaches_its_closed_form() {
     let k = 1e8;
     let model = Model {
         node_tags: vec![1, 2],
-        nodes: vec![[0.0, 0.0], [0.5, 0.0]],
+        nodes: vec![Point::new(0.0, 0.0), Point::new(0.5, 0.0)],
         mass: vec![1.0, 1.0],
         body: vec![0, 0],
         block: vec![-1, -1],
@@ -128,12 +129,12 @@ fn a_single_bond_reaches_its_closed_form() {
     let fixed =
         [FixedDof { node: 0, component: 0 }, FixedDof { node: 0, component: 1 }, FixedDof { node: 1, component: 1 }];
     let f = 2e4;
-    let mut s = StaticSolver::new(model, laws(), &fixed, vec![[0.0; 2], [f, 0.0]]).unwrap();
+    let mut s = StaticSolver::new(model, laws(), &fixed, vec![Vector::zeros(), Vector::new(f, 0.0)]).unwrap();
     let opts = StaticOptions { load_steps: 1, tolerance: 1e-13, max_iterations: 10, line_search: Default::default() };
     let rec = s.run(&opts, |_| {}).unwrap();
     let u = s.displacements()[1][0];
     assert!((u - f / k).abs() <= 1e-12 * f / k, "u = {u:e}, expected {:e}", f / k);
-    assert_eq!(s.reactions()[0], [-f, 0.0]);
+    assert_eq!(s.reactions()[0], Vector::new(-f, 0.0));
     assert!(rec[0].newton_iterations <= 2);
 }
 
@@ -141,7 +142,7 @@ fn a_single_bond_reaches_its_closed_form() {
 fn supports_that_leave_a_rigid_motion_are_refused() {
     let m = plate(4, 1.0, false);
     let n = m.nodes.len();
-    let case = |fixed: Vec<FixedDof>| StaticSolver::new(m.clone(), laws(), &fixed, vec![[0.0; 2]; n]).err();
+    let case = |fixed: Vec<FixedDof>| StaticSolver::new(m.clone(), laws(), &fixed, vec![Vector::zeros(); n]).err();
     match case(vec![]) {
         Some(StaticError::Mechanism { free, fixed: 0, nodes, .. }) => {
             assert_eq!(nodes, n);
@@ -186,7 +187,7 @@ fn breakage_is_irreversible_and_broken_bonds_still_push() {
     let bond = |material| dvib::Bond { nodes: [0, 1], kind: BondKind::Intra, l0, stiffness: k, cell: 1, material };
     let model = Model {
         node_tags: vec![1, 2],
-        nodes: vec![[0.0, 0.0], [l0, 0.0]],
+        nodes: vec![Point::new(0.0, 0.0), Point::new(l0, 0.0)],
         mass: vec![1.0, 1.0],
         body: vec![0, 0],
         block: vec![-1, -1],
@@ -202,7 +203,7 @@ fn breakage_is_irreversible_and_broken_bonds_still_push() {
     let fixed =
         [FixedDof { node: 0, component: 0 }, FixedDof { node: 0, component: 1 }, FixedDof { node: 1, component: 1 }];
     let f = 3.0 * k * l0 * 1e-3;
-    let mut s = StaticSolver::new(model, laws, &fixed, vec![[0.0; 2], [f, 0.0]]).unwrap();
+    let mut s = StaticSolver::new(model, laws, &fixed, vec![Vector::zeros(), Vector::new(f, 0.0)]).unwrap();
     let opts = StaticOptions { load_steps: 1, tolerance: 1e-12, max_iterations: 10, line_search: Default::default() };
     let strain = |s: &StaticSolver<BondLaw>| s.displacements()[1][0] / l0;
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs();

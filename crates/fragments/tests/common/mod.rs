@@ -5,6 +5,7 @@
 #![allow(dead_code)]
 
 use dvib::{BondKind, Model};
+use math::Vector;
 use msh::{DataBlock, DataSection, Mesh};
 use std::path::PathBuf;
 
@@ -79,8 +80,8 @@ pub fn mass_of(model: &Model, nodes: &[usize]) -> f64 {
 #[derive(Clone)]
 pub struct FrameSpec {
     pub time: f64,
-    pub displacement: Vec<[f64; 2]>,
-    pub velocity: Vec<[f64; 2]>,
+    pub displacement: Vec<Vector>,
+    pub velocity: Vec<Vector>,
     pub state: Vec<u8>,
 }
 
@@ -90,17 +91,17 @@ impl FrameSpec {
         let n = model.nodes.len();
         FrameSpec {
             time,
-            displacement: vec![[0.0; 2]; n],
-            velocity: vec![[0.0; 2]; n],
+            displacement: vec![Vector::zeros(); n],
+            velocity: vec![Vector::zeros(); n],
             state: vec![0; model.bonds.len()],
         }
     }
 
     /// Move some nodes rigidly with velocity `v` since time 0: `u = v t`.
-    pub fn drift(&mut self, nodes: &[usize], v: [f64; 2]) {
+    pub fn drift(&mut self, nodes: &[usize], v: Vector) {
         for &i in nodes {
             self.velocity[i] = v;
-            self.displacement[i] = [v[0] * self.time, v[1] * self.time];
+            self.displacement[i] = v * self.time;
         }
     }
 }
@@ -119,8 +120,8 @@ pub fn dynamic_msh(model_mesh: &Mesh, model: &Model, frames: &[FrameSpec]) -> Ve
         let mut u = DataBlock::new("displacement", f.time, index, 3);
         let mut v = DataBlock::new("velocity", f.time, index, 3);
         for (i, tag) in model.node_tags.iter().enumerate() {
-            u.push(*tag, &[f.displacement[i][0], f.displacement[i][1], 0.0]);
-            v.push(*tag, &[f.velocity[i][0], f.velocity[i][1], 0.0]);
+            u.push(*tag, &[f.displacement[i].x, f.displacement[i].y, 0.0]);
+            v.push(*tag, &[f.velocity[i].x, f.velocity[i].y, 0.0]);
         }
         let mut state = DataBlock::new("state", f.time, index, 1);
         let mut force = DataBlock::new("force", f.time, index, 1);
