@@ -8,16 +8,17 @@
 use std::time::Instant;
 
 use contact::{Contact, ContactParams};
+use math::{Point, Vector};
 
 /// `n` x `n` unit squares, `gap` apart, each its own piece; returns (positions, cells,
 /// pieces).
-fn lattice(n: usize, gap: f64) -> (Vec<[f64; 2]>, Vec<[usize; 3]>, Vec<u32>) {
+fn lattice(n: usize, gap: f64) -> (Vec<Point>, Vec<[usize; 3]>, Vec<u32>) {
     let (mut x, mut cells, mut piece) = (Vec::new(), Vec::new(), Vec::new());
     for j in 0..n {
         for i in 0..n {
             let (ox, oy) = (i as f64 * (1.0 + gap), j as f64 * (1.0 + gap));
             let b = x.len();
-            x.extend([[ox, oy], [ox + 1.0, oy], [ox + 1.0, oy + 1.0], [ox, oy + 1.0]]);
+            x.extend(math::points(&[[ox, oy], [ox + 1.0, oy], [ox + 1.0, oy + 1.0], [ox, oy + 1.0]]));
             cells.push([b, b + 1, b + 2]);
             cells.push([b, b + 2, b + 3]);
             piece.extend([(j * n + i) as u32; 4]);
@@ -49,8 +50,8 @@ fn main() {
         let n = ((nodes / 4) as f64).sqrt().round() as usize;
         let (x, cells, piece) = lattice(n, 0.2 * 0.25);
         let m = vec![1.0; x.len()];
-        let v: Vec<[f64; 2]> = (0..x.len()).map(|i| [(i % 7) as f64 * 0.1, (i % 5) as f64 * -0.1]).collect();
-        let mut f = vec![[0.0; 2]; x.len()];
+        let v: Vec<Vector> = (0..x.len()).map(|i| Vector::new((i % 7) as f64 * 0.1, (i % 5) as f64 * -0.1)).collect();
+        let mut f = vec![Vector::zeros(); x.len()];
         let ns = x.len() as f64;
         let mut c = Contact::new(&x, &cells, &m, ContactParams::new(0.25, 1.0e6, 0.0)).unwrap();
         let (t_surf, _) = best_of(3, || {

@@ -7,7 +7,7 @@
 use crate::grid::Grid;
 use crate::narrow::point_segment_distance_squared;
 use crate::topology::Surface;
-use crate::vec2::{dot, sub};
+use math::Point;
 
 /// Fills a CSR (`start`, `out`) from `(row, value)` pairs by a stable counting sort: rows
 /// ascending, values in their order of generation within a row.
@@ -40,7 +40,7 @@ pub(crate) struct Candidates {
     cv_start: Vec<u32>,
     cv: Vec<u32>,
     /// Surface-node positions at the last build (m).
-    x_build: Vec<[f64; 2]>,
+    x_build: Vec<Point>,
     stale: bool,
     /// Scratch of the build: (row, value) pairs before the CSR.
     pairs: Vec<(u32, u32)>,
@@ -107,20 +107,20 @@ impl Candidates {
     /// surface node moved more than half the `skin` (m) since the last build (the distance
     /// of a node to a segment changes by at most the node's displacement plus the largest
     /// displacement of an end, so no pair can come within d_c unseen before that).
-    pub fn needs_rebuild(&self, surf: &Surface, x: &[[f64; 2]], skin: f64) -> bool {
+    pub fn needs_rebuild(&self, surf: &Surface, x: &[Point], skin: f64) -> bool {
         let half = 0.5 * skin;
         let lim = half * half;
         self.stale
             || surf.nodes.iter().zip(&self.x_build).any(|(&i, b)| {
-                let d = sub(x[i as usize], *b);
-                dot(d, d) > lim
+                let d = x[i as usize] - b;
+                d.dot(&d) > lim
             })
     }
 
     /// Broad phase: every (surface node, surface edge of another piece) pair within `r`
     /// (d_c + skin), and every pair of loose surface nodes of different pieces within `r`
     /// (once, under the lower node).
-    pub fn build(&mut self, surf: &Surface, x: &[[f64; 2]], r: f64) {
+    pub fn build(&mut self, surf: &Surface, x: &[Point], r: f64) {
         let r2 = r * r;
         // Query boxes are inflated a little beyond r so that rounding in the box bounds
         // cannot drop a pair that the exact distance test accepts.
@@ -134,9 +134,9 @@ impl Candidates {
         pairs.clear();
         for (e, se) in surf.edges.iter().enumerate() {
             let (pa, pb) = (x[se.a as usize], x[se.b as usize]);
-            let lo = [pa[0].min(pb[0]) - infl, pa[1].min(pb[1]) - infl];
-            let hi = [pa[0].max(pb[0]) + infl, pa[1].max(pb[1]) + infl];
-            let mut visit = |k: usize, xk: [f64; 2]| {
+            let lo = Point::new(pa.x.min(pb.x) - infl, pa.y.min(pb.y) - infl);
+            let hi = Point::new(pa.x.max(pb.x) + infl, pa.y.max(pb.y) + infl);
+            let mut visit = |k: usize, xk: Point| {
                 if surf.piece[k] != se.piece && point_segment_distance_squared(xk, pa, pb) < r2 {
                     pairs.push((k as u32, e as u32));
                 }
@@ -159,11 +159,11 @@ impl Candidates {
         let loose = |k: usize| surf.vertex_edges(k).is_empty();
         for v in (0..ns).filter(|&v| loose(v)) {
             let pv = pos(v);
-            let lo = [pv[0] - infl, pv[1] - infl];
-            let hi = [pv[0] + infl, pv[1] + infl];
+            let lo = Point::new(pv.x - infl, pv.y - infl);
+            let hi = Point::new(pv.x + infl, pv.y + infl);
             grid.query(lo, hi, |k, xk| {
-                let d = sub(xk, pv);
-                if k < v && loose(k) && surf.piece[k] != surf.piece[v] && dot(d, d) < r2 {
+                let d = xk - pv;
+                if k < v && loose(k) && surf.piece[k] != surf.piece[v] && d.dot(&d) < r2 {
                     pairs.push((k as u32, v as u32));
                 }
             });

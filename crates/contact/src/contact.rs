@@ -3,6 +3,7 @@
 //! split clamp and the cut of the guard (`guard`), a normal pass (`penalty`) per nearest
 //! feature (`narrow`), and friction (`friction`); and what an evaluation reports.
 
+use math::{Point, Vector};
 use serde::{Deserialize, Serialize};
 
 use crate::candidates::Candidates;
@@ -97,7 +98,7 @@ impl Contact {
     /// the whole model is one piece and contact costs nothing. An empty model is valid (it
     /// never has contact).
     pub fn new<C: AsRef<[usize]>>(
-        reference: &[[f64; 2]],
+        reference: &[Point],
         cells: &[C],
         mass: &[f64],
         params: ContactParams,
@@ -118,8 +119,8 @@ impl Contact {
                 expected: "must be finite and > 0 (kg)",
             });
         }
-        if let Some(i) = reference.iter().position(|p| !(p[0].is_finite() && p[1].is_finite())) {
-            let v = if reference[i][0].is_finite() { reference[i][1] } else { reference[i][0] };
+        if let Some(i) = reference.iter().position(|p| !(p.x.is_finite() && p.y.is_finite())) {
+            let v = if reference[i].x.is_finite() { reference[i].y } else { reference[i].x };
             return Err(ContactError::Value {
                 what: "reference position of node",
                 index: i,
@@ -236,9 +237,14 @@ impl Contact {
         Ok(())
     }
 
-    fn check_finite(&self, what: &'static str, x: &[[f64; 2]]) -> Result<(), ContactError> {
+    /// Positions ([`Point`]) or velocities ([`Vector`]) of the surface nodes.
+    fn check_finite<P: std::ops::Index<usize, Output = f64>>(
+        &self,
+        what: &'static str,
+        x: &[P],
+    ) -> Result<(), ContactError> {
         for &i in &self.surf.nodes {
-            let p = x[i as usize];
+            let p = &x[i as usize];
             if !(p[0].is_finite() && p[1].is_finite()) {
                 return Err(ContactError::NonFinite { what, node: i as usize, x: p[0], y: p[1] });
             }
@@ -248,7 +254,7 @@ impl Contact {
 
     /// Rebuilds the candidate list now at positions `x` (m), whatever the skin says. Errors
     /// on a wrong length or a non-finite surface-node position.
-    pub fn rebuild(&mut self, x: &[[f64; 2]]) -> Result<(), ContactError> {
+    pub fn rebuild(&mut self, x: &[Point]) -> Result<(), ContactError> {
         self.check_len("positions", x.len())?;
         if !self.multi {
             return Ok(());
@@ -260,7 +266,7 @@ impl Contact {
 
     /// Rebuilds the candidate list if it is stale (new partition) or a surface node moved
     /// more than half the skin since the last build; returns whether it did.
-    pub fn update(&mut self, x: &[[f64; 2]]) -> Result<bool, ContactError> {
+    pub fn update(&mut self, x: &[Point]) -> Result<bool, ContactError> {
         self.check_len("positions", x.len())?;
         if !self.multi {
             return Ok(false);
@@ -269,7 +275,7 @@ impl Contact {
         Ok(self.update_unchecked(x))
     }
 
-    fn update_unchecked(&mut self, x: &[[f64; 2]]) -> bool {
+    fn update_unchecked(&mut self, x: &[Point]) -> bool {
         let moved = self.cand.needs_rebuild(&self.surf, x, self.params.skin);
         if moved {
             self.build_list(x);
@@ -278,7 +284,7 @@ impl Contact {
     }
 
     /// Broad phase: rebuilds the candidate list at `x`.
-    fn build_list(&mut self, x: &[[f64; 2]]) {
+    fn build_list(&mut self, x: &[Point]) {
         self.cand.build(&self.surf, x, self.search_radius());
         self.stats.grid_builds += 1;
     }
@@ -323,7 +329,7 @@ impl Contact {
         let (xc, _) = x.as_chunks::<2>();
         let (vc, _) = v.as_chunks::<2>();
         let (fc, _) = forces_out.as_chunks_mut::<2>();
-        self.forces(xc, vc, dt, fc)
+        self.forces(math::points_of_arrays(xc), math::vectors_of_arrays(vc), dt, math::vectors_of_arrays_mut(fc))
     }
 
     /// One contact evaluation at positions `x` (m) and velocities `v` (m/s), for a step of
@@ -339,10 +345,10 @@ impl Contact {
     /// the same bits as a fresh one.
     pub fn forces(
         &mut self,
-        x: &[[f64; 2]],
-        v: &[[f64; 2]],
+        x: &[Point],
+        v: &[Vector],
         dt: f64,
-        forces_out: &mut [[f64; 2]],
+        forces_out: &mut [Vector],
     ) -> Result<ContactStep, ContactError> {
         self.check_len("positions", x.len())?;
         self.check_len("velocities", v.len())?;

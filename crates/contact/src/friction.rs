@@ -2,7 +2,7 @@
 //! made active (see the crate documentation, "Friction: viscous regularisation capped at
 //! Coulomb"). No history per contact: each evaluation lists its active contacts afresh.
 
-use crate::vec2::{add_to, dot};
+use math::Vector;
 
 /// One active contact, kept for the friction pass.
 #[derive(Clone, Copy, Debug)]
@@ -13,7 +13,7 @@ pub(crate) struct Active {
     pub w: [f64; 3],
     pub len: usize,
     /// The normal of the pass, and its normal force (N).
-    pub n: [f64; 2],
+    pub n: Vector,
     pub f_n: f64,
 }
 
@@ -46,7 +46,7 @@ impl Friction {
 
     /// Regularised Coulomb friction over the active contacts, with coefficient `mu` and
     /// regularisation `eta`, added to `f`; returns the work dissipated.
-    pub fn apply(&mut self, mass: &[f64], mu: f64, eta: f64, v: &[[f64; 2]], dt: f64, f: &mut [[f64; 2]]) -> f64 {
+    pub fn apply(&mut self, mass: &[f64], mu: f64, eta: f64, v: &[Vector], dt: f64, f: &mut [Vector]) -> f64 {
         for a in &self.active {
             for &i in &a.nodes[..a.len] {
                 self.touch[i as usize] += 1;
@@ -55,26 +55,26 @@ impl Friction {
         let mut work = 0.0;
         for a in &self.active {
             let nodes = &a.nodes[..a.len];
-            let mut vr = [0.0, 0.0];
+            let mut vr = Vector::zeros();
             let mut inv_m = 0.0;
             let mut count = 0;
             for (j, &i) in nodes.iter().enumerate() {
-                add_to(&mut vr, a.w[j], v[i as usize]);
+                vr += a.w[j] * v[i as usize];
                 inv_m += a.w[j] * a.w[j] / mass[i as usize];
                 count = count.max(self.touch[i as usize]);
             }
-            let vn = dot(vr, a.n);
-            let vt = [vr[0] - vn * a.n[0], vr[1] - vn * a.n[1]];
-            let s = dot(vt, vt).sqrt();
+            let vn = vr.dot(&a.n);
+            let vt = vr - vn * a.n;
+            let s = vt.dot(&vt).sqrt();
             if !(s > 0.0) {
                 continue;
             }
             // Viscous in the stick range, c = eta m_eff / (count dt), capped at mu f_n.
             let c = eta / (inv_m * dt * count as f64);
             let ft = (mu * a.f_n).min(c * s);
-            let dir = [-vt[0] / s, -vt[1] / s];
+            let dir = -vt / s;
             for (j, &i) in nodes.iter().enumerate() {
-                add_to(&mut f[i as usize], ft * a.w[j], dir);
+                f[i as usize] += ft * a.w[j] * dir;
             }
             work += ft * s * dt;
         }

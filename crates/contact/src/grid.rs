@@ -4,6 +4,8 @@
 //! and, in each, only the points whose cell is that cell (a bucket shared by two cells is
 //! filtered, so no point is reported twice for one query).
 
+use math::Point;
+
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Grid {
     inv_h: f64,
@@ -15,7 +17,7 @@ pub(crate) struct Grid {
     /// Cell and position of every item, in the order of `items` (so that a bucket is read
     /// from contiguous memory).
     item_cell: Vec<[i64; 2]>,
-    item_pos: Vec<[f64; 2]>,
+    item_pos: Vec<Point>,
     /// Cell of every point (scratch of the build).
     cell: Vec<[i64; 2]>,
 }
@@ -31,19 +33,19 @@ fn hash(c: [i64; 2]) -> u64 {
 impl Grid {
     /// The cell of a coordinate pair (saturating for huge or infinite values).
     #[inline]
-    pub fn cell_of(&self, p: [f64; 2]) -> [i64; 2] {
-        [(p[0] * self.inv_h).floor() as i64, (p[1] * self.inv_h).floor() as i64]
+    pub fn cell_of(&self, p: Point) -> [i64; 2] {
+        [(p.x * self.inv_h).floor() as i64, (p.y * self.inv_h).floor() as i64]
     }
 
     /// Bins `points` in square cells of side `h` (m, > 0).
-    pub fn build(&mut self, h: f64, points: impl ExactSizeIterator<Item = [f64; 2]>) {
+    pub fn build(&mut self, h: f64, points: impl ExactSizeIterator<Item = Point>) {
         self.inv_h = 1.0 / h;
         let n = points.len();
         let buckets = (2 * n).next_power_of_two().max(16);
         self.mask = buckets as u64 - 1;
         self.cell.clear();
         self.item_pos.clear();
-        self.item_pos.resize(n, [0.0; 2]);
+        self.item_pos.resize(n, Point::origin());
         let mut pos = std::mem::take(&mut self.item_pos);
         for (k, p) in points.enumerate() {
             let c = self.cell_of(p);
@@ -62,7 +64,7 @@ impl Grid {
         self.items.resize(n, 0);
         self.item_cell.clear();
         self.item_cell.resize(n, [0; 2]);
-        let mut sorted = vec![[0.0; 2]; n];
+        let mut sorted = vec![Point::origin(); n];
         let mut fill = self.start.clone();
         for (k, &c) in self.cell.iter().enumerate() {
             let b = (hash(c) & self.mask) as usize;
@@ -76,14 +78,14 @@ impl Grid {
     }
 
     /// The number of cells of the box [lo, hi] (as f64, so that it cannot overflow).
-    pub fn cells_in_box(&self, lo: [f64; 2], hi: [f64; 2]) -> f64 {
+    pub fn cells_in_box(&self, lo: Point, hi: Point) -> f64 {
         let (a, b) = (self.cell_of(lo), self.cell_of(hi));
         ((b[0] as i128 - a[0] as i128 + 1) as f64) * ((b[1] as i128 - a[1] as i128 + 1) as f64)
     }
 
     /// Calls `f(k, position)` for every point `k` whose cell lies in the box [lo, hi], each
     /// once, in cell-major order (x outer, y inner), ascending within a cell.
-    pub fn query(&self, lo: [f64; 2], hi: [f64; 2], mut f: impl FnMut(usize, [f64; 2])) {
+    pub fn query(&self, lo: Point, hi: Point, mut f: impl FnMut(usize, Point)) {
         let (a, b) = (self.cell_of(lo), self.cell_of(hi));
         let mut ix = a[0];
         loop {

@@ -7,7 +7,7 @@
 use crate::candidates::Candidates;
 use crate::narrow::nearest;
 use crate::topology::Surface;
-use crate::vec2::{dot, sub};
+use math::{Point, Vector};
 
 /// The smallest jump of a node's penetration (as a fraction of d_c) that [`Watch`] cuts: the
 /// energy it lets through, 0.5 k_p (0.05 d_c)^2, is 1/400 of a contact at full depth.
@@ -79,7 +79,7 @@ impl Guard {
 
     /// At the first evaluation after a split, clamps the reach of the pairs it separated
     /// (`clamp_split_pairs`), with the current surfaces, candidate list and positions `x`.
-    pub fn after_split(&mut self, surf: &Surface, cand: &Candidates, x: &[[f64; 2]]) {
+    pub fn after_split(&mut self, surf: &Surface, cand: &Candidates, x: &[Point]) {
         if self.split {
             self.clamp_split_pairs(surf, cand, x);
             self.split = false;
@@ -91,7 +91,7 @@ impl Guard {
     /// nothing paid for (a crack face across a thin cell, a compressed region splitting). The
     /// node's reach is clamped to its gap (at least -d_c, for a node already past the edge),
     /// so that the pair starts at zero force; it grows back with the gap (`relax_reach`).
-    fn clamp_split_pairs(&mut self, surf: &Surface, cand: &Candidates, x: &[[f64; 2]]) {
+    fn clamp_split_pairs(&mut self, surf: &Surface, cand: &Candidates, x: &[Point]) {
         let dc = self.dc;
         let prev = &self.prev_piece;
         if prev.len() != self.reach.len() {
@@ -111,8 +111,8 @@ impl Guard {
             }
             for &vk in cand.node_pairs(k) {
                 let vn = surf.nodes[vk as usize];
-                let d = sub(xp, x[vn as usize]);
-                let g = dot(d, d).sqrt();
+                let d = xp - x[vn as usize];
+                let g = d.dot(&d).sqrt();
                 if was_one(p, vn) && g < self.reach[p as usize] {
                     lower_reach(&mut self.reach, &mut self.reduced, dc, p, g);
                 }
@@ -122,7 +122,7 @@ impl Guard {
 
     /// Starts the checks of one evaluation with the velocities `v` (m/s) that moved the
     /// nodes since the last one, over a step `dt` (s).
-    pub fn watch<'a>(&'a mut self, v: &'a [[f64; 2]], dt: f64) -> Watch<'a> {
+    pub fn watch<'a>(&'a mut self, v: &'a [Vector], dt: f64) -> Watch<'a> {
         Watch { on: self.evaluated, floor: JUMP_FLOOR * self.dc, v, dt, cut: 0, guard: self }
     }
 
@@ -171,7 +171,7 @@ pub(crate) struct Watch<'a> {
     /// Whether there was a last evaluation to compare with.
     on: bool,
     floor: f64,
-    v: &'a [[f64; 2]],
+    v: &'a [Vector],
     dt: f64,
     /// Passes cut so far in this evaluation.
     pub cut: usize,
@@ -204,10 +204,7 @@ impl Watch<'_> {
         let Guard { dc, reach, reduced, gmin, pen_last: last, pen_now: now, pen_now_nodes: now_nodes, .. } =
             &mut *self.guard;
         if self.on && pen > last[i] + self.floor {
-            let speed = |j: u32| {
-                let w = self.v[j as usize];
-                (w[0] * w[0] + w[1] * w[1]).sqrt()
-            };
+            let speed = |j: u32| self.v[j as usize].norm();
             let reach_of_motion = 2.0 * (speed(p) + feature.iter().map(|&j| speed(j)).fold(0.0, f64::max)) * self.dt;
             if pen > last[i] + self.floor + reach_of_motion {
                 lower_reach(reach, reduced, *dc, p, g);

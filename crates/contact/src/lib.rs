@@ -7,14 +7,15 @@
 //! ```
 //! use contact::{pieces, Contact, ContactParams};
 //! // Two unit squares (two triangles each), 0.05 m apart.
-//! let x = vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0],
-//!              [0.0, 1.05], [1.0, 1.05], [1.0, 2.05], [0.0, 2.05]];
+//! use math::Vector;
+//! let x = math::points(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0],
+//!                        [0.0, 1.05], [1.0, 1.05], [1.0, 2.05], [0.0, 2.05]]);
 //! let cells = vec![[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7]];
 //! let mut c = Contact::new(&x, &cells, &[1.0; 8], ContactParams::new(0.1, 1e6, 0.3)).unwrap();
 //! let bonds = [[0, 1], [1, 2], [2, 0], [2, 3], [3, 0], [4, 5], [5, 6], [6, 4], [6, 7], [7, 4]];
 //! c.set_pieces(&pieces(8, bonds).unwrap()).unwrap();
-//! let mut f = vec![[0.0; 2]; 8];
-//! let step = c.forces(&x, &[[0.0; 2]; 8], 1e-4, &mut f).unwrap();
+//! let mut f = vec![Vector::zeros(); 8];
+//! let step = c.forces(&x, &[Vector::zeros(); 8], 1e-4, &mut f).unwrap();
 //! assert!(step.active > 0 && f[4][1] > 0.0 && f[3][1] < 0.0);
 //! ```
 //!
@@ -194,7 +195,6 @@ mod params;
 mod penalty;
 mod pieces;
 mod topology;
-mod vec2;
 
 pub use contact::{Contact, ContactStats, ContactStep, SurfaceEdge};
 pub use error::ContactError;

@@ -3,27 +3,27 @@
 //! of another piece, with the normal and the nodes and weights that carry the reaction.
 
 use crate::topology::{SurfEdge, Surface};
-use crate::vec2::{cross, dot, sub};
+use math::{Point, Vector, cross};
 
 /// Squared distance (m^2) from point `p` to the segment [`a`, `b`] (to `a` when the segment
 /// has zero length).
 #[inline]
-pub fn point_segment_distance_squared(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
-    let u = [b[0] - a[0], b[1] - a[1]];
-    let d = [p[0] - a[0], p[1] - a[1]];
-    let l2 = u[0] * u[0] + u[1] * u[1];
-    let t = if l2 > 0.0 { ((d[0] * u[0] + d[1] * u[1]) / l2).clamp(0.0, 1.0) } else { 0.0 };
-    let c = [d[0] - t * u[0], d[1] - t * u[1]];
-    c[0] * c[0] + c[1] * c[1]
+pub fn point_segment_distance_squared(p: Point, a: Point, b: Point) -> f64 {
+    let u = b - a;
+    let d = p - a;
+    let l2 = u.norm_squared();
+    let t = if l2 > 0.0 { (d.dot(&u) / l2).clamp(0.0, 1.0) } else { 0.0 };
+    let c = d - t * u;
+    c.norm_squared()
 }
 
 /// Whether direction `d` from surface node `k` (at `xk`) points into its piece's material:
 /// into one of the full cells' corners at it (closed).
 #[inline]
-fn into_material(surf: &Surface, x: &[[f64; 2]], k: usize, xk: [f64; 2], d: [f64; 2]) -> bool {
+fn into_material(surf: &Surface, x: &[Point], k: usize, xk: Point, d: Vector) -> bool {
     surf.vertex_corners(k)
         .iter()
-        .any(|&[prev, next]| cross(sub(x[next as usize], xk), d) >= 0.0 && cross(d, sub(x[prev as usize], xk)) >= 0.0)
+        .any(|&[prev, next]| cross(x[next as usize] - xk, d) >= 0.0 && cross(d, x[prev as usize] - xk) >= 0.0)
 }
 
 /// The nearest point of one piece's surface (or the other node of a loose pair) to a node,
@@ -33,7 +33,7 @@ pub(crate) struct Nearest {
     /// Signed distance (m): positive outside the piece's material, negative inside it.
     pub s: f64,
     /// Unit direction in which `s` grows at the node (the outward normal).
-    pub n: [f64; 2],
+    pub n: Vector,
     /// The node, then the nearest feature's nodes (an edge's two ends, or one vertex or
     /// loose node), with the weights that carry the reaction: 1, -(1 - t), -t or 1, -1.
     pub nodes: [u32; 3],
@@ -45,27 +45,27 @@ pub(crate) struct Nearest {
 #[derive(Clone, Copy, Debug)]
 enum Foot {
     /// Inside the edge (0 < t < 1), at height `h` along the right-hand unit normal `nr`.
-    Inside { t: f64, h: f64, nr: [f64; 2] },
+    Inside { t: f64, h: f64, nr: Vector },
     /// At an end, the surface node `v`, with `d = xp - x[v]`.
-    End { v: u32, d: [f64; 2] },
+    End { v: u32, d: Vector },
 }
 
 /// The foot of the node at `xp` on the surface edge `se` and its distance (m); `None` for a
 /// zero-length edge. The distance to an end is computed from the end alone, so that the
 /// edges meeting at a vertex give it the same bits.
 #[inline]
-fn foot(x: &[[f64; 2]], se: SurfEdge, xp: [f64; 2]) -> Option<(Foot, f64)> {
+fn foot(x: &[Point], se: SurfEdge, xp: Point) -> Option<(Foot, f64)> {
     let (xa, xb) = (x[se.a as usize], x[se.b as usize]);
-    let u = sub(xb, xa);
-    let l2 = dot(u, u);
+    let u = xb - xa;
+    let l2 = u.dot(&u);
     if !(l2 > 0.0) {
         return None;
     }
-    let d = sub(xp, xa);
-    let t = dot(d, u) / l2;
+    let d = xp - xa;
+    let t = d.dot(&u) / l2;
     let end = |v: u32| {
-        let d = sub(xp, x[v as usize]);
-        Some((Foot::End { v, d }, dot(d, d).sqrt()))
+        let d = xp - x[v as usize];
+        Some((Foot::End { v, d }, d.dot(&d).sqrt()))
     };
     if !(t > 0.0) {
         end(se.a)
@@ -73,8 +73,9 @@ fn foot(x: &[[f64; 2]], se: SurfEdge, xp: [f64; 2]) -> Option<(Foot, f64)> {
         end(se.b)
     } else {
         let l = l2.sqrt();
-        let nr = [u[1] / l, -u[0] / l];
-        let h = dot(d, nr);
+        // The right-hand normal: minus the left normal `math::perp(u)`, over the length.
+        let nr = Vector::new(u.y / l, -u.x / l);
+        let h = d.dot(&nr);
         Some((Foot::Inside { t, h, nr }, h.abs()))
     }
 }
@@ -90,10 +91,10 @@ fn foot(x: &[[f64; 2]], se: SurfEdge, xp: [f64; 2]) -> Option<(Foot, f64)> {
 /// exactly on a two-sided edge or on a vertex: no normal), counting those in `skipped`.
 pub(crate) fn nearest(
     surf: &Surface,
-    x: &[[f64; 2]],
+    x: &[Point],
     edges: &[u32],
     p: u32,
-    xp: [f64; 2],
+    xp: Point,
     skipped: &mut usize,
 ) -> Option<Nearest> {
     let mut best: Option<(Foot, f64, SurfEdge)> = None;
@@ -120,14 +121,13 @@ pub(crate) fn nearest(
         Foot::Inside { t, h, nr } => {
             // A one-sided edge's right-hand normal is outward; a two-sided edge pushes the
             // node away on whichever side it is.
-            let (s, n) = if se.one_sided || h > 0.0 { (h, nr) } else { (-h, [-nr[0], -nr[1]]) };
+            let (s, n) = if se.one_sided || h > 0.0 { (h, nr) } else { (-h, -nr) };
             Nearest { s, n, nodes: [p, se.a, se.b], w: [1.0, -(1.0 - t), -t], len: 3 }
         }
         Foot::End { v, d } => {
             let k = surf.local[v as usize] as usize;
-            let out = [d[0] / dist, d[1] / dist];
-            let (s, n) =
-                if into_material(surf, x, k, x[v as usize], d) { (-dist, [-out[0], -out[1]]) } else { (dist, out) };
+            let out = d / dist;
+            let (s, n) = if into_material(surf, x, k, x[v as usize], d) { (-dist, -out) } else { (dist, out) };
             Nearest { s, n, nodes: [p, v, v], w: [1.0, -1.0, 0.0], len: 2 }
         }
     })
@@ -137,16 +137,9 @@ pub(crate) fn nearest(
 /// when it is below `dc` (m): the vertex `q` as the feature, the normal from `q` to `p`.
 /// `None` beyond `dc`, and for two nodes at one point (no normal; counted in `skipped`).
 /// The range is tested on the squared distance, before the square root.
-pub(crate) fn loose_pair(
-    x: &[[f64; 2]],
-    p: u32,
-    xp: [f64; 2],
-    q: u32,
-    dc: f64,
-    skipped: &mut usize,
-) -> Option<Nearest> {
-    let d = sub(xp, x[q as usize]);
-    let g2 = dot(d, d);
+pub(crate) fn loose_pair(x: &[Point], p: u32, xp: Point, q: u32, dc: f64, skipped: &mut usize) -> Option<Nearest> {
+    let d = xp - x[q as usize];
+    let g2 = d.dot(&d);
     if !(g2 < dc * dc) {
         return None;
     }
@@ -155,5 +148,5 @@ pub(crate) fn loose_pair(
         *skipped += 1;
         return None;
     }
-    Some(Nearest { s: g, n: [d[0] / g, d[1] / g], nodes: [p, q, q], w: [1.0, -1.0, 0.0], len: 2 })
+    Some(Nearest { s: g, n: d / g, nodes: [p, q, q], w: [1.0, -1.0, 0.0], len: 2 })
 }

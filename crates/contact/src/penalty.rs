@@ -6,7 +6,7 @@ use crate::ContactStep;
 use crate::friction::{Active, Friction};
 use crate::guard::Watch;
 use crate::narrow::Nearest;
-use crate::vec2::add_to;
+use math::Vector;
 
 /// What the normal passes of one evaluation write to.
 pub(crate) struct Penalty<'a> {
@@ -18,7 +18,7 @@ pub(crate) struct Penalty<'a> {
     pub watch: Watch<'a>,
     pub friction: &'a mut Friction,
     /// The forces (N), added to.
-    pub f: &'a mut [[f64; 2]],
+    pub f: &'a mut [Vector],
 }
 
 impl Penalty<'_> {
@@ -32,7 +32,7 @@ impl Penalty<'_> {
         };
         let f_n = self.kp * pen;
         for j in 0..c.len {
-            add_to(&mut self.f[c.nodes[j] as usize], f_n * c.w[j], c.n);
+            self.f[c.nodes[j] as usize] += f_n * c.w[j] * c.n;
         }
         step.energy += 0.5 * self.kp * pen * pen;
         step.active += 1;

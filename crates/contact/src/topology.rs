@@ -2,6 +2,7 @@
 //! node. Built once, in reference configuration; [`Surface`] is rebuilt from it per partition.
 
 use crate::ContactError;
+use math::Point;
 
 /// A cell's corner at a node: the node's predecessor and successor in the cell's
 /// counter-clockwise order (global node indices).
@@ -43,7 +44,7 @@ pub(crate) struct Topology {
 }
 
 impl Topology {
-    pub fn new<C: AsRef<[usize]>>(reference: &[[f64; 2]], cells: &[C]) -> Result<Self, ContactError> {
+    pub fn new<C: AsRef<[usize]>>(reference: &[Point], cells: &[C]) -> Result<Self, ContactError> {
         let n = reference.len();
         let mut t = Topology { n_nodes: n, ..Default::default() };
         t.cell_start.push(0);
@@ -65,7 +66,7 @@ impl Topology {
             for k in 0..tmp.len() {
                 let p = reference[tmp[k] as usize];
                 let q = reference[tmp[(k + 1) % tmp.len()] as usize];
-                a2 += p[0] * q[1] - q[0] * p[1];
+                a2 += p.x * q.y - q.x * p.y;
             }
             if a2 < 0.0 {
                 tmp.reverse();

@@ -8,9 +8,9 @@ use contact::{Contact, ContactError, ContactParams, pieces};
 
 fn two_blocks(gap: f64) -> (Scene, ContactParams) {
     let mut s = Scene::default();
-    s.add_block([0.0, 0.0], 8, 4, H, 0.0, [0.0, 0.0]);
+    s.add_block(Point::new(0.0, 0.0), 8, 4, H, 0.0, Vector::new(0.0, 0.0));
     let dc = s.default_params(0.0).distance;
-    s.add_block([0.02, 0.04 + gap * dc], 4, 4, H, 0.0, [0.0, 0.0]);
+    s.add_block(Point::new(0.02, 0.04 + gap * dc), 4, 4, H, 0.0, Vector::new(0.0, 0.0));
     let p = s.default_params(0.3);
     (s, p)
 }
@@ -22,11 +22,11 @@ fn pieces_at_rest_farther_than_the_contact_distance_feel_nothing() {
     let (s, p) = two_blocks(1.001);
     let mut c = Contact::new(&s.x, &s.cells, &s.mass, p).unwrap();
     c.set_pieces(&s.pieces()).unwrap();
-    let mut f = vec![[0.0; 2]; s.x.len()];
+    let mut f = vec![Vector::zeros(); s.x.len()];
     let step = c.forces(&s.x, &s.v, 1e-6, &mut f).unwrap();
     assert!(step.candidates > 0, "the skin should make candidates of the facing nodes");
     assert_eq!((step.active, step.energy, step.friction_work, step.deepest_penetration), (0, 0.0, 0.0, 0.0));
-    assert!(f.iter().all(|v| *v == [0.0, 0.0]), "a force appeared between separated pieces");
+    assert!(f.iter().all(|v| *v == Vector::zeros()), "a force appeared between separated pieces");
     // And at 0.999 d_c they do touch (so the test above can fail).
     let (s, p) = two_blocks(0.999);
     let mut c = Contact::new(&s.x, &s.cells, &s.mass, p).unwrap();
@@ -38,17 +38,17 @@ fn pieces_at_rest_farther_than_the_contact_distance_feel_nothing() {
 #[test]
 fn one_piece_costs_nothing() {
     let mut s = Scene::default();
-    s.add_block([0.0, 0.0], 8, 8, H, 0.0, [0.0, 0.0]);
+    s.add_block(Point::new(0.0, 0.0), 8, 8, H, 0.0, Vector::new(0.0, 0.0));
     let p = s.default_params(0.3);
     let mut c = Contact::new(&s.x, &s.cells, &s.mass, p).unwrap();
-    let mut f = vec![[0.0; 2]; s.x.len()];
+    let mut f = vec![Vector::zeros(); s.x.len()];
     // Before set_pieces (one piece by default), and after naming one piece.
     for round in 0..2 {
         if round == 1 {
             c.set_pieces(&s.pieces()).unwrap();
         }
         // Squash the block: its own faces would be in contact if a piece saw itself.
-        let x: Vec<[f64; 2]> = s.x.iter().map(|p| [p[0], 0.01 * p[1]]).collect();
+        let x: Vec<Point> = s.x.iter().map(|p| Point::new(p.x, 0.01 * p.y)).collect();
         for _ in 0..10 {
             let step = c.forces(&x, &s.v, 1e-6, &mut f).unwrap();
             assert_eq!(step, Default::default());
@@ -60,7 +60,7 @@ fn one_piece_costs_nothing() {
         c.node_stiffness(&mut k).unwrap();
         assert!(k.iter().all(|&v| v == 0.0));
     }
-    assert!(f.iter().all(|v| *v == [0.0, 0.0]));
+    assert!(f.iter().all(|v| *v == Vector::zeros()));
     // Back to one piece after two: the lists are dropped and nothing runs.
     let two: Vec<u32> = (0..s.x.len()).map(|i| (i % 2) as u32).collect();
     c.set_pieces(&two).unwrap();
@@ -73,21 +73,21 @@ fn one_piece_costs_nothing() {
 
 /// Triangle a b c (piece 0, edge a-b one-sided, outward normal -y... depending on order) and
 /// a loose node p (piece 1) near edge a-b.
-type Pair = (Vec<[f64; 2]>, Vec<[f64; 2]>, Vec<f64>, Contact);
+type Pair = (Vec<Point>, Vec<Vector>, Vec<f64>, Contact);
 
 fn pair(rng: &mut Rng, friction: f64) -> Pair {
-    let a = [rng.range(-0.1, 0.1), rng.range(-0.1, 0.1)];
+    let a = Point::new(rng.range(-0.1, 0.1), rng.range(-0.1, 0.1));
     let ang: f64 = rng.range(0.0, std::f64::consts::TAU);
     let l = rng.range(0.5, 2.0);
-    let b = [a[0] + l * ang.cos(), a[1] + l * ang.sin()];
+    let b = Point::new(a.x + l * ang.cos(), a.y + l * ang.sin());
     // c on the left of a -> b; p on the right, within d_c = 0.1 of the edge interior.
-    let nrm = [ang.sin(), -ang.cos()];
-    let c = [0.5 * (a[0] + b[0]) - nrm[0], 0.5 * (a[1] + b[1]) - nrm[1]];
+    let nrm = Vector::new(ang.sin(), -ang.cos());
+    let c = Point::new(0.5 * (a.x + b.x) - nrm.x, 0.5 * (a.y + b.y) - nrm.y);
     let t = rng.range(0.05, 0.95);
     let g = rng.range(0.01, 0.099);
-    let p = [a[0] + t * (b[0] - a[0]) + g * nrm[0], a[1] + t * (b[1] - a[1]) + g * nrm[1]];
+    let p = a + t * (b - a) + g * nrm;
     let x = vec![a, b, c, p];
-    let v: Vec<[f64; 2]> = (0..4).map(|_| [rng.range(-3.0, 3.0), rng.range(-3.0, 3.0)]).collect();
+    let v: Vec<Vector> = (0..4).map(|_| Vector::new(rng.range(-3.0, 3.0), rng.range(-3.0, 3.0))).collect();
     let m: Vec<f64> = (0..4).map(|_| rng.range(0.5, 5.0)).collect();
     let mut contact = Contact::new(&x, &[[0usize, 1, 2]], &m, ContactParams::new(0.1, 1e5, friction)).unwrap();
     contact.set_pieces(&[0, 0, 0, 1]).unwrap();
@@ -100,7 +100,7 @@ fn node_edge_pair_conserves_momentum_to_round_off() {
     for case in 0..500 {
         let friction = if case % 2 == 0 { 0.0 } else { 0.6 };
         let (x, v, _, mut c) = pair(&mut rng, friction);
-        let mut f = vec![[0.0; 2]; 4];
+        let mut f = vec![Vector::zeros(); 4];
         let step = c.forces(&x, &v, 1e-3, &mut f).unwrap();
         assert!(step.active >= 1, "case {case}: no contact");
         let scale: f64 = f.iter().map(|v| v[0].abs() + v[1].abs()).sum();
@@ -125,13 +125,13 @@ fn node_edge_pair_conserves_momentum_to_round_off() {
 #[test]
 fn friction_opposes_sliding_and_is_capped_at_coulomb() {
     // p slides along the edge fast: |f_t| = mu f_n exactly, against the motion.
-    let x = vec![[0.0, 0.0], [1.0, 0.0], [0.5, 1.0], [0.4, -0.05]];
+    let x = math::points(&[[0.0, 0.0], [1.0, 0.0], [0.5, 1.0], [0.4, -0.05]]);
     // CCW triangle a b c: the material is above a -> b, the outward normal is -y, p below.
     let mut c = Contact::new(&x, &[[0usize, 1, 2]], &[1.0; 4], ContactParams::new(0.1, 1e5, 0.3)).unwrap();
     c.set_pieces(&[0, 0, 0, 1]).unwrap();
     // 20 m/s: c |v_t| = 0.5 / (1.52 dt) x 20 = 6.6e3 N > mu f_n = 1.5e3 N.
-    let v = vec![[0.0; 2], [0.0; 2], [0.0; 2], [20.0, 0.0]];
-    let mut f = vec![[0.0; 2]; 4];
+    let v = vec![Vector::zeros(), Vector::zeros(), Vector::zeros(), Vector::new(20.0, 0.0)];
+    let mut f = vec![Vector::zeros(); 4];
     let dt = 1e-3;
     let step = c.forces(&x, &v, dt, &mut f).unwrap();
     let f_n = 1e5 * (0.1 - 0.05);
@@ -143,8 +143,8 @@ fn friction_opposes_sliding_and_is_capped_at_coulomb() {
     assert!((step.deepest_penetration - 0.05).abs() < 1e-12);
     // Slowly: viscous, c |v_t| with c = eta m_eff / dt (one contact), m_eff = 1 / (1 +
     // 0.6^2 + 0.4^2).
-    let v = vec![[0.0; 2], [0.0; 2], [0.0; 2], [1e-3, 0.0]];
-    let mut f = vec![[0.0; 2]; 4];
+    let v = vec![Vector::zeros(), Vector::zeros(), Vector::zeros(), Vector::new(1e-3, 0.0)];
+    let mut f = vec![Vector::zeros(); 4];
     c.forces(&x, &v, dt, &mut f).unwrap();
     let c_t = 0.5 / ((1.0 + 0.36 + 0.16) * dt);
     assert!((f[3][0] + c_t * 1e-3).abs() < 1e-9 * c_t * 1e-3, "viscous {:?} vs {}", f[3], -c_t * 1e-3);
@@ -155,7 +155,7 @@ fn surfaces_follow_the_pieces() {
     // A 4 x 2 block cut into two halves by breaking the bonds of the middle column of
     // squares: the torn cells are in no piece, each half gets its own face there.
     let mut s = Scene::default();
-    s.add_block([0.0, 0.0], 4, 2, H, 0.0, [0.0, 0.0]);
+    s.add_block(Point::new(0.0, 0.0), 4, 2, H, 0.0, Vector::new(0.0, 0.0));
     let mut c = Contact::new(&s.x, &s.cells, &s.mass, s.default_params(0.0)).unwrap();
     let left = |i: usize| s.x[i][0] < 0.015;
     let intact = s.bonds.iter().map(|b| b.n).filter(|n| left(n[0]) == left(n[1]));
@@ -200,12 +200,12 @@ fn same_inputs_give_the_same_bits() {
         x[1] += rng.range(-1e-4, 1e-4);
     }
     for v in s.v.iter_mut() {
-        *v = [rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)];
+        *v = Vector::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0));
     }
     let run = || {
         let mut c = Contact::new(&s.x, &s.cells, &s.mass, p).unwrap();
         c.set_pieces(&s.pieces()).unwrap();
-        let mut f = vec![[0.0; 2]; s.x.len()];
+        let mut f = vec![Vector::zeros(); s.x.len()];
         let st = c.forces(&s.x, &s.v, 1e-6, &mut f).unwrap();
         (f, st)
     };
@@ -219,9 +219,9 @@ fn same_inputs_give_the_same_bits() {
     c.set_pieces(&s.pieces()).unwrap();
     let flat = |a: &[[f64; 2]]| a.iter().flat_map(|v| *v).collect::<Vec<f64>>();
     let mut f3 = vec![0.0; 2 * s.x.len()];
-    let s3 = c.forces_flat(&flat(&s.x), &flat(&s.v), 1e-6, &mut f3).unwrap();
+    let s3 = c.forces_flat(&flat(&math::point_arrays(&s.x)), &flat(&math::vector_arrays(&s.v)), 1e-6, &mut f3).unwrap();
     assert_eq!(s1, s3);
-    assert!(flat(&f1).iter().zip(&f3).all(|(a, b)| a.to_bits() == b.to_bits()));
+    assert!(flat(&math::vector_arrays(&f1)).iter().zip(&f3).all(|(a, b)| a.to_bits() == b.to_bits()));
 }
 
 #[test]
@@ -232,7 +232,7 @@ fn bad_inputs_are_errors_not_panics() {
     c.set_pieces(&[]).unwrap();
     assert_eq!(c.forces(&[], &[], 1e-3, &mut []).unwrap(), Default::default());
     // Shapes and values.
-    let x = vec![[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.5, -0.05]];
+    let x = math::points(&[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.5, -0.05]]);
     assert!(matches!(Contact::new(&x, &[[0usize, 1, 9]], &[1.0; 4], p), Err(ContactError::NodeIndex { node: 9, .. })));
     assert!(matches!(Contact::new(&x, &[vec![0usize, 1]], &[1.0; 4], p), Err(ContactError::CellSize { len: 2, .. })));
     assert!(matches!(
@@ -253,8 +253,8 @@ fn bad_inputs_are_errors_not_panics() {
     let mut c = Contact::new(&x, &[[0usize, 1, 2]], &[1.0; 4], p).unwrap();
     assert!(matches!(c.set_pieces(&[0, 1]), Err(ContactError::Length { .. })));
     c.set_pieces(&[0, 0, 0, 1]).unwrap();
-    let v = vec![[0.0; 2]; 4];
-    let mut f = vec![[0.0; 2]; 4];
+    let v = vec![Vector::zeros(); 4];
+    let mut f = vec![Vector::zeros(); 4];
     assert!(matches!(c.forces(&x[..3], &v, 1e-3, &mut f), Err(ContactError::Length { what: "positions", .. })));
     assert!(matches!(c.forces(&x, &v, 0.0, &mut f), Err(ContactError::Parameter { name: "dt", .. })));
     // NaN position of a surface node: an error naming it, nothing added.
@@ -262,29 +262,29 @@ fn bad_inputs_are_errors_not_panics() {
     let mut vn = v.clone();
     vn[3][0] = f64::INFINITY;
     assert!(matches!(c.forces(&x, &vn, 1e-3, &mut f), Err(ContactError::NonFinite { what: "velocity", node: 3, .. })));
-    assert!(f.iter().all(|v| *v == [0.0, 0.0]));
+    assert!(f.iter().all(|v| *v == Vector::zeros()));
     // Zero-length edge (a and b on top of each other): skipped and counted, no NaN.
     let mut xz = x.clone();
     xz[1] = xz[0];
-    xz[3] = [0.02, -0.05];
+    xz[3] = Point::new(0.02, -0.05);
     let step = c.forces(&xz, &v, 1e-3, &mut f).unwrap();
     assert!(step.skipped >= 1, "{step:?}");
     assert!(f.iter().all(|v| v[0].is_finite() && v[1].is_finite()));
     // Node exactly on a vertex: no normal, skipped.
     let mut xv = x.clone();
     xv[3] = xv[0];
-    let mut f = vec![[0.0; 2]; 4];
+    let mut f = vec![Vector::zeros(); 4];
     let step = c.forces(&xv, &v, 1e-3, &mut f).unwrap();
     assert!(f.iter().all(|v| v[0].is_finite() && v[1].is_finite()), "{step:?}");
     // Degenerate (zero-area) cells are counted and never a side of a surface.
-    let xd = vec![[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]];
+    let xd = math::points(&[[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]]);
     let c = Contact::new(&xd, &[[0usize, 1, 2]], &[1.0; 3], p).unwrap();
     assert_eq!(c.stats().degenerate_cells, 1);
     // Huge coordinates do not hang or panic the grid.
-    let xh = vec![[0.0, 0.0], [1e300, 0.0], [0.0, 1.0], [-1e300, 1e300]];
+    let xh = math::points(&[[0.0, 0.0], [1e300, 0.0], [0.0, 1.0], [-1e300, 1e300]]);
     let mut c = Contact::new(&x, &[[0usize, 1, 2]], &[1.0; 4], p).unwrap();
     c.set_pieces(&[0, 0, 0, 1]).unwrap();
-    let mut f = vec![[0.0; 2]; 4];
+    let mut f = vec![Vector::zeros(); 4];
     let step = c.forces(&xh, &v, 1e-3, &mut f).unwrap();
     assert_eq!(step.active, 0);
 }
@@ -298,17 +298,17 @@ fn exactly_aligned_nodes_are_not_a_soft_or_hard_spot() {
     // floats), then shifted by 1e-9 h: the energy and the total force must agree to 1e-6.
     let measure = |shift: f64| {
         let mut s = Scene::default();
-        s.add_block([0.0, 0.0], 4, 1, H, 0.0, [0.0, 0.0]);
+        s.add_block(Point::new(0.0, 0.0), 4, 1, H, 0.0, Vector::new(0.0, 0.0));
         let p = s.default_params(0.0);
         let base = s.x.len();
-        s.add_block([0.0, 0.0], 4, 1, H, 0.0, [0.0, 0.0]);
+        s.add_block(Point::new(0.0, 0.0), 4, 1, H, 0.0, Vector::new(0.0, 0.0));
         for i in base..s.x.len() {
             s.x[i][1] += H + 0.6 * p.distance;
             s.x[i][0] += shift * H;
         }
         let mut c = Contact::new(&s.x, &s.cells, &s.mass, p).unwrap();
         c.set_pieces(&s.pieces()).unwrap();
-        let mut f = vec![[0.0; 2]; s.x.len()];
+        let mut f = vec![Vector::zeros(); s.x.len()];
         let step = c.forces(&s.x, &s.v, 1e-6, &mut f).unwrap();
         let up: f64 = f[base..].iter().map(|v| v[1]).sum();
         (step.energy, up, p)
@@ -345,12 +345,12 @@ fn exactly_aligned_nodes_are_not_a_soft_or_hard_spot() {
 #[test]
 fn a_loose_node_over_a_junction_feels_one_contact() {
     // Loose node p exactly above the shared node of two collinear one-sided edges.
-    let x = vec![[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [1.0, 1.0], [1.0, -0.06]];
+    let x = math::points(&[[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [1.0, 1.0], [1.0, -0.06]]);
     let cells = [[0usize, 1, 3], [1, 2, 3]];
     let mut c = Contact::new(&x, &cells, &[1.0; 5], ContactParams::new(0.1, 1e5, 0.0)).unwrap();
     c.set_pieces(&[0, 0, 0, 0, 1]).unwrap();
-    let mut f = vec![[0.0; 2]; 5];
-    let step = c.forces(&x, &[[0.0; 2]; 5], 1e-3, &mut f).unwrap();
+    let mut f = vec![Vector::zeros(); 5];
+    let step = c.forces(&x, &[Vector::zeros(); 5], 1e-3, &mut f).unwrap();
     let want = 1e5 * (0.1 - 0.06);
     assert!((f[4][1] + want).abs() < 1e-9 * want && f[4][0].abs() < 1e-12, "{:?} vs {want}", f[4]);
     assert!((step.energy - 0.5 * 1e5 * 0.04 * 0.04).abs() < 1e-9);

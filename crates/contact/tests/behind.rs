@@ -19,17 +19,16 @@ use contact::Contact;
 /// convex ones at (4H, 2H) and (2H, 4H). The nodes of the removed quadrant are moved 10 m
 /// away. Returns the scene and the L's outline (counter-clockwise), for a brute-force signed
 /// distance.
-fn l_shape() -> (Scene, Vec<[f64; 2]>) {
+fn l_shape() -> (Scene, Vec<Point>) {
     let mut s = Scene::default();
-    s.add_block([0.0, 0.0], 4, 4, H, 0.0, [0.0, 0.0]);
-    let removed = |x: [f64; 2]| x[0] > 2.0 * H + 1e-9 && x[1] > 2.0 * H + 1e-9;
-    let centroid = |c: &[usize; 3], x: &[[f64; 2]]| {
-        let (mut cx, mut cy) = (0.0, 0.0);
+    s.add_block(Point::new(0.0, 0.0), 4, 4, H, 0.0, Vector::new(0.0, 0.0));
+    let removed = |x: Point| x.x > 2.0 * H + 1e-9 && x.y > 2.0 * H + 1e-9;
+    let centroid = |c: &[usize; 3], x: &[Point]| {
+        let mut g = Point::origin();
         for &i in c {
-            cx += x[i][0] / 3.0;
-            cy += x[i][1] / 3.0;
+            g += x[i].coords / 3.0;
         }
-        [cx, cy]
+        g
     };
     let x0 = s.x.clone();
     s.cells.retain(|c| !removed(centroid(c, &x0)));
@@ -41,13 +40,19 @@ fn l_shape() -> (Scene, Vec<[f64; 2]>) {
             s.x[i][0] += 10.0;
         }
     }
-    let outline =
-        vec![[0.0, 0.0], [4.0 * H, 0.0], [4.0 * H, 2.0 * H], [2.0 * H, 2.0 * H], [2.0 * H, 4.0 * H], [0.0, 4.0 * H]];
+    let outline = math::points(&[
+        [0.0, 0.0],
+        [4.0 * H, 0.0],
+        [4.0 * H, 2.0 * H],
+        [2.0 * H, 2.0 * H],
+        [2.0 * H, 4.0 * H],
+        [0.0, 4.0 * H],
+    ]);
     (s, outline)
 }
 
 /// Signed distance (m) from `p` to the polygon `poly`: negative inside.
-fn signed_distance(poly: &[[f64; 2]], p: [f64; 2]) -> f64 {
+fn signed_distance(poly: &[Point], p: Point) -> f64 {
     let n = poly.len();
     let mut d2 = f64::INFINITY;
     let mut inside = false;
@@ -72,9 +77,9 @@ fn signed_distance(poly: &[[f64; 2]], p: [f64; 2]) -> f64 {
 /// contacts, 6e-4 for the loops' steps of 1.6e-4 d_c. So 1e-3 in one step and over a loop
 /// (one or two kinks) allows those and nothing else: an energy jump or a force that is not
 /// its gradient errs by a sizeable fraction of a contact.
-fn walk(path: &[[f64; 2]]) -> (f64, f64, f64) {
+fn walk(path: &[Point]) -> (f64, f64, f64) {
     let (mut s, outline) = l_shape();
-    let p = s.add_point(path[0], [0.0, 0.0], s.mass[0]);
+    let p = s.add_point(path[0], Vector::zeros(), s.mass[0]);
     let params = s.default_params(0.0);
     let (dc, kp) = (params.distance, params.stiffness);
     let full = 0.5 * kp * dc * dc;
@@ -82,12 +87,12 @@ fn walk(path: &[[f64; 2]]) -> (f64, f64, f64) {
     let mut c = Contact::new(&s.x, &s.cells, &s.mass, params).unwrap();
     c.set_pieces(&s.pieces()).unwrap();
     let (mut e_max, mut work, mut worst) = (0.0f64, 0.0, 0.0f64);
-    let mut last: Option<(f64, [f64; 2], [f64; 2])> = None;
+    let mut last: Option<(f64, Point, Vector)> = None;
     for &q in path {
         let from = s.x[p];
-        s.v[p] = [(q[0] - from[0]) / dt, (q[1] - from[1]) / dt];
+        s.v[p] = (q - from) / dt;
         s.x[p] = q;
-        let mut f = vec![[0.0; 2]; s.x.len()];
+        let mut f = vec![Vector::zeros(); s.x.len()];
         let step = c.forces(&s.x, &s.v, dt, &mut f).unwrap();
         assert_eq!(step.cut, 0, "a pass was cut at {q:?}");
         let sd = signed_distance(&outline, q);
@@ -101,8 +106,7 @@ fn walk(path: &[[f64; 2]]) -> (f64, f64, f64) {
         );
         e_max = e_max.max(step.energy);
         if let Some((e0, x0, f0)) = last {
-            let dx = [q[0] - x0[0], q[1] - x0[1]];
-            let w = 0.5 * ((f0[0] + f[p][0]) * dx[0] + (f0[1] + f[p][1]) * dx[1]);
+            let w = 0.5 * (f0 + f[p]).dot(&(q - x0));
             work += w;
             worst = worst.max((step.energy - e0 + w).abs());
         }
@@ -111,11 +115,11 @@ fn walk(path: &[[f64; 2]]) -> (f64, f64, f64) {
     (e_max / full, work / full, worst / full)
 }
 
-fn circle(centre: [f64; 2], r: f64, n: usize) -> Vec<[f64; 2]> {
+fn circle(centre: Point, r: f64, n: usize) -> Vec<Point> {
     (0..=n)
         .map(|i| {
             let a = 2.0 * std::f64::consts::PI * i as f64 / n as f64;
-            [centre[0] + r * a.cos(), centre[1] + r * a.sin()]
+            centre + r * Vector::new(a.cos(), a.sin())
         })
         .collect()
 }
@@ -131,7 +135,7 @@ fn around_a_reflex_vertex_the_energy_is_that_of_the_signed_distance() {
     // behind one face, then behind the vertex itself (in no edge's slab, where the old law
     // had no gap at all), then behind the other face.
     let dc = dc_of_l();
-    let (e_max, work, worst) = walk(&circle([2.0 * H, 2.0 * H], 0.5 * dc, 20_000));
+    let (e_max, work, worst) = walk(&circle(Point::new(2.0 * H, 2.0 * H), 0.5 * dc, 20_000));
     println!("reflex vertex: largest energy {e_max:.3} contacts, net work {work:.2e}, worst step {worst:.2e}");
     assert!(e_max > 1.0, "the loop never went behind the faces: {e_max}");
     assert!(work.abs() < 1e-3, "net work {work} contacts around a closed loop");
@@ -141,7 +145,7 @@ fn around_a_reflex_vertex_the_energy_is_that_of_the_signed_distance() {
 #[test]
 fn around_a_convex_corner_the_energy_is_that_of_the_signed_distance() {
     let dc = dc_of_l();
-    let (e_max, work, worst) = walk(&circle([4.0 * H, 2.0 * H], 0.5 * dc, 20_000));
+    let (e_max, work, worst) = walk(&circle(Point::new(4.0 * H, 2.0 * H), 0.5 * dc, 20_000));
     println!("convex corner: largest energy {e_max:.3} contacts, net work {work:.2e}, worst step {worst:.2e}");
     assert!(e_max > 1.0);
     assert!(work.abs() < 1e-3, "net work {work} contacts around a closed loop");
@@ -156,7 +160,8 @@ fn behind_a_face_across_the_end_of_its_slab_the_energy_is_continuous() {
     let dc = dc_of_l();
     let n = 10_000;
     let (x0, x1) = (3.0 * H, 2.0 * H - 0.8 * dc);
-    let path: Vec<[f64; 2]> = (0..=n).map(|i| [x0 + (x1 - x0) * i as f64 / n as f64, 2.0 * H - 0.3 * dc]).collect();
+    let path: Vec<Point> =
+        (0..=n).map(|i| Point::new(x0 + (x1 - x0) * i as f64 / n as f64, 2.0 * H - 0.3 * dc)).collect();
     let (e_max, _, worst) = walk(&path);
     println!("behind the floor, past its slab: largest energy {e_max:.3} contacts, worst step {worst:.2e}");
     assert!(e_max > 1.0);
@@ -166,13 +171,13 @@ fn behind_a_face_across_the_end_of_its_slab_the_energy_is_continuous() {
 /// A 4 x 4 block and a loose point `y0` d_c above its top face, evaluated once there.
 fn block_and_point(y0: f64) -> (Scene, Contact, usize, f64, f64) {
     let mut s = Scene::default();
-    s.add_block([0.0, 0.0], 4, 4, H, 0.0, [0.0, 0.0]);
+    s.add_block(Point::new(0.0, 0.0), 4, 4, H, 0.0, Vector::new(0.0, 0.0));
     let params = s.default_params(0.0);
     let (dc, kp) = (params.distance, params.stiffness);
-    let p = s.add_point([2.5 * H, 4.0 * H + y0 * dc], [0.0, 0.0], s.mass[0]);
+    let p = s.add_point(Point::new(2.5 * H, 4.0 * H + y0 * dc), Vector::zeros(), s.mass[0]);
     let mut c = Contact::new(&s.x, &s.cells, &s.mass, params).unwrap();
     c.set_pieces(&s.pieces()).unwrap();
-    let mut f = vec![[0.0; 2]; s.x.len()];
+    let mut f = vec![Vector::zeros(); s.x.len()];
     c.forces(&s.x, &s.v, DT, &mut f).unwrap();
     (s, c, p, dc, kp)
 }
@@ -181,11 +186,11 @@ const DT: f64 = 1e-7;
 
 /// Moves the point to `y` d_c above the face in one step, with velocity `speed` times the
 /// move over DT (1: the velocity that explains the move; 0: none), and evaluates.
-fn move_to(s: &mut Scene, c: &mut Contact, p: usize, dc: f64, y: f64, speed: f64) -> (contact::ContactStep, [f64; 2]) {
+fn move_to(s: &mut Scene, c: &mut Contact, p: usize, dc: f64, y: f64, speed: f64) -> (contact::ContactStep, Vector) {
     let to = 4.0 * H + y * dc;
-    s.v[p] = [0.0, speed * (to - s.x[p][1]) / DT];
+    s.v[p] = Vector::new(0.0, speed * (to - s.x[p].y) / DT);
     s.x[p][1] = to;
-    let mut f = vec![[0.0; 2]; s.x.len()];
+    let mut f = vec![Vector::zeros(); s.x.len()];
     let step = c.forces(&s.x, &s.v, DT, &mut f).unwrap();
     (step, f[p])
 }
@@ -203,7 +208,7 @@ fn a_pass_that_appears_deeper_than_motion_explains_starts_at_zero_force() {
     // The same positions with the point at rest: nothing moved it there, so the pass is cut.
     let (mut s, mut c, p, dc, kp) = block_and_point(2.0);
     let (st, f) = move_to(&mut s, &mut c, p, dc, -0.5, 0.0);
-    assert_eq!((st.cut, st.energy, f), (1, 0.0, [0.0, 0.0]));
+    assert_eq!((st.cut, st.energy, f), (1, 0.0, Vector::zeros()));
     // Then it is an ordinary contact from that depth: deeper by 0.1 d_c is resisted by
     // 0.1 d_c of penetration ...
     let (st, _) = move_to(&mut s, &mut c, p, dc, -0.6, 1.0);
@@ -229,5 +234,5 @@ fn a_node_coming_back_from_deeper_than_the_contact_distance_is_cut() {
     let (st, _) = move_to(&mut s, &mut c, p, dc, -1.2, 1.0);
     assert_eq!(st.energy, 0.0);
     let (st, f) = move_to(&mut s, &mut c, p, dc, -0.95, 1.0);
-    assert_eq!((st.cut, st.energy, f), (1, 0.0, [0.0, 0.0]));
+    assert_eq!((st.cut, st.energy, f), (1, 0.0, Vector::zeros()));
 }

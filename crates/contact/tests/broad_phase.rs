@@ -14,19 +14,19 @@ use contact::{Contact, ContactParams, pieces, point_segment_distance_squared};
 /// nodes jittered by up to 0.15), randomly rotated and placed in a box about as wide as
 /// three patches, so that they overlap and touch; a random fraction of the bonds broken, up
 /// to 0.4. Returns positions, cells, bonds, pieces.
-fn random_scene(rng: &mut Rng) -> (Vec<[f64; 2]>, Vec<[usize; 3]>, Vec<u32>) {
+fn random_scene(rng: &mut Rng) -> (Vec<Point>, Vec<[usize; 3]>, Vec<u32>) {
     random_scene_broken(rng, 0.0, 0.4)
 }
 
 /// [`random_scene`] with a fraction of broken bonds drawn in [`lo`, `hi`).
-fn random_scene_broken(rng: &mut Rng, lo: f64, hi: f64) -> (Vec<[f64; 2]>, Vec<[usize; 3]>, Vec<u32>) {
+fn random_scene_broken(rng: &mut Rng, lo: f64, hi: f64) -> (Vec<Point>, Vec<[usize; 3]>, Vec<u32>) {
     let mut s = Scene::default();
     let n_patches = 3 + rng.below(10);
     let boxw = 3.0 + rng.range(0.0, 6.0);
     for _ in 0..n_patches {
         let (nx, ny) = (1 + rng.below(4), 1 + rng.below(4));
-        let o = [rng.range(0.0, boxw), rng.range(0.0, boxw)];
-        s.add_block(o, nx, ny, 1.0, rng.range(0.0, 6.3), [0.0, 0.0]);
+        let o = Point::new(rng.range(0.0, boxw), rng.range(0.0, boxw));
+        s.add_block(o, nx, ny, 1.0, rng.range(0.0, 6.3), Vector::zeros());
     }
     for p in s.x.iter_mut() {
         p[0] += rng.range(-0.15, 0.15);
@@ -149,30 +149,30 @@ fn stale_list_within_half_the_skin_gives_the_bits_of_a_fresh_one() {
         if !c.is_active() {
             continue;
         }
-        let v0: Vec<[f64; 2]> = (0..x.len()).map(|_| [rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)]).collect();
+        let v0: Vec<Vector> = (0..x.len()).map(|_| Vector::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0))).collect();
         let dt = 1e-3;
-        let mut f = vec![[0.0; 2]; x.len()];
+        let mut f = vec![Vector::zeros(); x.len()];
         assert!(c.forces(&x, &v0, dt, &mut f).unwrap().rebuilt);
         // Move every node by up to 0.49 s (just inside the rebuild threshold s / 2), by one
         // step of v dt.
-        let v: Vec<[f64; 2]> = (0..x.len())
+        let v: Vec<Vector> = (0..x.len())
             .map(|_| {
                 let (a, r) = (rng.range(0.0, 6.3), 0.49 * p.skin * rng.f64().sqrt() / dt);
-                [r * a.cos(), r * a.sin()]
+                Vector::new(r * a.cos(), r * a.sin())
             })
             .collect();
-        let y: Vec<[f64; 2]> = x.iter().zip(&v).map(|(q, w)| [q[0] + w[0] * dt, q[1] + w[1] * dt]).collect();
-        let mut f_stale = vec![[0.0; 2]; x.len()];
+        let y: Vec<Point> = x.iter().zip(&v).map(|(q, w)| q + w * dt).collect();
+        let mut f_stale = vec![Vector::zeros(); x.len()];
         let st = c.forces(&y, &v, dt, &mut f_stale).unwrap();
         assert!(!st.rebuilt, "seed {seed}: rebuilt within half the skin");
         // The same history (one evaluation at x, which the cut of passes that appear too
         // deep looks back on), then a list built at y.
         let mut fresh = Contact::new(&x, &cells, &mass, p).unwrap();
         fresh.set_pieces(&piece).unwrap();
-        let mut f_fresh = vec![[0.0; 2]; x.len()];
+        let mut f_fresh = vec![Vector::zeros(); x.len()];
         fresh.forces(&x, &v0, dt, &mut f_fresh).unwrap();
         fresh.rebuild(&y).unwrap();
-        f_fresh.iter_mut().for_each(|f| *f = [0.0; 2]);
+        f_fresh.iter_mut().for_each(|f| *f = Vector::zeros());
         let sf = fresh.forces(&y, &v, dt, &mut f_fresh).unwrap();
         assert!(!sf.rebuilt);
         assert_eq!(
@@ -190,10 +190,10 @@ fn stale_list_within_half_the_skin_gives_the_bits_of_a_fresh_one() {
             );
         }
         // A move past half the skin does rebuild.
-        let z: Vec<[f64; 2]> = y
+        let z: Vec<Point> = y
             .iter()
             .enumerate()
-            .map(|(i, q)| if i == cells[0][0] { [q[0] + 1.1 * p.skin, q[1]] } else { *q })
+            .map(|(i, q)| if i == cells[0][0] { Point::new(q.x + 1.1 * p.skin, q.y) } else { *q })
             .collect();
         if c.surface_nodes().contains(&(cells[0][0] as u32)) {
             assert!(c.forces(&z, &v, 1e-3, &mut f_stale).unwrap().rebuilt, "seed {seed}");
@@ -224,16 +224,16 @@ fn force_is_the_gradient_of_the_penalty_energy() {
         if !c.is_active() {
             continue;
         }
-        let v = vec![[0.0; 2]; x.len()];
-        let mut f = vec![[0.0; 2]; x.len()];
+        let v = vec![Vector::zeros(); x.len()];
+        let mut f = vec![Vector::zeros(); x.len()];
         let step = c.forces(&x, &v, 1.0, &mut f).unwrap();
         if step.active == 0 {
             continue;
         }
         let fmax = f.iter().map(|q| q[0].abs().max(q[1].abs())).fold(0.0, f64::max);
-        let mut scratch = vec![[0.0; 2]; x.len()];
+        let mut scratch = vec![Vector::zeros(); x.len()];
         // Nodes that feel a force (as a contacting node, an edge end or a vertex).
-        let loaded: Vec<usize> = (0..x.len()).filter(|&i| f[i] != [0.0, 0.0]).collect();
+        let loaded: Vec<usize> = (0..x.len()).filter(|&i| f[i] != Vector::zeros()).collect();
         for _ in 0..10 {
             let i = loaded[rng.below(loaded.len())];
             for d in 0..2 {
@@ -272,7 +272,7 @@ fn friction_never_adds_kinetic_energy_in_one_step() {
         p.friction = 1e6; // always in the viscous (stick) range: the hardest case
         p.friction_regularisation = if seed % 2 == 0 { 1.0 } else { 0.5 };
         let mass: Vec<f64> = (0..x.len()).map(|_| rng.range(0.1, 10.0)).collect();
-        let v: Vec<[f64; 2]> = (0..x.len()).map(|_| [rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)]).collect();
+        let v: Vec<Vector> = (0..x.len()).map(|_| Vector::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0))).collect();
         let dt = 1e-3;
         let mut with = Contact::new(&x, &cells, &mass, p).unwrap();
         with.set_pieces(&piece).unwrap();
@@ -280,17 +280,15 @@ fn friction_never_adds_kinetic_energy_in_one_step() {
         p0.friction = 0.0;
         let mut without = Contact::new(&x, &cells, &mass, p0).unwrap();
         without.set_pieces(&piece).unwrap();
-        let (mut f1, mut f0) = (vec![[0.0; 2]; x.len()], vec![[0.0; 2]; x.len()]);
+        let (mut f1, mut f0) = (vec![Vector::zeros(); x.len()], vec![Vector::zeros(); x.len()]);
         let step = with.forces(&x, &v, dt, &mut f1).unwrap();
         without.forces(&x, &v, dt, &mut f0).unwrap();
         if step.active == 0 {
             continue;
         }
         let ke =
-            |v: &[[f64; 2]]| -> f64 { (0..v.len()).map(|i| 0.5 * mass[i] * (v[i][0].powi(2) + v[i][1].powi(2))).sum() };
-        let v1: Vec<[f64; 2]> = (0..x.len())
-            .map(|i| [v[i][0] + dt * (f1[i][0] - f0[i][0]) / mass[i], v[i][1] + dt * (f1[i][1] - f0[i][1]) / mass[i]])
-            .collect();
+            |v: &[Vector]| -> f64 { (0..v.len()).map(|i| 0.5 * mass[i] * (v[i][0].powi(2) + v[i][1].powi(2))).sum() };
+        let v1: Vec<Vector> = (0..x.len()).map(|i| v[i] + dt * (f1[i] - f0[i]) / mass[i]).collect();
         let (k0, k1) = (ke(&v), ke(&v1));
         assert!(k1 <= k0 * (1.0 + 1e-12), "seed {seed}: friction raised the kinetic energy from {k0} to {k1}");
         assert!(step.friction_work >= 0.0);

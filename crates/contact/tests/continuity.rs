@@ -17,17 +17,17 @@ use contact::Contact;
 /// `shift` along x. Returns the scene and the index of the first node of the upper strip.
 fn strips(n: usize, gap: f64, shift: f64) -> (Scene, usize) {
     let mut s = Scene::default();
-    s.add_block([0.0, 0.0], n, 1, H, 0.0, [0.0, 0.0]);
+    s.add_block(Point::new(0.0, 0.0), n, 1, H, 0.0, Vector::new(0.0, 0.0));
     let base = s.x.len();
-    s.add_block([shift, H + gap], n, 1, H, 0.0, [0.0, 0.0]);
+    s.add_block(Point::new(shift, H + gap), n, 1, H, 0.0, Vector::new(0.0, 0.0));
     (s, base)
 }
 
-fn energy_and_forces(s: &Scene, x: &[[f64; 2]]) -> (f64, Vec<[f64; 2]>) {
+fn energy_and_forces(s: &Scene, x: &[Point]) -> (f64, Vec<Vector>) {
     let p = s.default_params(0.0);
     let mut c = Contact::new(&s.x, &s.cells, &s.mass, p).unwrap();
     c.set_pieces(&s.pieces()).unwrap();
-    let mut f = vec![[0.0; 2]; x.len()];
+    let mut f = vec![Vector::zeros(); x.len()];
     let step = c.forces(x, &s.v, 1e-6, &mut f).unwrap();
     (step.energy, f)
 }
@@ -95,14 +95,13 @@ fn contact_force_does_no_work_around_a_closed_path_over_rough_faces() {
     let steps_per_leg = 6000;
     let mut c = Contact::new(&s.x, &s.cells, &s.mass, params).unwrap();
     c.set_pieces(&s.pieces()).unwrap();
-    let mut f = vec![[0.0; 2]; s.x.len()];
-    let eval = |c: &mut Contact, x: &[[f64; 2]], f: &mut Vec<[f64; 2]>| -> (f64, [f64; 2]) {
-        f.iter_mut().for_each(|v| *v = [0.0; 2]);
+    let mut f = vec![Vector::zeros(); s.x.len()];
+    let eval = |c: &mut Contact, x: &[Point], f: &mut Vec<Vector>| -> (f64, Vector) {
+        f.iter_mut().for_each(|v| *v = Vector::zeros());
         let e = c.forces(x, &s.v, 1e-6, f).unwrap().energy;
-        let mut sum = [0.0; 2];
+        let mut sum = Vector::zeros();
         for i in upper.clone() {
-            sum[0] += f[i][0];
-            sum[1] += f[i][1];
+            sum += f[i];
         }
         (e, sum)
     };
@@ -111,14 +110,13 @@ fn contact_force_does_no_work_around_a_closed_path_over_rough_faces() {
     let mut e_prev = e_start;
     let (mut work, mut worst_step) = (0.0, 0.0f64);
     for leg in legs {
-        let d = [leg[0] / steps_per_leg as f64, leg[1] / steps_per_leg as f64];
+        let d = Vector::new(leg[0] / steps_per_leg as f64, leg[1] / steps_per_leg as f64);
         for _ in 0..steps_per_leg {
             for i in upper.clone() {
-                x[i][0] += d[0];
-                x[i][1] += d[1];
+                x[i] += d;
             }
             let (e, fs) = eval(&mut c, &x, &mut f);
-            let w = 0.5 * ((f_prev[0] + fs[0]) * d[0] + (f_prev[1] + fs[1]) * d[1]);
+            let w = 0.5 * (f_prev + fs).dot(&d);
             work += w;
             worst_step = worst_step.max((e - e_prev + w).abs());
             e_prev = e;

@@ -5,15 +5,16 @@
 use std::time::Instant;
 
 use contact::{Contact, ContactParams};
+use math::{Point, Vector};
 
 /// `n` x `n` unit squares (two triangles each), `gap` apart, each its own piece.
-fn lattice(n: usize, gap: f64) -> (Vec<[f64; 2]>, Vec<[usize; 3]>, Vec<u32>) {
+fn lattice(n: usize, gap: f64) -> (Vec<Point>, Vec<[usize; 3]>, Vec<u32>) {
     let (mut x, mut cells, mut piece) = (Vec::new(), Vec::new(), Vec::new());
     for j in 0..n {
         for i in 0..n {
             let (ox, oy) = (i as f64 * (1.0 + gap), j as f64 * (1.0 + gap));
             let b = x.len();
-            x.extend([[ox, oy], [ox + 1.0, oy], [ox + 1.0, oy + 1.0], [ox, oy + 1.0]]);
+            x.extend(math::points(&[[ox, oy], [ox + 1.0, oy], [ox + 1.0, oy + 1.0], [ox, oy + 1.0]]));
             cells.push([b, b + 1, b + 2]);
             cells.push([b, b + 2, b + 3]);
             piece.extend([(j * n + i) as u32; 4]);
@@ -29,8 +30,8 @@ fn cost_per_node_is_flat_from_1e4_to_1e5_nodes() {
         // d_c = 0.25, faces 0.05 apart: every face touches its neighbours' faces.
         let (x, cells, piece) = lattice(n, 0.05);
         let m = vec![1.0; x.len()];
-        let v = vec![[0.1, -0.2]; x.len()];
-        let mut f = vec![[0.0; 2]; x.len()];
+        let v = vec![Vector::new(0.1, -0.2); x.len()];
+        let mut f = vec![Vector::zeros(); x.len()];
         let mut c = Contact::new(&x, &cells, &m, ContactParams::new(0.25, 1.0e6, 0.3)).unwrap();
         c.set_pieces(&piece).unwrap();
         let t = Instant::now();

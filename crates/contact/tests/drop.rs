@@ -9,7 +9,7 @@ use common::*;
 /// number of steps with a contact).
 fn drop(speed: f64, angle: f64, overhang: bool, duration: f64) -> (f64, usize) {
     let mut s = Scene::default();
-    let lower = s.add_block([0.0, 0.0], 30, 8, H, 0.0, [0.0, 0.0]);
+    let lower = s.add_block(Point::new(0.0, 0.0), 30, 8, H, 0.0, Vector::new(0.0, 0.0));
     for i in s.blocks[lower].clone() {
         if s.x[i][1] == 0.0 {
             s.fixed[i] = true;
@@ -20,9 +20,9 @@ fn drop(speed: f64, angle: f64, overhang: bool, duration: f64) -> (f64, usize) {
     let drop_x = if overhang { 0.25 } else { 0.1 };
     let half_diag = 0.5 * 0.1 * 2f64.sqrt();
     let centre_y = 0.08 + 2.0 * dc + if angle != 0.0 { half_diag } else { 0.05 };
-    let upper = s.add_block([drop_x, centre_y - 0.05], 10, 10, H, angle, [0.0, -speed]);
+    let upper = s.add_block(Point::new(drop_x, centre_y - 0.05), 10, 10, H, angle, Vector::new(0.0, -speed));
     let params = s.default_params(0.0);
-    let mut sim = Sim::new(s, params, [0.0, -9.81], 0.5);
+    let mut sim = Sim::new(s, params, Vector::new(0.0, -9.81), 0.5);
     let steps = (duration / sim.dt) as usize;
     let (mut deepest, mut in_contact) = (0.0f64, 0);
     for _ in 0..steps {

@@ -12,16 +12,16 @@ const G: f64 = 9.81;
 /// settles under gravity with no impact), moving at `v0` along the floor.
 fn slide_scene(v0: f64, friction: f64) -> (Sim, usize) {
     let mut s = Scene::default();
-    let floor = s.add_block([0.0, -H], 300, 1, H, 0.0, [0.0, 0.0]);
+    let floor = s.add_block(Point::new(0.0, -H), 300, 1, H, 0.0, Vector::new(0.0, 0.0));
     for i in s.blocks[floor].clone() {
         s.fixed[i] = true;
     }
     let dc = s.default_params(0.0).distance;
-    let block = s.add_block([0.1, dc], 6, 6, H, 0.0, [v0, 0.0]);
+    let block = s.add_block(Point::new(0.1, dc), 6, 6, H, 0.0, Vector::new(v0, 0.0));
     let params = s.default_params(friction);
     // dt = 0.8 x the bound with 6 k_p of contact at every node (still below the bound with
     // the contact's own node stiffness, which every rebuild checks).
-    (Sim::new(s, params, [0.0, -G], 0.8), block)
+    (Sim::new(s, params, Vector::new(0.0, -G), 0.8), block)
 }
 
 #[test]
@@ -121,9 +121,9 @@ fn point_masses_slide_over_edge_junctions_without_bumps() {
     // length (nodes jittered along the face, kept collinear), tilted by 0.3 rad with gravity
     // normal to it.
     let theta: f64 = 0.3;
-    let (t, nrm) = ([theta.cos(), theta.sin()], [-theta.sin(), theta.cos()]);
+    let (t, nrm) = (Vector::new(theta.cos(), theta.sin()), Vector::new(-theta.sin(), theta.cos()));
     let mut s = Scene::default();
-    let floor = s.add_block([0.0, -H], 200, 1, H, 0.0, [0.0, 0.0]);
+    let floor = s.add_block(Point::new(0.0, -H), 200, 1, H, 0.0, Vector::new(0.0, 0.0));
     let mut rng = Rng(11);
     for i in s.blocks[floor].clone() {
         s.fixed[i] = true;
@@ -131,7 +131,7 @@ fn point_masses_slide_over_edge_junctions_without_bumps() {
         if u > 0.0 && u < 1.99 {
             u += rng.range(-0.3, 0.3) * H;
         }
-        s.x[i] = [u * t[0] + w * nrm[0], u * t[1] + w * nrm[1]];
+        s.x[i] = Point::from(u * t + w * nrm);
     }
     let dc = s.default_params(0.0).distance;
     let (m, v0, depth) = (0.1, 0.5, 0.3 * dc);
@@ -139,12 +139,12 @@ fn point_masses_slide_over_edge_junctions_without_bumps() {
     let pts: Vec<usize> = (0..5)
         .map(|k| {
             let (u, w) = (0.05 + 0.013 * k as f64, dc - depth);
-            s.add_point([u * t[0] + w * nrm[0], u * t[1] + w * nrm[1]], [v0 * t[0], v0 * t[1]], m)
+            s.add_point(Point::from(u * t + w * nrm), v0 * t, m)
         })
         .collect();
     let mut params = s.default_params(0.0);
     params.stiffness = kp;
-    let mut sim = Sim::new(s, params, [-G * nrm[0], -G * nrm[1]], 0.5);
+    let mut sim = Sim::new(s, params, -G * nrm, 0.5);
     let (mut worst, mut deepest, mut steps) = (0.0f64, 0.0f64, 0);
     while sim.time < 1.5 / v0 {
         sim.step();

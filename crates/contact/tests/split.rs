@@ -14,17 +14,17 @@ use contact::{Contact, ContactParams};
 /// the parameters.
 fn stacked(gap: f64) -> (Scene, ContactParams, f64) {
     let mut s = Scene::default();
-    s.add_block([0.0, 0.0], 8, 4, H, 0.0, [0.0, 0.0]);
+    s.add_block(Point::new(0.0, 0.0), 8, 4, H, 0.0, Vector::new(0.0, 0.0));
     let dc = s.default_params(0.0).distance;
-    s.add_block([0.02, 0.04 + gap * dc], 4, 4, H, 0.0, [0.0, 0.0]);
+    s.add_block(Point::new(0.02, 0.04 + gap * dc), 4, 4, H, 0.0, Vector::new(0.0, 0.0));
     let p = s.default_params(0.0);
     (s, p, dc)
 }
 
 const DT: f64 = 1e-7;
 
-fn evaluate(c: &mut Contact, s: &Scene) -> (f64, Vec<[f64; 2]>) {
-    let mut f = vec![[0.0; 2]; s.x.len()];
+fn evaluate(c: &mut Contact, s: &Scene) -> (f64, Vec<Vector>) {
+    let mut f = vec![Vector::zeros(); s.x.len()];
     let step = c.forces(&s.x, &s.v, DT, &mut f).unwrap();
     (step.energy, f)
 }
@@ -34,7 +34,7 @@ fn evaluate(c: &mut Contact, s: &Scene) -> (f64, Vec<[f64; 2]>) {
 fn shift(s: &mut Scene, block: usize, dy: f64) {
     for i in s.blocks[block].clone() {
         s.x[i][1] += dy;
-        s.v[i] = [0.0, dy / DT];
+        s.v[i] = Vector::new(0.0, dy / DT);
     }
 }
 
@@ -53,7 +53,7 @@ fn a_split_starts_at_zero_force_and_the_reach_grows_back_with_the_gap() {
     c.set_pieces(&s.pieces()).unwrap();
     let (e0, f0) = evaluate(&mut c, &s);
     assert_eq!(e0, 0.0, "penalty energy appeared at the split");
-    assert!(f0.iter().all(|v| *v == [0.0, 0.0]));
+    assert!(f0.iter().all(|v| *v == Vector::zeros()));
 
     // Closer by 0.1 d_c: a force again, from the gap at the split (0.5 d_c), not from d_c.
     shift(&mut s, 1, -0.1 * dc);
@@ -74,7 +74,7 @@ fn a_split_starts_at_zero_force_and_the_reach_grows_back_with_the_gap() {
 fn a_split_elsewhere_leaves_an_ongoing_contact_alone() {
     let (mut s, p, _) = stacked(0.5);
     // A third block far away, which then splits in two halves.
-    let c_block = s.add_block([1.0, 0.0], 4, 2, H, 0.0, [0.0, 0.0]);
+    let c_block = s.add_block(Point::new(1.0, 0.0), 4, 2, H, 0.0, Vector::new(0.0, 0.0));
     let mut c = Contact::new(&s.x, &s.cells, &s.mass, p).unwrap();
     let before = s.pieces();
     c.set_pieces(&before).unwrap();

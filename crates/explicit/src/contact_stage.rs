@@ -60,7 +60,7 @@ impl ContactStage {
         bonds: Vec<[usize; 2]>,
         params: ContactParams,
     ) -> Result<Self, contact::ContactError> {
-        let contact = Contact::new(reference, cells, mass, params)?;
+        let contact = Contact::new(math::points_of_arrays(reference), cells, mass, params)?;
         Ok(ContactStage {
             apriori: vec![0.0; reference.len()],
             contact,
@@ -166,14 +166,15 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             *f = [0.0; 2];
         }
         let n = &self.nodes;
-        let step =
-            stage.contact.forces(&n.x, &n.v, self.clock.dt, &mut stage.fc).map_err(|e| SolveError::Unstable {
-                step: steps,
-                time: self.time(),
-                what: format!("contact: {e}"),
-                cause: self.likely_cause(None),
-                last_good_step: self.last_good_step(),
-            })?;
+        let (x, v, fc) =
+            (math::points_of_arrays(&n.x), math::vectors_of_arrays(&n.v), math::vectors_of_arrays_mut(&mut stage.fc));
+        let step = stage.contact.forces(x, v, self.clock.dt, fc).map_err(|e| SolveError::Unstable {
+            step: steps,
+            time: self.time(),
+            what: format!("contact: {e}"),
+            cause: self.likely_cause(None),
+            last_good_step: self.last_good_step(),
+        })?;
         stage.energy = step.energy;
         stage.friction += step.friction_work;
         self.accounts.friction += step.friction_work;

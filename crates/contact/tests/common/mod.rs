@@ -8,6 +8,7 @@
 use std::collections::BTreeMap;
 
 use contact::{Contact, ContactParams, ContactStep, pieces};
+pub use math::{Point, Vector};
 
 /// Rock-like material and mesh of every test: E = 10 GPa, rho = 2500 kg/m^3, slab thickness
 /// 1 m, mesh spacing 1 cm. Bar wave speed sqrt(E/rho) = 2 km/s.
@@ -26,8 +27,8 @@ pub struct Bond {
 /// A set of blocks: nodes, triangles, springs, masses, and which nodes are fixed.
 #[derive(Clone, Debug, Default)]
 pub struct Scene {
-    pub x: Vec<[f64; 2]>,
-    pub v: Vec<[f64; 2]>,
+    pub x: Vec<Point>,
+    pub v: Vec<Vector>,
     pub mass: Vec<f64>,
     pub cells: Vec<[usize; 3]>,
     pub bonds: Vec<Bond>,
@@ -42,15 +43,7 @@ impl Scene {
     /// Adds an nx x ny block of squares of side `h` (each cut into two triangles), with its
     /// lower-left corner at `origin`, rotated by `angle` (rad) about its centre, moving at
     /// `velocity`. Returns the block index.
-    pub fn add_block(
-        &mut self,
-        origin: [f64; 2],
-        nx: usize,
-        ny: usize,
-        h: f64,
-        angle: f64,
-        velocity: [f64; 2],
-    ) -> usize {
+    pub fn add_block(&mut self, origin: Point, nx: usize, ny: usize, h: f64, angle: f64, velocity: Vector) -> usize {
         let base = self.x.len();
         let id = |i: usize, j: usize| base + j * (nx + 1) + i;
         let (cx, cy) = (0.5 * nx as f64 * h, 0.5 * ny as f64 * h);
@@ -58,7 +51,7 @@ impl Scene {
         for j in 0..=ny {
             for i in 0..=nx {
                 let (px, py) = (i as f64 * h - cx, j as f64 * h - cy);
-                self.x.push([origin[0] + cx + c * px - s * py, origin[1] + cy + s * px + c * py]);
+                self.x.push(Point::new(origin.x + cx + c * px - s * py, origin.y + cy + s * px + c * py));
                 self.v.push(velocity);
                 self.mass.push(0.0);
                 self.fixed.push(false);
@@ -106,7 +99,7 @@ impl Scene {
     }
 
     /// Adds a loose point mass (no cell, no bond: a piece of its own).
-    pub fn add_point(&mut self, x: [f64; 2], v: [f64; 2], m: f64) -> usize {
+    pub fn add_point(&mut self, x: Point, v: Vector, m: f64) -> usize {
         self.x.push(x);
         self.v.push(v);
         self.mass.push(m);
@@ -150,7 +143,7 @@ impl Scene {
     }
 
     /// Whether point `p` lies inside the current outline of block `b` (crossing number).
-    pub fn inside_block(&self, b: usize, p: [f64; 2]) -> bool {
+    pub fn inside_block(&self, b: usize, p: Point) -> bool {
         let o = &self.outlines[b];
         let mut inside = false;
         for k in 0..o.len() {
@@ -165,14 +158,13 @@ impl Scene {
         inside
     }
 
-    pub fn com_velocity(&self, b: usize) -> [f64; 2] {
-        let (mut m, mut p) = (0.0, [0.0, 0.0]);
+    pub fn com_velocity(&self, b: usize) -> Vector {
+        let (mut m, mut p) = (0.0, Vector::zeros());
         for i in self.blocks[b].clone() {
             m += self.mass[i];
-            p[0] += self.mass[i] * self.v[i][0];
-            p[1] += self.mass[i] * self.v[i][1];
+            p += self.mass[i] * self.v[i];
         }
-        [p[0] / m, p[1] / m]
+        p / m
     }
 
     pub fn kinetic(&self) -> f64 {
@@ -180,36 +172,33 @@ impl Scene {
     }
 
     /// Adds the spring forces to `f` and returns the strain energy (J).
-    pub fn spring_forces(&self, f: &mut [[f64; 2]]) -> f64 {
+    pub fn spring_forces(&self, f: &mut [Vector]) -> f64 {
         let mut energy = 0.0;
         for b in &self.bonds {
-            let (p, q) = (self.x[b.n[0]], self.x[b.n[1]]);
-            let d = [q[0] - p[0], q[1] - p[1]];
-            let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
+            let d = self.x[b.n[1]] - self.x[b.n[0]];
+            let l = d.norm();
             let s = b.k * (l - b.l0);
             energy += 0.5 * b.k * (l - b.l0).powi(2);
-            let u = [d[0] / l, d[1] / l];
-            f[b.n[0]][0] += s * u[0];
-            f[b.n[0]][1] += s * u[1];
-            f[b.n[1]][0] -= s * u[0];
-            f[b.n[1]][1] -= s * u[1];
+            let u = d / l;
+            f[b.n[0]] += s * u;
+            f[b.n[1]] -= s * u;
         }
         energy
     }
 }
 
-pub fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
+pub fn dist(a: Point, b: Point) -> f64 {
+    ((a.x - b.x).powi(2) + (a.y - b.y).powi(2)).sqrt()
 }
 
 /// Velocity Verlet over a [`Scene`] with contact.
 pub struct Sim {
     pub scene: Scene,
     pub contact: Contact,
-    pub gravity: [f64; 2],
+    pub gravity: Vector,
     pub dt: f64,
     pub time: f64,
-    pub f: Vec<[f64; 2]>,
+    pub f: Vec<Vector>,
     pub strain: f64,
     pub last: ContactStep,
     pub friction_work: f64,
@@ -226,7 +215,7 @@ impl Sim {
     /// A simulation whose dt is `factor` times the stable bound of the springs plus 6 k_p at
     /// every node (a margin for contact); every rebuild then checks dt against the bound with
     /// the contact's own [`Contact::node_stiffness`].
-    pub fn new(scene: Scene, params: ContactParams, gravity: [f64; 2], factor: f64) -> Sim {
+    pub fn new(scene: Scene, params: ContactParams, gravity: Vector, factor: f64) -> Sim {
         let cells: Vec<[usize; 3]> = scene.cells.clone();
         let mut contact = Contact::new(&scene.x, &cells, &scene.mass, params).unwrap();
         contact.set_pieces(&scene.pieces()).unwrap();
@@ -239,7 +228,7 @@ impl Sim {
             gravity,
             dt,
             time: 0.0,
-            f: vec![[0.0; 2]; n],
+            f: vec![Vector::zeros(); n],
             strain: 0.0,
             last: ContactStep::default(),
             friction_work: 0.0,
@@ -255,7 +244,7 @@ impl Sim {
     fn compute_forces(&mut self) {
         let n = self.scene.x.len();
         for i in 0..n {
-            self.f[i] = [self.scene.mass[i] * self.gravity[0], self.scene.mass[i] * self.gravity[1]];
+            self.f[i] = self.scene.mass[i] * self.gravity;
         }
         self.strain = self.scene.spring_forces(&mut self.f);
         self.last = self.contact.forces(&self.scene.x, &self.scene.v, self.dt, &mut self.f).unwrap();
