@@ -35,8 +35,8 @@ pub(crate) struct Accounts {
 pub(crate) struct Snapshot {
     pub clock: Option<Clock>,
     pub damping: Option<Damping>,
-    pub x: Vec<[f64; 2]>,
-    pub v: Vec<[f64; 2]>,
+    pub x: Vec<math::Point>,
+    pub v: Vec<math::Vector>,
     /// Incidence history bytes and values.
     pub state: Vec<u8>,
     pub value: Vec<u64>,
@@ -108,9 +108,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         n.x.par_chunks(NODE_CHUNK)
             .zip(n.x0.par_chunks(NODE_CHUNK))
             .zip(n.fload.par_chunks(NODE_CHUNK))
-            .map(|((x, x0), fe)| {
-                x.iter().zip(x0).zip(fe).map(|((x, x0), f)| f[0] * (x[0] - x0[0]) + f[1] * (x[1] - x0[1])).sum::<f64>()
-            })
+            .map(|((x, x0), fe)| x.iter().zip(x0).zip(fe).map(|((x, x0), f)| f.dot(&(x - x0))).sum::<f64>())
             .collect::<Vec<f64>>()
             .iter()
             .sum()
@@ -120,7 +118,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         let n = &self.nodes;
         n.v.par_chunks(NODE_CHUNK)
             .zip(n.mass.par_chunks(NODE_CHUNK))
-            .map(|(v, m)| v.iter().zip(m).map(|(v, &m)| 0.5 * m * (v[0] * v[0] + v[1] * v[1])).sum::<f64>())
+            .map(|(v, m)| v.iter().zip(m).map(|(v, &m)| 0.5 * m * v.norm_squared()).sum::<f64>())
             .collect::<Vec<f64>>()
             .iter()
             .sum()

@@ -28,7 +28,7 @@ pub(crate) struct ContactStage {
     /// Internal node indices of every bond, model order.
     pub bonds: Vec<[usize; 2]>,
     /// Contact forces of the last evaluation (N), internal order.
-    pub fc: Vec<[f64; 2]>,
+    pub fc: Vec<math::Vector>,
     /// Penalty energy at the last evaluation (J).
     pub energy: f64,
     /// Friction work dissipated so far (J).
@@ -54,18 +54,18 @@ pub(crate) struct ContactStage {
 
 impl ContactStage {
     pub fn new(
-        reference: &[[f64; 2]],
+        reference: &[math::Point],
         cells: &[Vec<usize>],
         mass: &[f64],
         bonds: Vec<[usize; 2]>,
         params: ContactParams,
     ) -> Result<Self, contact::ContactError> {
-        let contact = Contact::new(math::points_of_arrays(reference), cells, mass, params)?;
+        let contact = Contact::new(reference, cells, mass, params)?;
         Ok(ContactStage {
             apriori: vec![0.0; reference.len()],
             contact,
             bonds,
-            fc: vec![[0.0; 2]; reference.len()],
+            fc: vec![math::Vector::zeros(); reference.len()],
             energy: 0.0,
             friction: 0.0,
             deepest: 0.0,
@@ -163,18 +163,17 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             return Ok(());
         }
         for f in stage.fc.iter_mut() {
-            *f = [0.0; 2];
+            *f = math::Vector::zeros();
         }
         let n = &self.nodes;
-        let (x, v, fc) =
-            (math::points_of_arrays(&n.x), math::vectors_of_arrays(&n.v), math::vectors_of_arrays_mut(&mut stage.fc));
-        let step = stage.contact.forces(x, v, self.clock.dt, fc).map_err(|e| SolveError::Unstable {
-            step: steps,
-            time: self.time(),
-            what: format!("contact: {e}"),
-            cause: self.likely_cause(None),
-            last_good_step: self.last_good_step(),
-        })?;
+        let step =
+            stage.contact.forces(&n.x, &n.v, self.clock.dt, &mut stage.fc).map_err(|e| SolveError::Unstable {
+                step: steps,
+                time: self.time(),
+                what: format!("contact: {e}"),
+                cause: self.likely_cause(None),
+                last_good_step: self.last_good_step(),
+            })?;
         stage.energy = step.energy;
         stage.friction += step.friction_work;
         self.accounts.friction += step.friction_work;
@@ -182,8 +181,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         stage.cut += step.cut as u64;
         let n = &mut self.nodes;
         for ((fe, fl), fc) in n.fext.iter_mut().zip(&n.fload).zip(&stage.fc) {
-            fe[0] = fl[0] + fc[0];
-            fe[1] = fl[1] + fc[1];
+            *fe = fl + fc;
         }
         if step.rebuilt {
             let mut k = vec![0.0; n.x.len()];

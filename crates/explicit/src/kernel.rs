@@ -13,6 +13,7 @@
 use std::sync::atomic::{AtomicU8, AtomicU64, Ordering::Relaxed};
 
 use dvib::{BondPotential, BondState, History};
+use math::{DIM, Point, Vector};
 
 /// The bit of an incidence's state byte that says its history value is not zero (the value
 /// is then in the `value` array). With it clear and the state intact the byte is 0, the only
@@ -85,12 +86,13 @@ fn damp_velocity(v: f64, f: f64, minv: f64, damp: Damping) -> f64 {
 /// maps removed, per component (zero without damping). Every kick goes through this, so fused
 /// and unfused steps give the same bits.
 #[inline(always)]
-pub(crate) fn half_kick(v: &mut [f64; 2], f: [f64; 2], mi: [f64; 2], h: f64, damp: Damping) -> [f64; 2] {
-    v[0] += h * f[0] * mi[0];
-    v[1] += h * f[1] * mi[1];
-    let mut removed = [0.0; 2];
+pub(crate) fn half_kick(v: &mut Vector, f: Vector, mi: Vector, h: f64, damp: Damping) -> Vector {
+    // `(h f) mi` per component, in that order (not `h (f mi)`).
+    v.x += h * f.x * mi.x;
+    v.y += h * f.y * mi.y;
+    let mut removed = Vector::zeros();
     if damp.active {
-        for c in 0..2 {
+        for c in 0..DIM {
             if mi[c] > 0.0 {
                 let w = damp_velocity(v[c], f[c], mi[c], damp);
                 removed[c] = v[c] - w;
@@ -108,18 +110,18 @@ pub(crate) fn half_kick(v: &mut [f64; 2], f: [f64; 2], mi: [f64; 2], h: f64, dam
 /// rule on every force): the map's kinetic energy would overcount by `m |removed|^2 / 2` per
 /// kick, a drift of a few percent over a damped run.
 #[inline(always)]
-fn damping_work(removed: [f64; 2], w: [f64; 2], m: f64) -> f64 {
-    m * (removed[0] * w[0] + removed[1] * w[1])
+fn damping_work(removed: Vector, w: Vector, m: f64) -> f64 {
+    m * removed.dot(&w)
 }
 
 /// Kick and drift of a node chunk: `v += h F / m`, damping, `x += dt v`.
 #[inline(never)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn kick_drift_chunk(
-    x: &mut [[f64; 2]],
-    v: &mut [[f64; 2]],
-    f: &[[f64; 2]],
-    minv: &[[f64; 2]],
+    x: &mut [Point],
+    v: &mut [Vector],
+    f: &[Vector],
+    minv: &[Vector],
     mass: &[f64],
     h: f64,
     dt: f64,
@@ -131,8 +133,7 @@ pub(crate) fn kick_drift_chunk(
         if damp.active {
             d += damping_work(removed, *v, m);
         }
-        x[0] += dt * v[0];
-        x[1] += dt * v[1];
+        *x += dt * *v;
     }
     d
 }
@@ -143,9 +144,9 @@ pub(crate) struct ForceData<'a, L> {
     /// Per law slot: the intact branch is `g = D` with no state change for all
     /// `D <= linear_limit` (`-inf` where the law has no such branch).
     pub linear_limit: &'a [f64],
-    pub x: &'a [[f64; 2]],
+    pub x: &'a [Point],
     /// `v_{n+1/2}` when `previous`: the positions of the step before are `x - dt v`.
-    pub v: &'a [[f64; 2]],
+    pub v: &'a [Vector],
     pub dt: f64,
     pub previous: bool,
     pub adj_off: &'a [u32],
@@ -158,8 +159,8 @@ pub(crate) struct ForceData<'a, L> {
     /// Incidence history values (f64 bits), valid where the state byte has [`VALUE_BIT`];
     /// each is written only by its own node.
     pub value: &'a [AtomicU64],
-    pub fext: &'a [[f64; 2]],
-    pub minv: &'a [[f64; 2]],
+    pub fext: &'a [Vector],
+    pub minv: &'a [Vector],
     pub mass: &'a [f64],
 }
 
@@ -206,8 +207,8 @@ fn slow_incidence<L: BondPotential>(
         }
         let released = if data.previous {
             let (va, vb) = (data.v[i], data.v[o as usize]);
-            let dxn = dx - data.dt * (vb[0] - va[0]);
-            let dyn_ = dy - data.dt * (vb[1] - va[1]);
+            let dxn = dx - data.dt * (vb.x - va.x);
+            let dyn_ = dy - data.dt * (vb.y - va.y);
             let ln = (dxn * dxn + dyn_ * dyn_).sqrt();
             let dn = ln * li - 1.0;
             kl / li * (law.energy_factor(dn, l0, old) - law.energy_factor(d, l0, new))
@@ -230,10 +231,10 @@ fn slow_incidence<L: BondPotential>(
 /// The total force on internal node `i`: its external load plus `(f / l) (x_other - x_i)`
 /// over its incidences in CSR order, updating their states.
 #[inline(always)]
-fn node_force<L: BondPotential>(data: &ForceData<'_, L>, i: usize, st: &mut NodeStats) -> [f64; 2] {
+fn node_force<L: BondPotential>(data: &ForceData<'_, L>, i: usize, st: &mut NodeStats) -> Vector {
     let x = data.x;
     let xi = x[i];
-    let [mut fx, mut fy] = data.fext[i];
+    let mut f = data.fext[i];
     let r = data.adj_off[i] as usize..data.adj_off[i + 1] as usize;
     let incidences = data.other[r.clone()]
         .iter()
@@ -243,21 +244,20 @@ fn node_force<L: BondPotential>(data: &ForceData<'_, L>, i: usize, st: &mut Node
         .zip(&data.state[r.clone()])
         .zip(r);
     for (((((&o, &li), &kl), &lw), state), p) in incidences {
-        let xo = x[o as usize];
-        let (dx, dy) = (xo[0] - xi[0], xo[1] - xi[1]);
-        let l = (dx * dx + dy * dy).sqrt();
+        let dx = x[o as usize] - xi;
+        // Written out, not `norm()`: nalgebra's adds the sum to 0 first, which costs an add.
+        let l = (dx.x * dx.x + dx.y * dx.y).sqrt();
         let d = l * li - 1.0;
         let code = state.load(Relaxed);
         let g = if code == 0 && d <= data.linear_limit[lw as usize] {
             d
         } else {
-            slow_incidence(data, i, o, p, code, (li, kl, lw), (dx, dy, l, d), st)
+            slow_incidence(data, i, o, p, code, (li, kl, lw), (dx.x, dx.y, l, d), st)
         };
         let s = kl * g / l;
-        fx += s * dx;
-        fy += s * dy;
+        f += s * dx;
     }
-    [fx, fy]
+    f
 }
 
 /// The force pass over the node chunk starting at internal node `base` (see the modes).
@@ -268,9 +268,9 @@ fn node_force<L: BondPotential>(data: &ForceData<'_, L>, i: usize, st: &mut Node
 pub(crate) fn force_chunk<L: BondPotential, const MODE: u8>(
     data: ForceData<'_, L>,
     base: usize,
-    f: &mut [[f64; 2]],
-    v_next: &mut [[f64; 2]],
-    x_next: &mut [[f64; 2]],
+    f: &mut [Vector],
+    v_next: &mut [Vector],
+    x_next: &mut [Point],
     h: f64,
     dt: f64,
     damp: Damping,
@@ -294,7 +294,7 @@ pub(crate) fn force_chunk<L: BondPotential, const MODE: u8>(
             }
             _ => {
                 let (mi, m) = (data.minv[i], data.mass[i]);
-                if mi[0] == 0.0 || mi[1] == 0.0 {
+                if mi.x == 0.0 || mi.y == 0.0 {
                     f[k] = fi;
                 }
                 let w = data.v[i];
@@ -306,8 +306,7 @@ pub(crate) fn force_chunk<L: BondPotential, const MODE: u8>(
                     st.damping_next += damping_work(removed_next, v, m);
                 }
                 v_next[k] = v;
-                let xi = data.x[i];
-                x_next[k] = [xi[0] + dt * v[0], xi[1] + dt * v[1]];
+                x_next[k] = data.x[i] + dt * v;
             }
         }
     }
@@ -325,9 +324,8 @@ pub(crate) fn strain_chunk<L: BondPotential>(data: ForceData<'_, L>, base: usize
             if (o as usize) < i {
                 continue;
             }
-            let xo = data.x[o as usize];
-            let (dx, dy) = (xo[0] - xi[0], xo[1] - xi[1]);
-            let d = (dx * dx + dy * dy).sqrt() * data.l0inv[p] - 1.0;
+            let dx = data.x[o as usize] - xi;
+            let d = (dx.x * dx.x + dx.y * dx.y).sqrt() * data.l0inv[p] - 1.0;
             let h = history_at(data.state[p].load(Relaxed), data.value, p);
             let l0 = 1.0 / data.l0inv[p];
             e += data.kl0[p] / data.l0inv[p] * data.laws[data.law[p] as usize].energy_factor(d, l0, h);

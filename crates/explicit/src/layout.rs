@@ -56,7 +56,7 @@ pub(crate) struct Layout {
     /// Model node -> internal node.
     pub node_at: Vec<u32>,
     /// Reference positions (m), internal order.
-    pub x0: Vec<[f64; 2]>,
+    pub x0: Vec<math::Point>,
     /// Lumped masses (kg), internal order.
     pub mass: Vec<f64>,
     pub inc: Incidences,
@@ -159,7 +159,7 @@ pub(crate) fn build(mut model: Model, n_laws: usize) -> Result<Layout, SolveErro
     for (k, &i) in node_of.iter().enumerate() {
         node_at[i as usize] = k as u32;
     }
-    let x0: Vec<[f64; 2]> = huge::collect(node_of.iter().map(|&i| model.nodes[i as usize].into()));
+    let x0: Vec<math::Point> = huge::collect(node_of.iter().map(|&i| model.nodes[i as usize]));
     let mass: Vec<f64> = huge::collect(node_of.iter().map(|&i| model.mass[i as usize]));
     model.nodes = Vec::new();
     model.mass = Vec::new();

@@ -1,6 +1,7 @@
 //! The solver's options and the stable time step bound (docs/physics.md, section 4).
 
 use dvib::History;
+use math::Vector;
 
 use crate::error::SolveError;
 
@@ -45,7 +46,7 @@ pub struct ExplicitOptions {
     /// Time step (default `Auto { fraction: 0.9 }`).
     pub dt: TimeStep,
     /// Gravity (m/s^2), default 0; acts as `m g` on the lumped masses.
-    pub gravity: [f64; 2],
+    pub gravity: Vector,
     /// Mass-proportional damping `a` of `C = a M` (1/s), >= 0, default 0.
     pub mass_damping: f64,
     /// Local damping factor alpha, 0 <= alpha < 1, default 0.
@@ -54,11 +55,11 @@ pub struct ExplicitOptions {
     pub fixed: Vec<FixedDof>,
     /// External nodal forces (N), e.g. pressure loads turned into nodal forces by the caller;
     /// several entries on one node add up. Constant in time.
-    pub nodal_forces: Vec<(usize, [f64; 2])>,
+    pub nodal_forces: Vec<(usize, Vector)>,
     /// Initial velocity per node (m/s); empty for rest. Overridden on prescribed components.
-    pub initial_velocity: Vec<[f64; 2]>,
+    pub initial_velocity: Vec<Vector>,
     /// Initial displacement per node (m), e.g. from the static stage; empty for none.
-    pub initial_displacement: Vec<[f64; 2]>,
+    pub initial_displacement: Vec<Vector>,
     /// Initial bond histories (model order), e.g. from the static stage; empty for all intact.
     pub initial_history: Vec<History>,
     /// Worker threads; `None` for rayon's default (`RAYON_NUM_THREADS` or all cores).
@@ -81,7 +82,7 @@ impl Default for ExplicitOptions {
     fn default() -> Self {
         Self {
             dt: TimeStep::Auto { fraction: DEFAULT_DT_FRACTION },
-            gravity: [0.0; 2],
+            gravity: Vector::zeros(),
             mass_damping: 0.0,
             local_damping: 0.0,
             fixed: Vec::new(),
@@ -123,8 +124,8 @@ pub(crate) fn opt_err(key: &'static str, what: impl Into<String>) -> SolveError 
     SolveError::InvalidOption { key, what: what.into() }
 }
 
-pub(crate) fn finite2(p: [f64; 2]) -> bool {
-    p[0].is_finite() && p[1].is_finite()
+pub(crate) fn finite2(p: Vector) -> bool {
+    p.x.is_finite() && p.y.is_finite()
 }
 
 /// Checks every option against a model of `n` nodes and `nb` bonds.
@@ -139,7 +140,7 @@ pub(crate) fn check(o: &ExplicitOptions, n: usize, nb: usize) -> Result<(), Solv
         _ => {}
     }
     if !finite2(o.gravity) {
-        return Err(opt_err("gravity", format!("{:?} is not finite", o.gravity)));
+        return Err(opt_err("gravity", format!("{:?} is not finite", math::to_array(o.gravity))));
     }
     if !(o.mass_damping.is_finite() && o.mass_damping >= 0.0) {
         return Err(opt_err("mass_damping", format!("{}: must be finite and >= 0", o.mass_damping)));
@@ -170,7 +171,7 @@ pub(crate) fn check(o: &ExplicitOptions, n: usize, nb: usize) -> Result<(), Solv
             return Err(opt_err("nodal_forces", format!("node {node} does not exist ({n} nodes)")));
         }
         if !finite2(f) {
-            return Err(opt_err("nodal_forces", format!("force {f:?} on node {node} is not finite")));
+            return Err(opt_err("nodal_forces", format!("force {:?} on node {node} is not finite", math::to_array(f))));
         }
     }
     for (key, v) in [("initial_velocity", &o.initial_velocity), ("initial_displacement", &o.initial_displacement)] {
@@ -178,7 +179,7 @@ pub(crate) fn check(o: &ExplicitOptions, n: usize, nb: usize) -> Result<(), Solv
             return Err(opt_err(key, format!("{} entries for {n} nodes", v.len())));
         }
         if let Some(i) = v.iter().position(|p| !finite2(*p)) {
-            return Err(opt_err(key, format!("node {i}: {:?} is not finite", v[i])));
+            return Err(opt_err(key, format!("node {i}: {:?} is not finite", math::to_array(v[i]))));
         }
     }
     if !o.initial_history.is_empty() && o.initial_history.len() != nb {

@@ -3,6 +3,7 @@
 use std::sync::atomic::Ordering::Relaxed;
 
 use dvib::{BondPotential, BondState, History};
+use math::{Point, Vector};
 
 use crate::kernel;
 use crate::solver::ExplicitSolver;
@@ -15,9 +16,9 @@ pub struct Frame {
     /// Time (s).
     pub time: f64,
     /// Displacement from the reference positions (m), per model node.
-    pub displacement: Vec<[f64; 2]>,
+    pub displacement: Vec<Vector>,
     /// Velocity (m/s), per model node.
-    pub velocity: Vec<[f64; 2]>,
+    pub velocity: Vec<Vector>,
     /// Bond histories (state and law value), per model bond.
     pub history: Vec<History>,
 }
@@ -33,16 +34,15 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
     fn frame_of(
         &self,
         (step, time): (u64, f64),
-        x: &[[f64; 2]],
-        v: &[[f64; 2]],
+        x: &[Point],
+        v: &[Vector],
         history: impl Fn(usize) -> History,
     ) -> Frame {
         let n = self.nodes.x.len();
-        let mut displacement = vec![[0.0; 2]; n];
-        let mut velocity = vec![[0.0; 2]; n];
+        let mut displacement = vec![Vector::zeros(); n];
+        let mut velocity = vec![Vector::zeros(); n];
         for (k, &i) in self.nodes.node_of.iter().enumerate() {
-            let x0 = self.nodes.x0[k];
-            displacement[i as usize] = [x[k][0] - x0[0], x[k][1] - x0[1]];
+            displacement[i as usize] = x[k] - self.nodes.x0[k];
             velocity[i as usize] = v[k];
         }
         let history = self.bonds.pos.iter().map(|&p| history(p as usize)).collect();
@@ -69,30 +69,24 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
     }
 
     /// Displacements from the reference positions (m), per model node.
-    pub fn displacements(&self) -> Vec<[f64; 2]> {
+    pub fn displacements(&self) -> Vec<Vector> {
         let n = &self.nodes;
-        n.node_at
-            .iter()
-            .map(|&k| {
-                let (x, x0) = (n.x[k as usize], n.x0[k as usize]);
-                [x[0] - x0[0], x[1] - x0[1]]
-            })
-            .collect()
+        n.node_at.iter().map(|&k| n.x[k as usize] - n.x0[k as usize]).collect()
     }
 
     /// Current positions (m), per model node.
-    pub fn positions(&self) -> Vec<[f64; 2]> {
+    pub fn positions(&self) -> Vec<Point> {
         self.nodes.node_at.iter().map(|&k| self.nodes.x[k as usize]).collect()
     }
 
     /// Velocities (m/s), per model node.
-    pub fn velocities(&self) -> Vec<[f64; 2]> {
+    pub fn velocities(&self) -> Vec<Vector> {
         self.nodes.node_at.iter().map(|&k| self.nodes.v[k as usize]).collect()
     }
 
     /// Total nodal forces (N): external loads minus bond forces, per model node; at a fixed
     /// component it is minus the reaction.
-    pub fn nodal_forces(&self) -> Vec<[f64; 2]> {
+    pub fn nodal_forces(&self) -> Vec<Vector> {
         self.nodes.node_at.iter().map(|&k| self.nodes.f[k as usize]).collect()
     }
 
@@ -107,12 +101,11 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
     }
 
     /// (vector from the owning node to the other, length, strain, history) of model bond `b`.
-    fn bond_geometry(&self, b: usize) -> ([f64; 2], f64, f64, History) {
+    fn bond_geometry(&self, b: usize) -> (Vector, f64, f64, History) {
         let (p, i) = (self.bonds.pos[b] as usize, self.bonds.node[b] as usize);
-        let (a, c) = (self.nodes.x[i], self.nodes.x[self.inc.other[p] as usize]);
-        let (dx, dy) = (c[0] - a[0], c[1] - a[1]);
-        let l = (dx * dx + dy * dy).sqrt();
-        ([dx, dy], l, l * self.inc.l0inv[p] - 1.0, self.history_at(p))
+        let d = self.nodes.x[self.inc.other[p] as usize] - self.nodes.x[i];
+        let l = d.norm();
+        (d, l, l * self.inc.l0inv[p] - 1.0, self.history_at(p))
     }
 
     /// Bond forces (N, tension positive), per model bond.

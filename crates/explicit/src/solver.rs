@@ -4,6 +4,7 @@ use std::sync::Arc;
 use std::sync::atomic::Ordering::Relaxed;
 
 use dvib::{BondLaw, BondPotential, BondState, Model};
+use math::{Point, Vector};
 
 use crate::accounts::{Accounts, Watch};
 use crate::contact_stage::ContactStage;
@@ -22,21 +23,21 @@ pub(crate) struct Nodes {
     pub node_of: Vec<u32>,
     pub node_at: Vec<u32>,
     /// Reference positions, positions and the next step's (m).
-    pub x0: Vec<[f64; 2]>,
-    pub x: Vec<[f64; 2]>,
-    pub x_next: Vec<[f64; 2]>,
+    pub x0: Vec<Point>,
+    pub x: Vec<Point>,
+    pub x_next: Vec<Point>,
     /// Velocities and the next step's (m/s).
-    pub v: Vec<[f64; 2]>,
-    pub v_next: Vec<[f64; 2]>,
+    pub v: Vec<Vector>,
+    pub v_next: Vec<Vector>,
     /// Total nodal force at the current full step (inside a run's fused steps only at nodes
     /// with a fixed component) (N).
-    pub f: Vec<[f64; 2]>,
+    pub f: Vec<Vector>,
     /// External force of the current step: the constant loads plus contact (N).
-    pub fext: Vec<[f64; 2]>,
+    pub fext: Vec<Vector>,
     /// The constant loads (gravity, nodal forces) (N).
-    pub fload: Vec<[f64; 2]>,
+    pub fload: Vec<Vector>,
     /// Inverse mass per component, 0 on a fixed component (1/kg).
-    pub minv: Vec<[f64; 2]>,
+    pub minv: Vec<Vector>,
     /// Lumped mass (kg).
     pub mass: Vec<f64>,
     /// Extra stiffness per node for the stable bound, e.g. contact (N/m); empty for none.
@@ -153,8 +154,8 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         }
         // A bond of zero length at the start has no direction.
         for (b, (&pos, &i)) in bonds.pos.iter().zip(&bonds.node).enumerate() {
-            let (a, c) = (nodes.x[i as usize], nodes.x[inc.other[pos as usize] as usize]);
-            let l2 = (c[0] - a[0]).powi(2) + (c[1] - a[1]).powi(2);
+            let d = nodes.x[inc.other[pos as usize] as usize] - nodes.x[i as usize];
+            let l2 = d.x.powi(2) + d.y.powi(2);
             if !(l2 > 0.0 && l2.is_finite()) {
                 return Err(SolveError::InvalidBond {
                     bond: b,
@@ -226,39 +227,39 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
 
     /// The node arrays in internal order: positions from the initial displacements, the
     /// prescribed velocities on fixed components, the constant loads.
-    fn nodes(node_of: Vec<u32>, node_at: Vec<u32>, x0: Vec<[f64; 2]>, mass: Vec<f64>, o: &ExplicitOptions) -> Nodes {
+    fn nodes(node_of: Vec<u32>, node_at: Vec<u32>, x0: Vec<Point>, mass: Vec<f64>, o: &ExplicitOptions) -> Nodes {
         let n = node_of.len();
-        let perm = |v: &[[f64; 2]]| -> Vec<[f64; 2]> {
-            if v.is_empty() { huge::filled(n, [0.0; 2]) } else { huge::collect(node_of.iter().map(|&i| v[i as usize])) }
+        let perm = |v: &[Vector]| -> Vec<Vector> {
+            if v.is_empty() {
+                huge::filled(n, Vector::zeros())
+            } else {
+                huge::collect(node_of.iter().map(|&i| v[i as usize]))
+            }
         };
-        let mut x = perm(&o.initial_displacement);
-        for (xi, p) in x.iter_mut().zip(&x0) {
-            xi[0] += p[0];
-            xi[1] += p[1];
-        }
+        let u = perm(&o.initial_displacement);
+        let x: Vec<Point> = huge::collect(u.iter().zip(&x0).map(|(&u, &p)| p + u));
+        drop(u);
         let mut v = perm(&o.initial_velocity);
-        let mut minv: Vec<[f64; 2]> = huge::collect(mass.iter().map(|&m| [1.0 / m, 1.0 / m]));
+        let mut minv: Vec<Vector> = huge::collect(mass.iter().map(|&m| Vector::repeat(1.0 / m)));
         for dof in &o.fixed {
             let i = node_at[dof.node] as usize;
             minv[i][dof.component] = 0.0;
             v[i][dof.component] = dof.velocity;
         }
         let g = o.gravity;
-        let mut fext: Vec<[f64; 2]> = huge::collect(mass.iter().map(|&m| [m * g[0], m * g[1]]));
+        let mut fext: Vec<Vector> = huge::collect(mass.iter().map(|&m| m * g));
         for &(node, force) in &o.nodal_forces {
-            let i = node_at[node] as usize;
-            fext[i][0] += force[0];
-            fext[i][1] += force[1];
+            fext[node_at[node] as usize] += force;
         }
         Nodes {
             node_of,
             node_at,
             x0,
             x,
-            x_next: huge::filled(n, [0.0; 2]),
+            x_next: huge::filled(n, Point::origin()),
             v,
-            v_next: huge::filled(n, [0.0; 2]),
-            f: huge::filled(n, [0.0; 2]),
+            v_next: huge::filled(n, Vector::zeros()),
+            f: huge::filled(n, Vector::zeros()),
             fload: fext.clone(),
             fext,
             minv,

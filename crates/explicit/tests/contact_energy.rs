@@ -61,7 +61,7 @@ fn impact(x0: f64, gap_factor: f64, speed: f64, fraction: f64) -> Impact {
     let target = plate(tx, ty, h, PlateMesh::RightTriangle).build();
     let mut flyer_plate = plate(fx, fy, h, PlateMesh::RightTriangle);
     let dc_guess = 0.5 * h;
-    flyer_plate.origin = math::Point::new(x0, ty as f64 * h + gap_factor * dc_guess);
+    flyer_plate.origin = Point::new(x0, ty as f64 * h + gap_factor * dc_guess);
     let flyer = flyer_plate.build();
     let n_target = target.nodes.len();
     let model = merge(target, flyer);
@@ -69,8 +69,8 @@ fn impact(x0: f64, gap_factor: f64, speed: f64, fraction: f64) -> Impact {
     let k: Vec<f64> = model.bonds.iter().map(|b| b.stiffness).collect();
     let params = contact::ContactParams::from_bonds(&l0, &k, 1.0, 0.0).unwrap();
     assert!((params.distance - dc_guess).abs() < 1e-12 * h);
-    let v: Vec<[f64; 2]> =
-        (0..model.nodes.len()).map(|i| if i < n_target { [0.0, 0.0] } else { [0.0, -speed] }).collect();
+    let v: Vec<Vector> =
+        (0..model.nodes.len()).map(|i| if i < n_target { Vector::zeros() } else { Vector::new(0.0, -speed) }).collect();
     let opts = ExplicitOptions {
         dt: TimeStep::Auto { fraction },
         initial_velocity: v,

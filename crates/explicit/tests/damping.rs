@@ -14,7 +14,7 @@ fn free_plate_centroid_accelerates_at_g() {
     let m_total: f64 = mass.iter().sum();
     let laws = elastic();
     let b = bound(&model, &laws);
-    let g = [1.5, -9.81];
+    let g = Vector::new(1.5, -9.81);
     let opts = ExplicitOptions { dt: TimeStep::Fixed(0.9 * b), gravity: g, ..Default::default() };
     let mut s = ExplicitSolver::new(model, laws, opts).unwrap();
     s.run(2000).unwrap();
@@ -41,7 +41,7 @@ fn free_plate_centroid_accelerates_at_g() {
 #[test]
 fn local_damping_brings_a_plate_to_rest() {
     let model = plate(20, 20, 0.05, PlateMesh::RightTriangle).build();
-    let v: Vec<[f64; 2]> = model.nodes.iter().map(|p| [p[0] - 0.5, p[1] - 0.5]).collect();
+    let v: Vec<Vector> = model.nodes.iter().map(|p| Vector::new(p.x - 0.5, p.y - 0.5)).collect();
     let laws = elastic();
     let b = bound(&model, &laws);
     let opts =
@@ -77,7 +77,7 @@ fn mass_damping_decays_and_is_accounted() {
     let a = 300.0;
     let model = plate(10, 10, 0.1, PlateMesh::RightTriangle).build();
     let b = bound(&model, &laws);
-    let v = vec![[2.0, -1.0]; model.nodes.len()];
+    let v = vec![Vector::new(2.0, -1.0); model.nodes.len()];
     let opts =
         ExplicitOptions { dt: TimeStep::Fixed(0.9 * b), mass_damping: a, initial_velocity: v, ..Default::default() };
     let mut s = ExplicitSolver::new(model, laws.clone(), opts).unwrap();
@@ -129,7 +129,7 @@ fn hanging_plate_reactions_balance_the_weight() {
     let b = bound(&model, &laws);
     let opts = ExplicitOptions {
         dt: TimeStep::Fixed(0.9 * b),
-        gravity: [0.0, -9.81],
+        gravity: Vector::new(0.0, -9.81),
         local_damping: 0.8,
         fixed,
         ..Default::default()

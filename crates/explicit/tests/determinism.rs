@@ -25,11 +25,11 @@ fn run(threads: usize, stepwise: bool) -> (Frame, Energies, Vec<f64>) {
     let v = smooth_velocity(&model, l, ny as f64 * h, 0.5);
     let opts = ExplicitOptions {
         dt: TimeStep::Fixed(0.8 * b),
-        gravity: [0.0, -9.81],
+        gravity: Vector::new(0.0, -9.81),
         mass_damping: 50.0,
         local_damping: 0.05,
         fixed,
-        nodal_forces: top.iter().map(|&n| (n, [0.0, -1e4])).collect(),
+        nodal_forces: top.iter().map(|&n| (n, Vector::new(0.0, -1e4))).collect(),
         initial_velocity: v,
         threads: Some(threads),
         check_interval: 37,

@@ -82,7 +82,7 @@ fn bad_laws_and_options_are_errors() {
         ("dt", ExplicitOptions { dt: TimeStep::Fixed(0.0), ..opts() }),
         ("dt", ExplicitOptions { dt: TimeStep::Fixed(f64::NAN), ..opts() }),
         ("dt", ExplicitOptions { dt: TimeStep::Auto { fraction: -1.0 }, ..opts() }),
-        ("gravity", ExplicitOptions { gravity: [0.0, f64::NAN], ..opts() }),
+        ("gravity", ExplicitOptions { gravity: Vector::new(0.0, f64::NAN), ..opts() }),
         ("mass_damping", ExplicitOptions { mass_damping: -1.0, ..opts() }),
         ("local_damping", ExplicitOptions { local_damping: 1.0, ..opts() }),
         ("fixed", ExplicitOptions { fixed: vec![FixedDof::fixed(n, 0)], ..opts() }),
@@ -92,10 +92,13 @@ fn bad_laws_and_options_are_errors() {
             "fixed",
             ExplicitOptions { fixed: vec![FixedDof { node: 0, component: 0, velocity: f64::INFINITY }], ..opts() },
         ),
-        ("nodal_forces", ExplicitOptions { nodal_forces: vec![(n + 5, [1.0, 0.0])], ..opts() }),
-        ("nodal_forces", ExplicitOptions { nodal_forces: vec![(0, [f64::NAN, 0.0])], ..opts() }),
-        ("initial_velocity", ExplicitOptions { initial_velocity: vec![[0.0; 2]; n - 1], ..opts() }),
-        ("initial_displacement", ExplicitOptions { initial_displacement: vec![[f64::NAN, 0.0]; n], ..opts() }),
+        ("nodal_forces", ExplicitOptions { nodal_forces: vec![(n + 5, Vector::new(1.0, 0.0))], ..opts() }),
+        ("nodal_forces", ExplicitOptions { nodal_forces: vec![(0, Vector::new(f64::NAN, 0.0))], ..opts() }),
+        ("initial_velocity", ExplicitOptions { initial_velocity: vec![Vector::zeros(); n - 1], ..opts() }),
+        (
+            "initial_displacement",
+            ExplicitOptions { initial_displacement: vec![Vector::new(f64::NAN, 0.0); n], ..opts() },
+        ),
         ("initial_history", ExplicitOptions { initial_history: vec![BondState::Intact.into(); nb + 1], ..opts() }),
         ("threads", ExplicitOptions { threads: Some(0), ..opts() }),
         ("check_interval", ExplicitOptions { check_interval: 0, ..opts() }),
@@ -119,7 +122,7 @@ fn initial_state_and_displacement() {
     let nb = m.bonds.len();
     let mut states = vec![dvib::History::default(); nb];
     states[3] = BondState::Broken.into();
-    let u: Vec<[f64; 2]> = m.nodes.iter().map(|p| [1e-3 * p[0], 0.0]).collect();
+    let u: Vec<Vector> = m.nodes.iter().map(|p| Vector::new(1e-3 * p.x, 0.0)).collect();
     let o = ExplicitOptions { initial_history: states, initial_displacement: u, ..opts() };
     let s = build(m.clone(), laws(Some(1.0007), capped_inter()), o).unwrap();
     let f = s.bond_forces();

@@ -18,7 +18,7 @@ fn virial_stress_of_a_uniform_strain() {
         let vol: Vec<f64> = model.cells.iter().map(|c| c.volume).collect();
         let stress = dvib::CellStress::new(&model);
         let bonds: Vec<[usize; 2]> = model.bonds.iter().map(|b| b.nodes).collect();
-        let u: Vec<[f64; 2]> = model.nodes.iter().map(|p| [eps * p[0], 0.0]).collect();
+        let u: Vec<Vector> = model.nodes.iter().map(|p| Vector::new(eps * p.x, 0.0)).collect();
         let o = ExplicitOptions { dt: TimeStep::Fixed(1e-7), initial_displacement: u.clone(), ..Default::default() };
         let s = ExplicitSolver::new(model, elastic(), o).unwrap();
         // (x0 + u) - x0 = u up to the round-off of x0 (1 ulp of 0.6 m ~ 1e-16 m).
@@ -26,7 +26,7 @@ fn virial_stress_of_a_uniform_strain() {
         let (x, f) = (s.positions(), s.bond_forces());
         let sigma = stress.compute(|b| {
             let [i, j] = bonds[b];
-            let d = math::Vector::new(x[j][0] - x[i][0], x[j][1] - x[i][1]);
+            let d = x[j] - x[i];
             (d, d.x.hypot(d.y), f[b])
         });
         let v_total: f64 = vol.iter().sum();

@@ -5,7 +5,7 @@ use common::*;
 use dvib::BondLaw;
 use explicit::{ExplicitOptions, ExplicitSolver, SolveError, StableDt, TimeStep};
 
-fn vibrating_plate() -> (dvib::Model, Vec<[f64; 2]>) {
+fn vibrating_plate() -> (dvib::Model, Vec<Vector>) {
     let model = plate(20, 20, 0.05, PlateMesh::RightTriangle).build();
     let v = smooth_velocity(&model, 1.0, 1.0, 1.0);
     (model, v)

@@ -37,8 +37,8 @@ fn measured_speed(mesh: PlateMesh, ny: usize, sides_held: bool) -> f64 {
     let laws = elastic();
     let b = bound(&model, &laws);
     let v0 = 1.0;
-    let v: Vec<[f64; 2]> =
-        model.nodes.iter().map(|p| if p[0] < 0.05 - 1e-9 { [v0, 0.0] } else { [0.0, 0.0] }).collect();
+    let v: Vec<Vector> =
+        model.nodes.iter().map(|p| if p.x < 0.05 - 1e-9 { Vector::new(v0, 0.0) } else { Vector::zeros() }).collect();
     let fixed: Vec<FixedDof> =
         if sides_held { (0..model.nodes.len()).map(|n| FixedDof::fixed(n, 1)).collect() } else { Vec::new() };
     let gauges = [1.0, 2.5];

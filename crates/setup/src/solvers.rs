@@ -19,7 +19,7 @@ pub fn time_step(dt: scenario::TimeStep) -> explicit::TimeStep {
 /// `gravity` on the lumped masses), and the initial velocities per body. Contact, initial
 /// state and run options are the caller's.
 pub fn explicit_options(s: &Scenario, model: &Model) -> ExplicitOptions {
-    let mut o = ExplicitOptions { gravity: s.gravity, ..ExplicitOptions::default() };
+    let mut o = ExplicitOptions { gravity: math::from_array(s.gravity), ..ExplicitOptions::default() };
     if let Some(d) = &s.dynamic {
         o.dt = time_step(d.dt);
         o.mass_damping = d.damping.mass;
@@ -27,9 +27,11 @@ pub fn explicit_options(s: &Scenario, model: &Model) -> ExplicitOptions {
     }
     let l = loads(s, model);
     o.fixed = l.fixed.iter().map(|d| FixedDof::fixed(d.node, d.component)).collect();
-    o.nodal_forces = l.rules.iter().flat_map(|r| r.forces.iter().map(|&(i, f)| (i, f.into()))).collect();
+    o.nodal_forces = l.rules.iter().flat_map(|r| r.forces.iter().copied()).collect();
     if s.bodies.iter().any(|b| b.initial_velocity.is_some()) {
-        o.initial_velocity = model.body.iter().map(|&b| s.bodies[b].initial_velocity.unwrap_or([0.0; 2])).collect();
+        // The scenario's per-body velocity, from its file format.
+        let velocity = |b: usize| s.bodies[b].initial_velocity.map_or(math::Vector::zeros(), math::from_array);
+        o.initial_velocity = model.body.iter().map(|&b| velocity(b)).collect();
     }
     o
 }

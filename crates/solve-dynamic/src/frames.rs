@@ -4,7 +4,7 @@
 use chain_files::{FrameFields, StateLayout};
 use dvib::{CellStress, Model};
 use explicit::{ExplicitSolver, SolveError};
-use math::{Matrix, Vector};
+use math::{Matrix, Point};
 use msh::{Format, Mesh};
 use stage::StageError;
 use std::fs::File;
@@ -23,10 +23,10 @@ impl StressOfFrames {
     }
 
     /// The virial cell stress (Pa) at positions `x` (m) with bond forces `force` (N).
-    fn compute(&self, x: &[[f64; 2]], force: &[f64]) -> Vec<Matrix> {
+    fn compute(&self, x: &[Point], force: &[f64]) -> Vec<Matrix> {
         self.stress.compute(|b| {
             let [i, j] = self.bond_nodes[b];
-            let d = Vector::new(x[j][0] - x[i][0], x[j][1] - x[i][1]);
+            let d = x[j] - x[i];
             (d, d.x.hypot(d.y), force[b])
         })
     }
@@ -79,13 +79,11 @@ impl FrameWriter {
         let frame = s.frame();
         let force = s.bond_forces();
         let stress = self.stress.compute(&s.positions(), &force);
-        let displacement: Vec<Vector> = frame.displacement.iter().map(|&u| u.into()).collect();
-        let velocity: Vec<Vector> = frame.velocity.iter().map(|&v| v.into()).collect();
         let fields = FrameFields {
             time: frame.time,
             index,
-            displacement: &displacement,
-            velocity: &velocity,
+            displacement: &frame.displacement,
+            velocity: &frame.velocity,
             history: &frame.history,
             force: &force,
             stress: &stress,

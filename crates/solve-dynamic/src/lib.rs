@@ -49,7 +49,7 @@ pub fn start(
             let reader = StateReader::new(&layout, model_mesh, state).map_err(|e| StageError::input(path, e))?;
             let frame = reader.last_frame().map_err(|e| StageError::input(path, e))?;
             let removal = setup::excavate(s, &model).map_err(|e| StageError::input(files.model, e))?;
-            let displacement = removal.node_of.iter().map(|&i| frame.displacement[i].into()).collect();
+            let displacement = removal.node_of.iter().map(|&i| frame.displacement[i]).collect();
             let history: Vec<History> = removal.bond_of.iter().map(|&b| frame.history[b]).collect();
             (removal.model.clone(), layout.after(&removal), Some((displacement, history)), removal.removed)
         }

@@ -23,6 +23,7 @@ use std::time::Instant;
 use dvib::BondLaw;
 use explicit::fixtures::Plate;
 use explicit::{ExplicitOptions, ExplicitSolver, TimeStep};
+use math::Vector;
 
 fn vm_hwm_bytes() -> Option<u64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
@@ -47,10 +48,10 @@ fn child(bonds: f64, threads: usize, steps: u64, warmup: u64, blocks: usize) -> 
     let model = plate.build();
     let model_peak = vm_hwm_bytes().unwrap_or(0);
     use std::f64::consts::PI;
-    let v: Vec<[f64; 2]> = model
+    let v: Vec<Vector> = model
         .nodes
         .iter()
-        .map(|p| [(PI * p[0]).sin() * (PI * p[1]).cos(), (PI * p[0]).cos() * (2.0 * PI * p[1]).sin()])
+        .map(|p| Vector::new((PI * p.x).sin() * (PI * p.y).cos(), (PI * p.x).cos() * (2.0 * PI * p.y).sin()))
         .collect();
     let laws = vec![
         BondLaw::Elastobrittle(dvib::Elastobrittle { beta: Some(1.01) }),

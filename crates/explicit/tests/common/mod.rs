@@ -1,9 +1,10 @@
 //! Shared helpers of the solver tests: calibrated plates (`explicit::fixtures`), laws, fields.
-#![allow(dead_code)]
+#![allow(dead_code, unused_imports)]
 
 use dvib::{BondLaw, BondState, Model};
 pub use explicit::fixtures::{Plate, PlateMesh, nodes_where};
 use explicit::{ExplicitOptions, ExplicitSolver, FixedDof, TimeStep};
+pub use math::{Point, Vector};
 
 /// E = 10 GPa, rho = 2500 kg/m^3: c0 = sqrt(E / rho) = 2000 m/s.
 pub const E: f64 = 10e9;
@@ -44,16 +45,16 @@ pub fn bound(model: &Model, laws: &[BondLaw]) -> f64 {
 
 /// A smooth deformation velocity field: v = v0 (sin(pi x / W) cos(pi y / H),
 /// cos(pi x / W) sin(2 pi y / H)).
-pub fn smooth_velocity(model: &Model, w: f64, h: f64, v0: f64) -> Vec<[f64; 2]> {
+pub fn smooth_velocity(model: &Model, w: f64, h: f64, v0: f64) -> Vec<Vector> {
     use std::f64::consts::PI;
     model
         .nodes
         .iter()
         .map(|p| {
-            [
-                v0 * (PI * p[0] / w).sin() * (PI * p[1] / h).cos(),
-                v0 * (PI * p[0] / w).cos() * (2.0 * PI * p[1] / h).sin(),
-            ]
+            Vector::new(
+                v0 * (PI * p.x / w).sin() * (PI * p.y / h).cos(),
+                v0 * (PI * p.x / w).cos() * (2.0 * PI * p.y / h).sin(),
+            )
         })
         .collect()
 }
