@@ -6,14 +6,13 @@
 mod common;
 use common::*;
 
-fn sum_forces(step: &serde_json::Value) -> ([f64; 2], f64) {
-    let (mut sum, mut scale) = ([0.0; 2], 0.0);
+fn sum_forces(step: &serde_json::Value) -> (math::Vector, f64) {
+    let (mut sum, mut scale) = (math::Vector::zeros(), 0.0);
     for rule in step["boundary"].as_array().unwrap() {
-        let f = [rule["force"][0].as_f64().unwrap(), rule["force"][1].as_f64().unwrap()];
-        sum[0] += f[0];
-        sum[1] += f[1];
+        let f = math::Vector::new(rule["force"][0].as_f64().unwrap(), rule["force"][1].as_f64().unwrap());
+        sum += f;
         if rule["type"] == "pressure" {
-            scale += f[0].hypot(f[1]);
+            scale += f.x.hypot(f.y);
         }
     }
     (sum, scale)

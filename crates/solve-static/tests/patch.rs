@@ -23,7 +23,7 @@ fn measure(name: &str) -> (f64, f64) {
     let x = positions(&m);
     let u = displacements(&m);
     let (lx, ly) = (0.1, 0.1);
-    let mean = |pick: &dyn Fn(&[f64; 2]) -> bool, c: usize| {
+    let mean = |pick: &dyn Fn(&math::Point) -> bool, c: usize| {
         let v: Vec<f64> = x.iter().zip(&u).filter(|(p, _)| pick(p)).map(|(_, d)| d[c]).collect();
         assert!(v.len() > 5, "too few nodes on the side");
         v.iter().sum::<f64>() / v.len() as f64

@@ -109,17 +109,17 @@ pub fn field<'a>(m: &'a msh::Mesh, node: bool, name: &str) -> &'a msh::DataBlock
 }
 
 /// Node positions by tag order of the file.
-pub fn positions(m: &msh::Mesh) -> Vec<[f64; 2]> {
-    m.nodes.iter().map(|n| [n.xyz[0], n.xyz[1]]).collect()
+pub fn positions(m: &msh::Mesh) -> Vec<math::Point> {
+    m.nodes.iter().map(|n| math::Point::new(n.xyz[0], n.xyz[1])).collect()
 }
 
 /// Displacements in node order of the file.
-pub fn displacements(m: &msh::Mesh) -> Vec<[f64; 2]> {
+pub fn displacements(m: &msh::Mesh) -> Vec<math::Vector> {
     let d = field(m, true, "displacement");
     let index = m.node_index();
-    let mut out = vec![[f64::NAN; 2]; m.nodes.len()];
+    let mut out = vec![math::Vector::repeat(f64::NAN); m.nodes.len()];
     for (t, v) in d.iter() {
-        out[index.get(t).expect("node tag")] = [v[0], v[1]];
+        out[index.get(t).expect("node tag")] = math::Vector::new(v[0], v[1]);
     }
     out
 }
