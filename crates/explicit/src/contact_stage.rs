@@ -28,7 +28,7 @@ pub(crate) struct ContactStage {
     /// Internal node indices of every bond, model order.
     pub bonds: Vec<[usize; 2]>,
     /// Contact forces of the last evaluation (N), internal order.
-    pub fc: Vec<[f64; 2]>,
+    pub fc: Vec<math::Vector>,
     /// Penalty energy at the last evaluation (J).
     pub energy: f64,
     /// Friction work dissipated so far (J).
@@ -54,7 +54,7 @@ pub(crate) struct ContactStage {
 
 impl ContactStage {
     pub fn new(
-        reference: &[[f64; 2]],
+        reference: &[math::Point],
         cells: &[Vec<usize>],
         mass: &[f64],
         bonds: Vec<[usize; 2]>,
@@ -65,7 +65,7 @@ impl ContactStage {
             apriori: vec![0.0; reference.len()],
             contact,
             bonds,
-            fc: vec![[0.0; 2]; reference.len()],
+            fc: vec![math::Vector::zeros(); reference.len()],
             energy: 0.0,
             friction: 0.0,
             deepest: 0.0,
@@ -163,7 +163,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             return Ok(());
         }
         for f in stage.fc.iter_mut() {
-            *f = [0.0; 2];
+            *f = math::Vector::zeros();
         }
         let n = &self.nodes;
         let step =
@@ -181,8 +181,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         stage.cut += step.cut as u64;
         let n = &mut self.nodes;
         for ((fe, fl), fc) in n.fext.iter_mut().zip(&n.fload).zip(&stage.fc) {
-            fe[0] = fl[0] + fc[0];
-            fe[1] = fl[1] + fc[1];
+            *fe = fl + fc;
         }
         if step.rebuilt {
             let mut k = vec![0.0; n.x.len()];

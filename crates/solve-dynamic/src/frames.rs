@@ -4,6 +4,7 @@
 use chain_files::{FrameFields, StateLayout};
 use dvib::{CellStress, Model};
 use explicit::{ExplicitSolver, SolveError};
+use math::{Matrix, Point};
 use msh::{Format, Mesh};
 use stage::StageError;
 use std::fs::File;
@@ -22,11 +23,11 @@ impl StressOfFrames {
     }
 
     /// The virial cell stress (Pa) at positions `x` (m) with bond forces `force` (N).
-    fn compute(&self, x: &[[f64; 2]], force: &[f64]) -> Vec<[[f64; 2]; 2]> {
+    fn compute(&self, x: &[Point], force: &[f64]) -> Vec<Matrix> {
         self.stress.compute(|b| {
             let [i, j] = self.bond_nodes[b];
-            let d = [x[j][0] - x[i][0], x[j][1] - x[i][1]];
-            (d, d[0].hypot(d[1]), force[b])
+            let d = x[j] - x[i];
+            (d, d.x.hypot(d.y), force[b])
         })
     }
 }
