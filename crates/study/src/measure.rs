@@ -272,7 +272,7 @@ mod tests {
         // Block 0: nodes 0-1 (intra) and node 3 (only an inter bond to 0); block 1: node 2.
         let m = Model {
             node_tags: vec![1, 2, 3, 4],
-            nodes: vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]],
+            nodes: math::points(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]),
             mass: vec![1.0; 4],
             body: vec![0; 4],
             block: vec![0, 0, 1, 0],
