@@ -45,8 +45,8 @@ struct Args {
     /// The frame to report (its integer tag in dynamic.msh). Default: the last frame.
     #[arg(long)]
     frame: Option<i64>,
-    /// A block is smashed when two or more fragments each hold at least this fraction of
-    /// its mass (0 < F <= 0.5).
+    /// A block is smashed when its largest piece holds at most 1 - F of its mass, i.e. the
+    /// other pieces together hold at least F (0 < F <= 0.5).
     #[arg(long, default_value_t = 0.05, value_parser = smash_fraction)]
     smash_fraction: f64,
     /// The frames of the picture strip, e.g. `0,3,6,9`. Default: 4 evenly spaced frames from

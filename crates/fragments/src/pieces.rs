@@ -255,13 +255,16 @@ pub struct BlockSplit {
     pub mass: f64,
     /// `(fragment id, mass of the block's nodes in it)`, by fragment id.
     pub pieces: Vec<(usize, f64)>,
-    /// Whether two or more pieces each hold at least the smash fraction of `mass`.
+    /// Whether its largest piece holds at most `1 - fraction` of `mass`, i.e. the other pieces
+    /// together hold at least the smash fraction.
     pub smashed: bool,
 }
 
 /// Per block `0..block_count`, how its nodes' mass splits over the fragments; a block is
-/// smashed when two or more fragments each hold at least `fraction` (e.g. 0.05) of its mass
-/// (docs/physics.md, section 6). Nodes with block -1 (bodies without blocks) are ignored.
+/// smashed when its largest piece holds at most `1 - fraction` (e.g. 0.95) of its mass, i.e.
+/// the other pieces together hold at least `fraction` (docs/physics.md, section 6.4): a block
+/// ground into many small pieces is smashed even though no piece holds `fraction` of it. Nodes
+/// with block -1 (bodies without blocks) are ignored.
 pub fn block_splits(
     model: &Model,
     frag: &Fragmentation,
@@ -292,8 +295,11 @@ pub fn block_splits(
         }
     }
     for s in &mut splits {
-        let big = s.pieces.iter().filter(|(_, m)| *m >= fraction * s.mass && *m > 0.0).count();
-        s.smashed = big >= 2;
+        // The rest summed piece by piece rather than `mass - largest`: a block cut in two then
+        // compares its smaller piece itself with the fraction, as the rule before this did.
+        let largest = (0..s.pieces.len()).max_by(|&a, &b| s.pieces[a].1.total_cmp(&s.pieces[b].1));
+        let rest: f64 = s.pieces.iter().enumerate().filter(|(k, _)| Some(*k) != largest).map(|(_, p)| p.1).sum();
+        s.smashed = rest > 0.0 && rest >= fraction * s.mass;
     }
     Ok(splits)
 }
@@ -448,6 +454,44 @@ mod tests {
         assert!(s[0].smashed, "split by fragments");
         assert_eq!(unflag_mesh_splits(&m, &state, &mut s).unwrap(), vec![0]);
         assert!(!s[0].smashed && !s[1].smashed);
+    }
+
+    #[test]
+    fn a_block_is_smashed_when_its_largest_piece_holds_at_most_1_minus_f() {
+        // Loose nodes, every node its own piece (no bonds). Block 0: 90 kg and ten 1 kg
+        // chips; block 1: 96 kg and four chips; block 2: pulverised into 25 pieces of 4 kg;
+        // block 3: cut 50/50.
+        let blocks: [Vec<f64>; 4] = [
+            std::iter::once(90.0).chain([1.0; 10]).collect(),
+            std::iter::once(96.0).chain([1.0; 4]).collect(),
+            vec![4.0; 25],
+            vec![50.0, 50.0],
+        ];
+        let mut m = Model::default();
+        for (b, masses) in blocks.iter().enumerate() {
+            for &mass in masses {
+                m.node_tags.push(m.nodes.len() + 1);
+                m.nodes.push(Point::new(m.nodes.len() as f64, 0.0));
+                m.mass.push(mass);
+                m.body.push(0);
+                m.block.push(b as i64);
+            }
+        }
+        let n = m.nodes.len();
+        let frag = Fragmentation { label: (0..n).collect(), fragments: Vec::new() };
+        let s = block_splits(&m, &frag, 4, 0.05).unwrap();
+        // Largest 90 %, 96 %, 4 %, 50 % against 1 - F = 95 %.
+        let smashed: Vec<bool> = s.iter().map(|b| b.smashed).collect();
+        assert_eq!(smashed, vec![true, false, true, true]);
+        // The rule it replaces (two or more pieces of at least F each) missed blocks 0 and 2.
+        let old: Vec<bool> =
+            s.iter().map(|b| b.pieces.iter().filter(|(_, x)| *x >= 0.05 * b.mass).count() >= 2).collect();
+        assert_eq!(old, vec![false, false, false, true]);
+        // Whatever the old rule smashes, the new one does too: the second piece is in the rest.
+        assert!(old.iter().zip(&smashed).all(|(o, n)| !o || *n));
+        // At F = 0.1, block 0's chips (10 kg of 100) are just enough; at 0.11 they are not.
+        assert!(block_splits(&m, &frag, 4, 0.1).unwrap()[0].smashed);
+        assert!(!block_splits(&m, &frag, 4, 0.11).unwrap()[0].smashed);
     }
 
     #[test]

@@ -142,12 +142,12 @@ fn everything_broken_leaves_every_node_alone() {
     }
     let areas: f64 = f.fragments.iter().map(|x| x.area).sum();
     assert!(close(areas, 0.02 * 0.02 + 0.01 * 0.004), "the node shares add up to the model area");
-    // A block is smashed when two of its nodes each hold 5 % of its mass.
+    // A block is smashed when its heaviest node holds at most 95 % of its mass.
     let want: Vec<usize> = (0..s.blocks)
         .filter(|&b| {
             let nodes = block_nodes(&s.model, b as i64);
             let m = mass_of(&s.model, &nodes);
-            nodes.iter().filter(|&&i| s.model.mass[i] >= 0.05 * m).count() >= 2
+            nodes.iter().map(|&i| s.model.mass[i]).fold(0.0, f64::max) <= 0.95 * m
         })
         .collect();
     assert_eq!(smashed(&s, &f, 0.05), want);
