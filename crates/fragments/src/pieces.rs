@@ -42,6 +42,9 @@ pub enum FragmentError {
     /// A node names a block that the block set does not have.
     #[error("node {node} lies in block {block}, which is not one of the {count} blocks")]
     Block { node: usize, block: i64, count: usize },
+    /// A support names a node or a component that the model does not have.
+    #[error("a support fixes component {component} of node {node}; the model has {nodes} nodes of 2 components")]
+    Fixed { node: usize, component: usize, nodes: usize },
 }
 
 /// Disjoint sets over `0..n` with path halving and union by size.

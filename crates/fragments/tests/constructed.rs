@@ -5,7 +5,7 @@ mod common;
 
 use common::*;
 use dvib::Model;
-use fragments::Fragmentation;
+use fragments::{Census, Fragmentation, Role};
 use math::Vector;
 
 fn analyse(model: &Model, state: &[u8]) -> Fragmentation {
@@ -26,6 +26,17 @@ fn total(model: &Model) -> f64 {
 fn assert_mass_adds_up(model: &Model, f: &Fragmentation) {
     let (sum, want) = (f.total_mass(), total(model));
     assert!((sum - want).abs() <= 1e-12 * want, "fragments hold {sum} kg, the model {want} kg");
+}
+
+/// The census of a frame of the small model (it has no supports), checked to account for
+/// every piece and every kilogram (1e-12 relative).
+fn census(model: &Model, f: &Fragmentation, include_unblocked: bool) -> Census {
+    let c = fragments::census(model, f, &[], include_unblocked).unwrap();
+    assert_eq!(c.role.len(), f.fragments.len());
+    assert_eq!(c.tally.iter().map(|t| t.count).sum::<usize>(), f.fragments.len());
+    let (sum, want) = (c.tally.iter().map(|t| t.mass).sum::<f64>(), total(model));
+    assert!((sum - want).abs() <= 1e-12 * want, "the roles hold {sum} kg, the model {want} kg");
+    c
 }
 
 fn close(a: f64, b: f64) -> bool {
@@ -70,6 +81,9 @@ fn nothing_broken_leaves_the_two_bodies() {
     assert!(f.fragments[1].blocks.is_empty());
     assert!(smashed(&s, &f, 0.05).is_empty());
     assert_eq!(fragments::broken_bonds(&s.model, &[0; 134]).unwrap(), fragments::BrokenBonds::default());
+    // Nothing to count: the target is its own host, the flyer has no blocks.
+    assert_eq!(census(&s.model, &f, false).role, vec![Role::Host, Role::Unblocked]);
+    assert_eq!(census(&s.model, &f, true).role, vec![Role::Host, Role::Host]);
 }
 
 #[test]
@@ -100,6 +114,13 @@ fn a_block_cut_in_two_is_smashed_and_nothing_else() {
         assert!(smashed(&s, &f, share * 1.01).is_empty());
     }
     assert_eq!(smashed(&s, &f, share * 0.999), vec![b as usize]);
+    // The rest of the target is the host; the halves are fragments if they hold a whole cell.
+    let c = census(&s.model, &f, false);
+    assert_eq!(c.role[of(&f, rest[0]).id], Role::Host);
+    for half in [&left, &right] {
+        let whole = s.model.cells.iter().any(|cell| cell.nodes.iter().all(|i| half.contains(i)));
+        assert_eq!(c.role[of(&f, half[0]).id], if whole { Role::Counted } else { Role::Loose });
+    }
     // The cut broke intra bonds only inside the block, the freeing inter (and intra) bonds.
     let broken = fragments::broken_bonds(&s.model, &state).unwrap();
     assert_eq!(broken.intra + broken.inter, state.iter().filter(|x| **x != 0).count());
@@ -125,6 +146,32 @@ fn two_blocks_freed_from_the_rest_are_whole_fragments() {
         assert_eq!(frag.blocks, vec![x as usize]);
     }
     assert!(smashed(&s, &f, 0.05).is_empty(), "freed blocks are whole, not smashed");
+    // No supports: the rest of the target would be its host with more than half of its
+    // 0.96 kg, but the two biggest blocks leave it 0.43 kg. All three are counted.
+    let roles = census(&s.model, &f, false);
+    let rest = f
+        .fragments
+        .iter()
+        .find(|x| {
+            x.id != of(&f, block_nodes(&s.model, b)[0]).id
+                && x.id != of(&f, block_nodes(&s.model, c)[0]).id
+                && !x.blocks.is_empty()
+        })
+        .unwrap();
+    assert!(rest.mass < 0.48, "{}", rest.mass);
+    let counted: Vec<usize> = f.fragments.iter().filter(|x| roles.role[x.id] == Role::Counted).map(|x| x.id).collect();
+    assert_eq!(counted.len(), 3);
+    assert!(close(roles.of(Role::Counted).mass, 0.96));
+    assert_eq!(roles.of(Role::Unblocked).count, 1);
+    // Freeing only the second block leaves the rest more than half: the host.
+    let mut state = vec![0; s.model.bonds.len()];
+    free_block(&s.model, c, &mut state);
+    let f = analyse(&s.model, &state);
+    let roles = census(&s.model, &f, false);
+    let freed = of(&f, block_nodes(&s.model, c)[0]);
+    assert_eq!(roles.role[freed.id], Role::Counted);
+    assert_eq!(roles.of(Role::Counted), fragments::Tally { count: 1, mass: freed.mass });
+    assert!(close(roles.of(Role::Host).mass, 0.96 - freed.mass));
     // Under the bond rule every bond that leaves a block is inter-block.
     assert_eq!(fragments::broken_bonds(&s.model, &state).unwrap().intra, 0);
 }
@@ -154,6 +201,12 @@ fn everything_broken_leaves_every_node_alone() {
     assert_eq!(want, vec![0, 1, 2, 3, 4, 5]);
     let broken = fragments::broken_bonds(&s.model, &state).unwrap();
     assert_eq!((broken.intra, broken.inter), (98, 36));
+    // Every node alone holds no whole cell: the target is all loose, nothing is counted.
+    let c = census(&s.model, &f, false);
+    let target: Vec<usize> = (0..56).filter(|&i| s.model.body[i] == 0).collect();
+    assert!(target.iter().all(|&i| c.role[i] == Role::Loose));
+    assert!(close(c.of(Role::Loose).mass, 0.96) && close(c.of(Role::Unblocked).mass, 0.096));
+    assert_eq!(c.of(Role::Counted), fragments::Tally::default());
 }
 
 /// SplitMix64: a tiny seeded generator, the same everywhere.
@@ -209,6 +262,8 @@ fn random_breakage_partitions_the_nodes_like_a_graph_search() {
         assert_eq!(f.fragments.len(), count);
         let areas: f64 = f.fragments.iter().map(|x| x.area).sum();
         assert!(close(areas, 0.02 * 0.02 + 0.01 * 0.004));
+        // Every piece has one role and the roles hold the model's mass.
+        census(m, &f, round % 2 == 0);
     }
 }
 
