@@ -2,26 +2,35 @@
 //!
 //! The fragments of one frame of a dynamic run (docs/physics.md, section 6): connected components of
 //! the nodes over the bonds that are neither broken nor failed. Writes
-//! - `report.json` (the `-o` path): `fragments` {`count`, `list` (by id: fragments are
-//!   numbered by their lowest node, so fragment 0 holds node 0): per fragment `mass` (kg),
-//!   `size` (m, equivalent diameter), `centroid` (m), `velocity` (m/s), `blocks`; and `id`,
-//!   `nodes`, `area` (m^2)}, `blocks` {`count`, `smashed`, `smashed_ids`, `split_by_mesh`, `split_by_mesh_ids`: split with no intra bond broken, not smashed}, `broken_bonds`
-//!   {`intra`, `inter`}, `distribution` {`x50` (m), `rosin_rammler` {`xc` (m), `n`}}, and
-//!   `scenario`, `frame`, `time` (s), `smash_fraction`;
+//! - `report.json` (the `-o` path): `fragments` {`count`, `mass` (kg), `list` (by id:
+//!   fragments are numbered by their lowest node, so fragment 0 holds node 0): per fragment
+//!   `mass` (kg), `size` (m, equivalent diameter), `centroid` (m), `velocity` (m/s), `blocks`,
+//!   `role` (counted, host, unblocked or loose); and `id`, `nodes`, `area` (m^2)}, `blocks`
+//!   {`count`, `smashed`, `smashed_ids`, `split_by_mesh`, `split_by_mesh_ids`: split with no
+//!   intra bond broken, not smashed}, `broken_bonds` {`intra`, `inter`}, `excluded` {`host`,
+//!   `unblocked`, `loose`: each {`count`, `mass`}}, `distribution` {`count`, `mass` of the
+//!   counted fragments, `x50` (m), `rosin_rammler` {`xc` (m), `n`}}, and `scenario`, `frame`,
+//!   `time` (s), `smash_fraction`, `include_unblocked`;
 //! - beside it, in the same directory: `fragments.csv` (a row per fragment),
 //!   `distribution.csv` (size, cumulative mass passing, the fitted law), `fragments.png` (the
 //!   deformed model at a few frames, cells coloured by fragment) and `distribution.png` (the
 //!   passing curve, the Rosin-Rammler fit, x50).
 //!
-//! Fragment sizes use the reference area of their cells, a cut cell shared by node count like
-//! its lumped mass; the fit is a mass-weighted least-squares fit of the passing curve (see
-//! `fragments::fragmentation` and `fragments::distribution`). A fit needs two distinct fragment sizes:
-//! with one fragment, `xc` and `n` are null. Every output is written atomically; bad input
-//! (a missing field, a frame that is not in the file, a state of another model) gives one line
-//! naming the file, exit status 2 and no output.
+//! The distribution counts the fragments broken off (`fragments::census`): not the host of a
+//! body (held by the supports, or without them more than half its mass), not the bodies
+//! without Voronoi blocks (unless `--include-unblocked`), not the loose pieces that hold no
+//! whole cell; `excluded` says how many and how much, so that `distribution.mass` and the
+//! `excluded` masses add up to `fragments.mass`. Fragment sizes use the reference area of their
+//! cells, a cut cell shared by node count like its lumped mass; the fit is a mass-weighted
+//! least-squares fit of the passing curve (see `fragments::fragmentation` and
+//! `fragments::distribution`). A fit needs two distinct counted sizes: with fewer, `xc` and `n`
+//! are null (and x50 with none). Every output is written atomically; bad input (a missing
+//! field, a frame that is not in the file, a state of another model) gives one line naming the
+//! file, exit status 2 and no output.
 
 use clap::Parser;
-use fragment_report::{AnalysisError, FIELDS, output};
+use fragment_report::{AnalysisError, FIELDS, Options, output};
+use fragments::Role;
 use stage::StageError;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -49,6 +58,10 @@ struct Args {
     /// other pieces together hold at least F (0 < F <= 0.5).
     #[arg(long, default_value_t = 0.05, value_parser = smash_fraction)]
     smash_fraction: f64,
+    /// Count the bodies without Voronoi blocks (a flyer) in the size distribution like the
+    /// others; by default they are left out.
+    #[arg(long)]
+    include_unblocked: bool,
     /// The frames of the picture strip, e.g. `0,3,6,9`. Default: 4 evenly spaced frames from
     /// the first to the reported one.
     #[arg(long, value_delimiter = ',')]
@@ -102,7 +115,8 @@ fn run(args: Args) -> Result<(), StageError> {
         .collect::<Result<_, _>>()?;
 
     let frame = reader.frame(report_frame).map_err(dyn_err)?;
-    let a = fragment_report::analyse(&s, &model, &frame, block_count, args.smash_fraction).map_err(|e| match e {
+    let options = Options { smash_fraction: args.smash_fraction, include_unblocked: args.include_unblocked };
+    let a = fragment_report::analyse(&s, &model, &frame, block_count, options).map_err(|e| match e {
         AnalysisError::Model(e) => StageError::input(&args.model, e),
         AnalysisError::Blocks(e) => StageError::input(&args.blocks, e),
     })?;
@@ -121,13 +135,20 @@ fn run(args: Args) -> Result<(), StageError> {
         let smashed = a.blocks.iter().filter(|b| b.smashed).count();
         println!(
             "fragment-report: frame {} (t = {:.4e} s): {} fragments, {smashed} of {block_count} blocks smashed, broken \
-             bonds {} intra / {} inter; x50 = {}",
+             bonds {} intra / {} inter",
             a.frame,
             a.time,
             a.fragmentation.fragments.len(),
             a.broken.intra,
             a.broken.inter,
+        );
+        let counted = a.census.of(Role::Counted);
+        println!(
+            "fragment-report: distribution of {} fragments ({:.4e} kg), x50 = {}; {}",
+            counted.count,
+            counted.mass,
             a.x50.map_or("-".into(), |x| format!("{x:.4e} m")),
+            fragment_report::left_out(&a.census),
         );
         println!("fragment-report: {}", args.output.display());
     }

@@ -2,6 +2,7 @@
 //! their shortest form that reads back to the same double (serde_json's and Rust's `{}`).
 
 use crate::Analysis;
+use fragments::{Role, Tally};
 use serde_json::{Value, json};
 use std::fmt::Write;
 
@@ -10,8 +11,13 @@ fn num(x: f64) -> Value {
     if x.is_finite() { json!(x) } else { Value::Null }
 }
 
-/// report.json: the keys of docs/files.md, plus `scenario`, `frame`, `time`, `smash_fraction`
-/// and, per fragment, `id`, `nodes`, `area`.
+/// `{count, mass}` of the fragments of one role.
+fn tally(t: Tally) -> Value {
+    json!({ "count": t.count, "mass": num(t.mass) })
+}
+
+/// report.json: the keys of docs/files.md, plus `scenario`, `frame`, `time`, `smash_fraction`,
+/// `include_unblocked` and, per fragment, `id`, `nodes`, `area`.
 pub fn report_json(a: &Analysis, block_count: usize) -> Value {
     let list: Vec<Value> = a
         .fragmentation
@@ -27,19 +33,35 @@ pub fn report_json(a: &Analysis, block_count: usize) -> Value {
                 "centroid": [num(f.centroid[0]), num(f.centroid[1])],
                 "velocity": [num(f.velocity[0]), num(f.velocity[1])],
                 "blocks": f.blocks,
+                "role": a.census.role[f.id].name(),
             })
         })
         .collect();
     let smashed: Vec<usize> = a.blocks.iter().filter(|b| b.smashed).map(|b| b.id).collect();
+    let counted = a.census.of(Role::Counted);
     json!({
         "scenario": a.scenario,
         "frame": a.frame,
         "time": num(a.time),
-        "smash_fraction": a.smash_fraction,
-        "fragments": { "count": list.len(), "list": list },
-        "blocks": { "count": block_count, "smashed": smashed.len(), "smashed_ids": smashed, "split_by_mesh": a.split_by_mesh.len(), "split_by_mesh_ids": a.split_by_mesh },
+        "smash_fraction": a.options.smash_fraction,
+        "include_unblocked": a.options.include_unblocked,
+        "fragments": { "count": list.len(), "mass": num(a.fragmentation.total_mass()), "list": list },
+        "blocks": {
+            "count": block_count,
+            "smashed": smashed.len(),
+            "smashed_ids": smashed,
+            "split_by_mesh": a.split_by_mesh.len(),
+            "split_by_mesh_ids": a.split_by_mesh,
+        },
         "broken_bonds": { "intra": a.broken.intra, "inter": a.broken.inter },
+        "excluded": {
+            "host": tally(a.census.of(Role::Host)),
+            "unblocked": tally(a.census.of(Role::Unblocked)),
+            "loose": tally(a.census.of(Role::Loose)),
+        },
         "distribution": {
+            "count": counted.count,
+            "mass": num(counted.mass),
             "x50": a.x50.map_or(Value::Null, num),
             "rosin_rammler": {
                 "xc": a.fit.map_or(Value::Null, |f| num(f.xc)),
@@ -49,14 +71,15 @@ pub fn report_json(a: &Analysis, block_count: usize) -> Value {
     })
 }
 
-/// fragments.csv: a row per fragment (by id), the blocks it holds separated by spaces.
+/// fragments.csv: a row per fragment (by id), the blocks it holds separated by spaces, and its
+/// role.
 pub fn fragments_csv(a: &Analysis) -> String {
-    let mut s = String::from("id,nodes,mass,area,size,centroid_x,centroid_y,velocity_x,velocity_y,blocks\n");
+    let mut s = String::from("id,nodes,mass,area,size,centroid_x,centroid_y,velocity_x,velocity_y,blocks,role\n");
     for f in &a.fragmentation.fragments {
         let blocks: Vec<String> = f.blocks.iter().map(|b| b.to_string()).collect();
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{}",
             f.id,
             f.nodes,
             f.mass,
@@ -66,15 +89,17 @@ pub fn fragments_csv(a: &Analysis) -> String {
             f.centroid[1],
             f.velocity[0],
             f.velocity[1],
-            blocks.join(" ")
+            blocks.join(" "),
+            a.census.role[f.id].name()
         );
     }
     s
 }
 
-/// distribution.csv: per distinct fragment size (m), the cumulative mass passing `P(x)` (the
-/// fraction of fragments `<= x`, ending at 1), the plotting position (the middle of the step,
-/// which x50 and the fit use) and the fitted Rosin-Rammler value (empty without a fit).
+/// distribution.csv: per distinct size (m) of the counted fragments, the cumulative mass
+/// passing `P(x)` (the fraction of the counted mass in fragments `<= x`, ending at 1), the
+/// plotting position (the middle of the step, which x50 and the fit use) and the fitted
+/// Rosin-Rammler value (empty without a fit).
 pub fn distribution_csv(a: &Analysis) -> String {
     let mut s = String::from("size,passing,position,rosin_rammler\n");
     for ((x, p), q) in a.curve.sizes.iter().zip(&a.curve.passing).zip(&a.curve.position) {

@@ -58,6 +58,32 @@ fn run(i: &Inputs, out: &Path, extra: &[&str]) -> Output {
         .expect("run fragment-report")
 }
 
+/// The masses of report.json add up: the counted and the excluded to all fragments, the
+/// listed fragments to all (1e-12 relative), per role too; the counts as well. Returns the
+/// total mass.
+fn assert_reconciles(r: &serde_json::Value) -> f64 {
+    let mass = |v: &serde_json::Value| v["mass"].as_f64().unwrap();
+    let count = |v: &serde_json::Value| v["count"].as_u64().unwrap();
+    let x = &r["excluded"];
+    let total = mass(&r["fragments"]);
+    let sum = mass(&r["distribution"]) + mass(&x["host"]) + mass(&x["unblocked"]) + mass(&x["loose"]);
+    assert!((sum - total).abs() <= 1e-12 * total, "{sum} kg counted and excluded, {total} kg in all");
+    let list = r["fragments"]["list"].as_array().unwrap();
+    let listed: f64 = list.iter().map(mass).sum();
+    assert!((listed - total).abs() <= 1e-12 * total, "{listed} kg listed, {total} kg in all");
+    let n = count(&r["distribution"]) + count(&x["host"]) + count(&x["unblocked"]) + count(&x["loose"]);
+    assert_eq!(n, count(&r["fragments"]));
+    let roles =
+        [("counted", &r["distribution"]), ("host", &x["host"]), ("unblocked", &x["unblocked"]), ("loose", &x["loose"])];
+    for (role, t) in roles {
+        let of: Vec<&serde_json::Value> = list.iter().filter(|f| f["role"] == role).collect();
+        assert_eq!(of.len() as u64, count(t), "{role}");
+        let m: f64 = of.iter().map(|f| mass(f)).sum();
+        assert!((m - mass(t)).abs() <= 1e-12 * total, "{role}: {m} kg listed, {} kg in the tally", mass(t));
+    }
+    total
+}
+
 fn run_ok(i: &Inputs, out: &Path, extra: &[&str]) -> serde_json::Value {
     std::fs::create_dir_all(out).unwrap();
     let o = run(i, out, extra);
@@ -159,11 +185,17 @@ fn the_constructed_run_matches_its_goldens() {
     assert_eq!(r["blocks"]["smashed"], 1);
     assert_eq!(r["blocks"]["smashed_ids"], serde_json::json!([b]));
     let list = r["fragments"]["list"].as_array().unwrap();
-    let mass: f64 = list.iter().map(|f| f["mass"].as_f64().unwrap()).sum();
-    assert!((mass - 1.056).abs() <= 1e-12 * 1.056);
+    assert!((assert_reconciles(&r) - 1.056).abs() <= 1e-12 * 1.056);
     let flyer = list.iter().find(|f| f["blocks"].as_array().unwrap().is_empty()).unwrap();
     assert!((flyer["velocity"][1].as_f64().unwrap() - 10.0).abs() < 1e-12);
     assert!((flyer["mass"].as_f64().unwrap() - 0.096).abs() < 1e-15);
+    // The flyer has no blocks: left out. The small scene has no supports, and the rest of the
+    // target (0.43 of 0.96 kg) is no host: the four pieces of the target are counted.
+    assert_eq!(flyer["role"], "unblocked");
+    assert_eq!(r["excluded"]["unblocked"]["count"], 1);
+    assert_eq!((r["excluded"]["host"]["count"].as_u64(), r["excluded"]["loose"]["count"].as_u64()), (Some(0), Some(0)));
+    assert_eq!(r["distribution"]["count"], 4);
+    assert!((r["distribution"]["mass"].as_f64().unwrap() - 0.96).abs() <= 1e-12);
     let freed = list.iter().find(|f| {
         f["blocks"] == serde_json::json!([c])
             && f["velocity"][0].as_f64().unwrap().hypot(f["velocity"][1].as_f64().unwrap()) > 1.0
@@ -175,19 +207,38 @@ fn the_constructed_run_matches_its_goldens() {
     let keys = |v: &serde_json::Value| v.as_object().unwrap().keys().cloned().collect::<Vec<_>>();
     assert_eq!(
         keys(&r),
-        ["blocks", "broken_bonds", "distribution", "fragments", "frame", "scenario", "smash_fraction", "time"]
+        [
+            "blocks",
+            "broken_bonds",
+            "distribution",
+            "excluded",
+            "fragments",
+            "frame",
+            "include_unblocked",
+            "scenario",
+            "smash_fraction",
+            "time"
+        ]
     );
-    assert_eq!(keys(&r["fragments"]), ["count", "list"]);
-    assert_eq!(keys(&list[0]), ["area", "blocks", "centroid", "id", "mass", "nodes", "size", "velocity"]);
+    assert_eq!(keys(&r["fragments"]), ["count", "list", "mass"]);
+    assert_eq!(keys(&list[0]), ["area", "blocks", "centroid", "id", "mass", "nodes", "role", "size", "velocity"]);
     assert_eq!(keys(&r["blocks"]), ["count", "smashed", "smashed_ids", "split_by_mesh", "split_by_mesh_ids"]);
     assert_eq!(keys(&r["broken_bonds"]), ["inter", "intra"]);
-    assert_eq!(keys(&r["distribution"]), ["rosin_rammler", "x50"]);
+    assert_eq!(keys(&r["excluded"]), ["host", "loose", "unblocked"]);
+    for role in ["host", "loose", "unblocked"] {
+        assert_eq!(keys(&r["excluded"][role]), ["count", "mass"]);
+    }
+    assert_eq!(keys(&r["distribution"]), ["count", "mass", "rosin_rammler", "x50"]);
     assert_eq!(keys(&r["distribution"]["rosin_rammler"]), ["n", "xc"]);
-    // The CSV tables: a row per fragment, a row per distinct size ending at 1.
+    // The CSV tables: a row per fragment with its role last, a row per distinct counted size
+    // ending at 1.
     let csv = std::fs::read_to_string(dir.join("out/fragments.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 5);
+    assert!(csv.lines().next().unwrap().ends_with(",blocks,role"));
+    assert_eq!(csv.lines().filter(|l| l.ends_with(",counted")).count(), 4);
     let dist = std::fs::read_to_string(dir.join("out/distribution.csv")).unwrap();
     assert!(dist.lines().last().unwrap().split(',').nth(1) == Some("1"));
+    assert_eq!(dist.lines().count(), 1 + 4, "four distinct counted sizes");
 }
 
 #[test]
@@ -261,26 +312,98 @@ fn the_pictures_have_their_size_and_show_the_fragments() {
 #[test]
 fn frame_and_smash_fraction_options() {
     let dir = scratch("options");
-    let (dynamic, b, _) = golden_state();
+    let (dynamic, b, c) = golden_state();
     let i = inputs(&dir, &dynamic);
+    // Frame 1, nothing broken: the target is its own host, the flyer is left out, and the
+    // distribution is empty.
     let r = run_ok(&i, &dir.join("f1"), &["--frame", "1"]);
     assert_eq!((r["frame"].as_i64(), r["fragments"]["count"].as_u64()), (Some(1), Some(2)));
-    // Two sizes (target, flyer): the law passes through both step middles.
-    let (xc, n) = (
-        r["distribution"]["rosin_rammler"]["xc"].as_f64().unwrap(),
-        r["distribution"]["rosin_rammler"]["n"].as_f64().unwrap(),
-    );
-    let flyer_size = (4.0 * 0.01 * 0.004 / std::f64::consts::PI).sqrt();
-    let p = 1.0 - (-(flyer_size / xc).powf(n)).exp();
-    assert!((p - 0.5 * 0.096 / 1.056).abs() < 1e-9, "{p}");
+    assert_reconciles(&r);
+    assert_eq!(r["distribution"]["count"], 0);
+    assert_eq!(r["distribution"]["mass"].as_f64(), Some(0.0));
+    assert!(r["distribution"]["x50"].is_null() && r["distribution"]["rosin_rammler"]["xc"].is_null());
+    assert!((r["excluded"]["host"]["mass"].as_f64().unwrap() - 0.96).abs() <= 1e-12);
+    let dist = std::fs::read_to_string(dir.join("f1/distribution.csv")).unwrap();
+    assert_eq!(dist, "size,passing,position,rosin_rammler\n");
+    // Frame 2, block c freed: it alone is counted (one size: x50 is its size, no fit).
     let r = run_ok(&i, &dir.join("f2"), &["--frame", "2"]);
     assert_eq!((r["fragments"]["count"].as_u64(), r["blocks"]["smashed"].as_u64()), (Some(3), Some(0)));
+    assert_reconciles(&r);
+    let list = r["fragments"]["list"].as_array().unwrap();
+    let counted: Vec<&serde_json::Value> = list.iter().filter(|f| f["role"] == "counted").collect();
+    assert_eq!(counted.len(), 1);
+    assert_eq!(counted[0]["blocks"], serde_json::json!([c]));
+    assert_eq!(r["distribution"]["x50"], counted[0]["size"]);
+    assert!(r["distribution"]["rosin_rammler"]["n"].is_null());
+    assert_eq!(r["excluded"]["host"]["count"], 1);
     // The cut halves of block b: smashed at 5 %, not at 50 % (unless exactly even).
     let r = run_ok(&i, &dir.join("half"), &["--smash-fraction", "0.5"]);
     let smashed = r["blocks"]["smashed_ids"].as_array().unwrap().clone();
     assert!(smashed.is_empty() || smashed == [serde_json::json!(b)]);
     let o = run(&i, &dir.join("half"), &["--smash-fraction", "0.7"]);
     assert_eq!(o.status.code(), Some(2), "a fraction above 0.5 is refused");
+}
+
+/// The small scene with the target held at its left side (x) and its bottom (y), in `dir`.
+fn supported_scene(dir: &Path) -> PathBuf {
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(root().join("tests/scenes/small.json")).unwrap()).unwrap();
+    v["boundary"] = serde_json::json!([
+        {"body": "target", "side": "xmin", "fix": ["x"]},
+        {"body": "target", "side": "ymin", "fix": ["y"]},
+    ]);
+    let path = dir.join("supported.json");
+    std::fs::write(&path, v.to_string()).unwrap();
+    path
+}
+
+#[test]
+fn the_held_piece_is_the_host_and_unblocked_bodies_are_counted_on_request() {
+    let dir = scratch("host");
+    let (dynamic, b, c) = golden_state();
+    let s = small();
+    let m = &s.model;
+    let i = Inputs { scenario: supported_scene(&dir), ..inputs(&dir, &dynamic) };
+    let r = run_ok(&i, &dir.join("held"), &[]);
+    let total = assert_reconciles(&r);
+    // The rest of the target holds nodes on both supported sides (checked on the model): it is
+    // the host; the freed block and the halves of the cut one are counted.
+    let freed = |k: usize| m.block[k] == b || m.block[k] == c;
+    let rest: Vec<usize> = (0..m.nodes.len()).filter(|&k| m.body[k] == 0 && !freed(k)).collect();
+    assert!(rest.iter().any(|&k| m.nodes[k].x == 0.0) && rest.iter().any(|&k| m.nodes[k].y == 0.0));
+    let list = r["fragments"]["list"].as_array().unwrap();
+    let host: Vec<&serde_json::Value> = list.iter().filter(|f| f["role"] == "host").collect();
+    assert_eq!(host.len(), 1);
+    assert!((host[0]["mass"].as_f64().unwrap() - mass_of(m, &rest)).abs() <= 1e-12 * total);
+    assert_eq!(r["distribution"]["count"], 3, "block {c} and the two halves of block {b}");
+    // Without the supports the same frame counts the rest of the target too (the golden run),
+    // the largest piece: x50 is finer with it left out.
+    let free = run_ok(&inputs(&dir, &dynamic), &dir.join("free"), &[]);
+    assert_eq!(free["distribution"]["count"], 4);
+    assert!(r["distribution"]["x50"].as_f64().unwrap() < free["distribution"]["x50"].as_f64().unwrap());
+    // --include-unblocked: the flyer, whole, is its own body's host (all of its mass).
+    let r = run_ok(&i, &dir.join("with-flyer"), &["--include-unblocked"]);
+    assert_reconciles(&r);
+    assert_eq!(r["include_unblocked"], true);
+    let list = r["fragments"]["list"].as_array().unwrap();
+    let flyer = list.iter().find(|f| f["blocks"] == serde_json::json!([])).unwrap();
+    assert_eq!(flyer["role"], "host");
+    assert_eq!(r["excluded"]["unblocked"]["count"], 0);
+    assert_eq!(r["excluded"]["host"]["count"], 2);
+    assert_eq!(r["distribution"]["count"], 3);
+}
+
+#[test]
+fn an_empty_distribution_still_gives_its_picture() {
+    let dir = scratch("empty");
+    let (dynamic, _, _) = golden_state();
+    let i = inputs(&dir, &dynamic);
+    let out = dir.join("out");
+    run_ok(&i, &out, &["--frame", "0"]);
+    let (w, h, rgb) = decode(&out.join("distribution.png"));
+    assert_eq!((w, h), pictures::figures::DISTRIBUTION_PX, "with the caption font installed (make deps)");
+    let (n, ink) = colours(&rgb);
+    assert!(n > 1 && ink > 0.0 && ink < 0.05, "a caption on white: {n} colours, {ink} ink");
 }
 
 /// A run that must fail on bad input: exit status 2, one line naming `file`, no output.
