@@ -6,7 +6,8 @@ use crate::mesh_size::{MeshSize, check_mesh_size};
 use crate::polygon::{self, Location, Point};
 use crate::scene::Scenario;
 use crate::schema::{PointSchema, PolygonSchema};
-use crate::validate::{check_polygon, finite};
+use crate::validate::check_polygon;
+use crate::velocity::InitialVelocity;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
@@ -64,9 +65,10 @@ pub struct Body {
     /// Regions of other materials (default none).
     #[serde(default)]
     pub zones: Vec<Zone>,
-    /// Initial velocity [vx, vy] (m/s), default at rest.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub initial_velocity: Option<[f64; 2]>,
+    /// Initial velocity: [vx, vy] (m/s), or a field {translation, gradient, centre}; default
+    /// at rest.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub initial_velocity: Option<InitialVelocity>,
 }
 
 /// Check the bodies (`bodies[i]...`): at least one, each on its own, and that they neither
@@ -134,9 +136,8 @@ fn validate_body(s: &Scenario, bi: usize, b: &Body) -> Result<(), ScenarioError>
     let area = polygon::signed_area(&b.polygon);
     let excavation = s.excavation.as_ref().map(|e| e.polygon.as_slice());
     let (capacity, size_text) = check_mesh_size(&format!("{k}.mesh_size"), &b.mesh_size, &b.polygon, excavation)?;
-    if let Some(v) = b.initial_velocity {
-        finite(&format!("{k}.initial_velocity[0]"), v[0])?;
-        finite(&format!("{k}.initial_velocity[1]"), v[1])?;
+    if let Some(v) = &b.initial_velocity {
+        v.validate(&format!("{k}.initial_velocity"))?;
     }
     let tol = 1e-9 * area.sqrt();
     for (zi, z) in b.zones.iter().enumerate() {

@@ -21,16 +21,18 @@ mod scene;
 mod schema;
 mod stages;
 mod validate;
+mod velocity;
 
 pub use bodies::{Blocks, Body, Zone};
-pub use boundary::{Axis, Boundary, Side};
+pub use boundary::{Axis, Boundary, Condition, Side};
 pub use error::ScenarioError;
 pub use materials::{Inter, InterBlockRule, Intra, Material, Plane};
 pub use mesh_size::{Feature, MeshSize, SizeField};
 pub use scene::Scenario;
 pub use schema::json_schema;
-pub use stages::{Contact, Damping, Dynamic, Excavation, Static, TimeStep};
+pub use stages::{Contact, Damping, Dynamic, Excavation, Static, TimeStep, Watchdog};
 pub use validate::{MIN_EDGE, validate};
+pub use velocity::{InitialVelocity, VelocityField};
 
 /// Parse and validate a scenario document.
 pub fn parse(text: &str) -> Result<Scenario, ScenarioError> {

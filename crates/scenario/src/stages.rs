@@ -85,19 +85,28 @@ pub struct Excavation {
     /// Counter-clockwise outline (m) of the region removed.
     #[schemars(with = "PolygonSchema")]
     pub polygon: Vec<Point>,
+    /// Time (s) over which the forces the removed cells exerted on the remaining rock are
+    /// relaxed linearly to zero, >= 0 (default 0: the paper's instantaneous removal).
+    #[serde(default)]
+    pub release_time: f64,
 }
 
 impl Excavation {
-    /// Check the excavation (`excavation.polygon`).
+    /// Check the excavation (`excavation...`).
     pub(crate) fn validate(&self) -> Result<(), ScenarioError> {
-        check_polygon("excavation.polygon", &self.polygon)
+        check_polygon("excavation.polygon", &self.polygon)?;
+        finite("excavation.release_time", self.release_time)?;
+        if self.release_time < 0.0 {
+            return Err(err("excavation.release_time", format!("must be >= 0 (s), found {}", self.release_time)));
+        }
+        Ok(())
     }
 }
 
-/// The explicit step: a number (s) or the largest stable one.
+/// The explicit step: a number (s) or 0.9 of the stable bound.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum TimeStep {
-    /// `"auto"`: the largest stable step.
+    /// `"auto"`: 0.9 of the stable bound (docs/physics.md, section 4.4).
     Auto,
     /// A fixed step (s).
     Fixed(f64),
@@ -144,10 +153,10 @@ impl JsonSchema for TimeStep {
 
     fn json_schema(_: &mut SchemaGenerator) -> Schema {
         json_schema!({
-            "description": "The explicit time step: a number (s), > 0, or \"auto\" for the largest stable one.",
+            "description": "The explicit time step: a number (s), > 0, or \"auto\" for 0.9 of the stable bound.",
             "anyOf": [
                 {"type": "number", "description": "A fixed step (s); > 0."},
-                {"const": "auto", "description": "The largest stable step."}
+                {"const": "auto", "description": "0.9 of the stable bound."}
             ]
         })
     }
@@ -169,7 +178,7 @@ pub struct Damping {
 #[derive(Clone, Debug, Deserialize, Serialize, JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Dynamic {
-    /// The time step: a number (s), > 0, or "auto" for the largest stable one.
+    /// The time step: a number (s), > 0, or "auto" for 0.9 of the stable bound.
     pub dt: TimeStep,
     /// Simulated time (s); > 0.
     pub duration: f64,
@@ -178,6 +187,47 @@ pub struct Dynamic {
     /// Damping (default none).
     #[serde(default)]
     pub damping: Damping,
+    /// Time between history records in dynamic.json (s), > 0 and at most `output_interval`
+    /// (default `output_interval`: one record per frame).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub history_interval: Option<f64>,
+    /// The limits past which a run stops as broken down (default: see [`Watchdog`]).
+    #[serde(default)]
+    pub watchdog: Watchdog,
+}
+
+fn default_balance() -> f64 {
+    0.05
+}
+fn default_runaway() -> f64 {
+    10.0
+}
+
+/// The limits of the dynamic stage's watchdog: a run that passes one stops with exit status
+/// 1, a message naming the cause, and its last good frame.
+#[derive(Clone, Debug, Deserialize, Serialize, JsonSchema, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Watchdog {
+    /// The largest energy balance error (|drift of kinetic + strain + contact + dissipated -
+    /// external work| over the largest energy held or received), in (0, 1] (default 0.05: a run between the 1 % a good run keeps and 5 % finishes, with its error in dynamic.json).
+    #[serde(default = "default_balance")]
+    pub energy_balance: f64,
+    /// The largest node speed (m/s), > 0; default: 3 times the largest speed the scene
+    /// explains (initial and prescribed velocities, the free fall over the model's height,
+    /// and the particle velocity p / (rho c_p) of its largest boundary pressure in the material
+    /// of smallest rho c_p); no limit when the scene explains no speed at all.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed: Option<f64>,
+    /// The run stops when kinetic + strain + contact energy exceeds this factor times
+    /// (initial energy + |external work| + a floor), > 1 (default 10).
+    #[serde(default = "default_runaway")]
+    pub runaway_factor: f64,
+}
+
+impl Default for Watchdog {
+    fn default() -> Self {
+        Watchdog { energy_balance: default_balance(), speed: None, runaway_factor: default_runaway() }
+    }
 }
 
 impl Dynamic {
@@ -195,6 +245,30 @@ impl Dynamic {
         finite("dynamic.damping.local", self.damping.local)?;
         if !(0.0..1.0).contains(&self.damping.local) {
             return Err(err("dynamic.damping.local", "must lie in [0, 1)"));
+        }
+        if let Some(h) = self.history_interval {
+            positive("dynamic.history_interval", h, "s")?;
+            if h > self.output_interval {
+                return Err(err(
+                    "dynamic.history_interval",
+                    format!("must be at most output_interval ({} s), found {h}", self.output_interval),
+                ));
+            }
+        }
+        let w = &self.watchdog;
+        finite("dynamic.watchdog.energy_balance", w.energy_balance)?;
+        if !(w.energy_balance > 0.0 && w.energy_balance <= 1.0) {
+            return Err(err(
+                "dynamic.watchdog.energy_balance",
+                format!("must lie in (0, 1], found {}", w.energy_balance),
+            ));
+        }
+        if let Some(v) = w.speed {
+            positive("dynamic.watchdog.speed", v, "m/s")?;
+        }
+        finite("dynamic.watchdog.runaway_factor", w.runaway_factor)?;
+        if !(w.runaway_factor > 1.0) {
+            return Err(err("dynamic.watchdog.runaway_factor", format!("must be > 1, found {}", w.runaway_factor)));
         }
         Ok(())
     }

@@ -14,7 +14,17 @@ fn the_paper_scenes_parse() {
     let t = parse(TUNNEL).unwrap();
     assert_eq!(t.plane.lambda(), 3.2);
     assert_eq!(t.bodies[0].zones.len(), 3);
-    assert_eq!(t.dynamic.as_ref().unwrap().dt, TimeStep::Fixed(1e-6));
+    assert_eq!(t.dynamic.as_ref().unwrap().dt, TimeStep::Auto);
+    assert_eq!(
+        parse(
+            &std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/scenes/layers.json")).unwrap()
+        )
+        .unwrap()
+        .dynamic
+        .unwrap()
+        .dt,
+        TimeStep::Fixed(1e-6)
+    );
 }
 
 fn with(edit: impl FnOnce(&mut serde_json::Value)) -> Result<Scenario, ScenarioError> {

@@ -46,7 +46,7 @@ fn the_written_form_is_the_file_format() {
     assert_eq!(v["boundary"][0], json!({"body": "plate", "side": "xmin", "fix": ["x"]}));
     assert_eq!(v["bodies"][0]["blocks"], json!({"count": 12, "seed": 5, "relax": 0}));
     // A fixed step is a number, and a size field an object.
-    let (_, v) = round_trip("tunnel", &read("pipelines/tunnel/tunnel.json"));
+    let (_, v) = round_trip("layers", &read("tests/scenes/layers.json"));
     assert_eq!(v["dynamic"]["dt"], json!(1e-6));
     let (_, v) = round_trip("field-excavation", &read("tests/scenes/field-excavation.json"));
     assert_eq!(
