@@ -322,3 +322,46 @@ fn linear_intact_limit_is_kept() {
         }
     }
 }
+
+/// docs/physics.md, section 8: past its peak the exponential law does not heal. A joint opened
+/// to D_max = 5 dc and closed to 2 dc carries the secant g(D_max) D / D_max, not g(2 dc); the
+/// secant's energy and force agree (finite differences, as above) and it is continuous with the
+/// curve at D_max; the energy lost on the way, G(D_max) - g(D_max) D_max / 2 per k l0^2, is
+/// what the history change releases.
+#[test]
+fn the_exponential_law_does_not_heal_past_its_peak() {
+    let dc = 2e-3;
+    let law = Exponential { dc, cap: Some(1.0), failure: 10.0 };
+    let g = |d: f64| d * (-d / dc).exp();
+    let mut h = History::from(BondState::Intact);
+    // Before the peak the law is reversible: no history.
+    law.step(0.9 * dc, L0, &mut h);
+    assert_eq!(h.value, 0.0);
+    let dm = 5.0 * dc;
+    law.step(dm, L0, &mut h);
+    assert_eq!((h.state, h.value), (BondState::Intact, dm));
+    let back = law.step(2.0 * dc, L0, &mut h);
+    assert_eq!(h.value, dm, "D_max never decreases");
+    let secant = g(dm) / dm * 2.0 * dc;
+    assert!((back - secant).abs() <= 1e-15 * secant, "{back} vs {secant}");
+    assert!(back < 0.5 * g(2.0 * dc), "a healed joint would carry {} (got {back})", g(2.0 * dc));
+    // Energy and force of the secant branch, and the compressive branch, unchanged.
+    for d in [0.5 * dc, 2.0 * dc, 4.9 * dc, 5.5 * dc, -0.5 * dc] {
+        let l = L0 * (1.0 + d);
+        let step = 1e-6 * L0;
+        let e = |l: f64| law.energy(K, L0, strain(l), h);
+        let fd = (e(l + step) - e(l - step)) / (2.0 * step);
+        let f = law.force(K, L0, d, h);
+        assert!((fd - f).abs() <= 1e-7 * (f.abs() + K * L0 * dc), "D = {d}: {f} vs {fd}");
+    }
+    assert_eq!(law.force_factor(-0.5 * dc, L0, h), g(-0.5 * dc));
+    // What the history change from D_max to a larger one releases: the area between curve and
+    // secant, G(D) - g(D) D / 2 at the new D_max minus the same at the old.
+    let (e_old, e_secant) = (law.energy_factor(dm, L0, History::from(BondState::Intact)), 0.5 * g(dm) * dm);
+    assert!((law.energy_factor(dm, L0, h) - e_secant).abs() <= 1e-15 * e_secant);
+    assert!(e_old > e_secant, "the curve holds more than the secant past the peak");
+    // Failure is unchanged: past n dc the bond fails and then resists compression only.
+    law.step(10.0 * dc, L0, &mut h);
+    assert_eq!(h.state, BondState::Failed);
+    assert_eq!(law.force_factor(3.0 * dc, L0, h), 0.0);
+}

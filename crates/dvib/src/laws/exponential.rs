@@ -6,6 +6,11 @@ use super::{BondPotential, BondState, History};
 /// `g = D exp(-D / dc)`: peak `dc / e` at `D = dc`, cohesive energy `dc^2` (normalised). Below
 /// `D = -m dc` the force continues linearly with its tangent there, `e^m (1 + m)` (C1);
 /// failed once `D >= n dc`, after which `g = g(min(D, 0))`.
+///
+/// It does not heal (docs/physics.md, section 8): the history value is the largest strain
+/// `D_max` reached past the peak (0 before it), and below `D_max` a bond in tension unloads and
+/// reloads along the secant `g(D_max) D / D_max`; the energy between the curve and the secant
+/// is dissipated when `D_max` grows.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Exponential {
     /// `dc = B - 1`, the strain at the force peak (dimensionless, > 0).
@@ -84,25 +89,54 @@ impl Exponential {
     }
 }
 
+impl Exponential {
+    /// The secant slope `g(D_max) / D_max` of a bond that has passed its peak, `None` before.
+    #[inline]
+    fn secant(&self, h: History) -> Option<(f64, f64)> {
+        (h.state.is_intact() && h.value > 0.0).then(|| (h.value, self.g(h.value) / h.value))
+    }
+}
+
 impl BondPotential for Exponential {
     #[inline]
     fn update(&self, d: f64, _l0: f64, h: History) -> History {
-        if h.state.is_intact() && d >= self.failure * self.dc { History { state: BondState::Failed, ..h } } else { h }
+        if !h.state.is_intact() {
+            h
+        } else if d >= self.failure * self.dc {
+            History { state: BondState::Failed, ..h }
+        } else if d > self.dc && d > h.value {
+            History { value: d, ..h }
+        } else {
+            h
+        }
     }
 
     #[inline]
     fn force_factor(&self, d: f64, _l0: f64, h: History) -> f64 {
-        self.g(Self::branch(d, h.state))
+        match self.secant(h) {
+            Some((dm, s)) if d > 0.0 && d < dm => s * d,
+            _ => self.g(Self::branch(d, h.state)),
+        }
     }
 
     #[inline]
     fn tangent_factor(&self, d: f64, _l0: f64, h: History) -> f64 {
-        if !h.state.is_intact() && d >= 0.0 { 0.0 } else { self.dg(d) }
+        match self.secant(h) {
+            Some((dm, s)) if d > 0.0 && d < dm => s,
+            _ if !h.state.is_intact() && d >= 0.0 => 0.0,
+            _ => self.dg(d),
+        }
     }
 
     #[inline]
     fn energy_factor(&self, d: f64, _l0: f64, h: History) -> f64 {
-        self.big_g(Self::branch(d, h.state))
+        match self.secant(h) {
+            Some((_, s)) if d > 0.0 && d <= h.value => 0.5 * s * d * d,
+            // Beyond D_max (before the history catches up): the secant's energy at D_max plus
+            // the curve's work from there.
+            Some((dm, s)) if d > dm => 0.5 * s * dm * dm + self.big_g(d) - self.big_g(dm),
+            _ => self.big_g(Self::branch(d, h.state)),
+        }
     }
 
     #[inline]
