@@ -25,6 +25,7 @@ pub(crate) struct Accounts {
     pub friction: f64,
     pub fracture: f64,
     pub reaction_work: f64,
+    pub release_work: f64,
     pub broken_intra: u64,
     pub failed_inter: u64,
 }
@@ -52,6 +53,15 @@ pub(crate) struct Watch {
     pub runaway_factor: f64,
     /// Energy floor of the budget (J).
     pub floor: f64,
+    /// The largest balance error and node speed (m/s) accepted, if limited.
+    pub balance_limit: Option<f64>,
+    pub speed_limit: Option<f64>,
+    /// The conserved total at the start (J), and the largest kinetic, strain or |external
+    /// work| seen at a check (J): the balance error's reference.
+    pub total_start: f64,
+    pub scale: f64,
+    /// The fastest node seen at a check: model index, speed (m/s), time (s).
+    pub fastest: Option<(usize, f64, f64)>,
     /// `load_work_raw` at the start (J).
     pub load_work_offset: f64,
     /// Kinetic + strain energy at the start (J).
@@ -62,11 +72,16 @@ pub(crate) struct Watch {
 }
 
 impl Watch {
-    pub fn new(check_interval: u64, runaway_factor: f64, floor: f64) -> Self {
+    pub fn new(o: &crate::ExplicitOptions, floor: f64) -> Self {
         Watch {
-            check_interval,
-            runaway_factor,
+            check_interval: o.check_interval,
+            runaway_factor: o.runaway_factor,
             floor,
+            balance_limit: o.balance_limit,
+            speed_limit: o.speed_limit,
+            total_start: 0.0,
+            scale: 0.0,
+            fastest: None,
             load_work_offset: 0.0,
             initial_mechanical: 0.0,
             history: Vec::new(),
@@ -76,6 +91,17 @@ impl Watch {
     }
 }
 
+/// The likely cause of a speed or balance limit passed within the stable bound.
+const LOOSE_CAUSE: &str = "a load doing work on rock that has come loose (a pressure side of dead loads: make it \
+    quiet), crushed rock without friction, or contact energy from nodes deep inside another piece; the energy \
+    history in dynamic.json shows which account grows";
+
+/// What the balance error is measured against: the largest of kinetic, strain and |external
+/// work| (J).
+fn balance_scale(e: &Energies) -> f64 {
+    e.kinetic.abs().max(e.strain.abs()).max(e.external_work().abs())
+}
+
 impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
     /// At the end of construction: the reference energies, the first record, the first
     /// snapshot.
@@ -83,6 +109,8 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         self.watch.load_work_offset = self.load_work_raw();
         let e = self.energies();
         self.watch.initial_mechanical = e.kinetic + e.strain;
+        self.watch.total_start = e.total();
+        self.watch.scale = balance_scale(&e);
         self.watch.history.push(e.record());
         self.take_snapshot();
     }
@@ -145,7 +173,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             strain,
             contact: self.contact.as_ref().map_or(0.0, |c| c.energy),
             load_work: load - self.watch.load_work_offset,
-            reaction_work: self.accounts.reaction_work,
+            reaction_work: self.accounts.reaction_work + self.accounts.release_work,
             damping: self.accounts.damping + self.accounts.friction,
             fracture: self.accounts.fracture,
             broken_intra: self.accounts.broken_intra,
@@ -180,8 +208,19 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
     pub(crate) fn check(&mut self) -> Result<Energies, SolveError> {
         let e = self.energies();
         let mechanical = e.kinetic + e.strain + e.contact;
+        self.watch.scale = self.watch.scale.max(balance_scale(&e));
+        let w = &self.watch;
+        let balance = (e.total() - w.total_start).abs() / (w.scale + w.floor);
+        let fastest = self.fastest_node();
+        if let Some((node, speed)) = fastest
+            && self.watch.fastest.is_none_or(|(_, v, _)| speed > v)
+        {
+            self.watch.fastest = Some((node, speed, e.time));
+        }
         let w = &self.watch;
         let budget = w.initial_mechanical + e.external_work().abs() + w.floor;
+        // A limit the run passed without an energy runaway: its own cause.
+        let mut loose = false;
         let what = if !(mechanical.is_finite() && e.load_work.is_finite() && e.reaction_work.is_finite()) {
             Some(format!(
                 "non-finite energy (kinetic {:e} J, strain {:e} J, contact {:e} J, external work {:e} J)",
@@ -200,6 +239,25 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
                 e.external_work().abs(),
                 w.floor
             ))
+        } else if let Some(limit) = w.balance_limit
+            && balance > limit
+        {
+            loose = true;
+            Some(format!(
+                "energy balance error {balance:.3e} exceeds the limit {limit:e}: kinetic + strain + contact + \
+                 dissipated - external work has drifted by {:e} J since the start, against {:e} J held or \
+                 received",
+                e.total() - w.total_start,
+                w.scale
+            ))
+        } else if let (Some(limit), Some((node, speed))) = (w.speed_limit, fastest)
+            && speed > limit
+        {
+            loose = true;
+            Some(format!(
+                "node {node} moves at {speed:.4e} m/s, faster than the limit {limit:e} m/s that the loads and \
+                 initial velocities explain"
+            ))
         } else {
             None
         };
@@ -213,13 +271,24 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
                     step: self.clock.steps,
                     time: self.time(),
                     what,
-                    cause: self.likely_cause(Some((e.contact, budget))),
+                    cause: if loose && matches!(self.bound, StableDt::Bounded { dt, .. } if self.clock.dt <= dt) {
+                        LOOSE_CAUSE.into()
+                    } else {
+                        self.likely_cause(Some((e.contact, budget)))
+                    },
                     last_good_step: self.last_good_step(),
                 };
                 self.watch.failure = Some(err.clone());
                 Err(err)
             }
         }
+    }
+
+    /// The fastest node (model index) and its speed (m/s); `None` without nodes.
+    pub(crate) fn fastest_node(&self) -> Option<(usize, f64)> {
+        let n = &self.nodes;
+        let (i, s2) = n.v.iter().map(|v| v.norm_squared()).enumerate().max_by(|a, b| a.1.total_cmp(&b.1))?;
+        Some((n.node_of[i] as usize, s2.sqrt()))
     }
 
     /// The step of the last good state.
@@ -280,11 +349,19 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             m.reaction = r;
         }
         let accounts = snap.accounts;
+        self.restore_release();
         let pool = self.pool.clone();
         // The forces at an accepted state; re-evaluating them changes no state.
         pool.install(|| self.force_pass::<{ kernel::FORCES }>(false));
         self.accounts = accounts;
+        self.set_quiet_factors();
         self.watch.failure = None;
+    }
+
+    /// The fastest node any check of the watchdog saw (every `check_interval` steps and at
+    /// every record): model index, speed (m/s), time (s).
+    pub fn fastest_seen(&self) -> Option<(usize, f64, f64)> {
+        self.watch.fastest
     }
 
     /// The watchdog failure that stopped the run, if any.

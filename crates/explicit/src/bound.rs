@@ -107,5 +107,6 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         c.dt = dt;
         self.damping.mass = (-a * 0.5 * dt).exp();
         self.damping.local = alpha * 0.5 * dt;
+        self.set_quiet_factors();
     }
 }

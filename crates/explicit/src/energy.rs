@@ -40,7 +40,8 @@ pub struct Energies {
     /// Work of gravity and nodal forces, `sum F_ext . (u - u_start)` (J): the trapezoid rule
     /// on force . displacement increments, which for constant loads telescopes to this.
     pub load_work: f64,
-    /// Work of the reactions at prescribed-velocity DOFs, trapezoid rule per step (J).
+    /// Work of the reactions at prescribed-velocity DOFs and of forces relaxed over time (a
+    /// gradual excavation), trapezoid rule per step (J).
     pub reaction_work: f64,
     /// Energy removed by mass-proportional and local damping (J).
     pub damping: f64,

@@ -45,6 +45,8 @@ pub(crate) fn history_at(code: u8, value: &[AtomicU64], p: usize) -> History {
 pub(crate) struct NodeStats {
     /// Energy released by bonds that broke or failed (J; each end adds half).
     pub released: f64,
+    /// Work dissipated by slip of broken and failed bonds (J; each end adds half).
+    pub slip: f64,
     /// Energy removed by damping (J): in the second half kick of a step (`FINAL`, `FUSED`) or
     /// by `kick_drift_chunk`.
     pub damping: f64,
@@ -82,11 +84,12 @@ fn damp_velocity(v: f64, f: f64, minv: f64, damp: Damping) -> f64 {
     }
 }
 
-/// Half kick of one node with force `f`, then damping; returns the velocity the damping
-/// maps removed, per component (zero without damping). Every kick goes through this, so fused
-/// and unfused steps give the same bits.
+/// Half kick of one node with force `f`, then its dashpots' exact map (`quiet`: the factors
+/// `exp(-c h / m)` per component, `None` where the model has no dashpots) and damping;
+/// returns the velocity the dashpots and damping removed, per component (zero without
+/// either). Every kick goes through this, so fused and unfused steps give the same bits.
 #[inline(always)]
-pub(crate) fn half_kick(v: &mut Vector, f: Vector, mi: Vector, h: f64, damp: Damping) -> Vector {
+pub(crate) fn half_kick(v: &mut Vector, f: Vector, mi: Vector, h: f64, damp: Damping, quiet: Option<Vector>) -> Vector {
     // `(h f) mi` per component, in that order (not `h (f mi)`).
     v.x += h * f.x * mi.x;
     v.y += h * f.y * mi.y;
@@ -94,7 +97,11 @@ pub(crate) fn half_kick(v: &mut Vector, f: Vector, mi: Vector, h: f64, damp: Dam
     if damp.active {
         for c in 0..DIM {
             if mi[c] > 0.0 {
-                let w = damp_velocity(v[c], f[c], mi[c], damp);
+                let u = match quiet {
+                    Some(q) => v[c] * q[c],
+                    None => v[c],
+                };
+                let w = damp_velocity(u, f[c], mi[c], damp);
                 removed[c] = v[c] - w;
                 v[c] = w;
             }
@@ -121,15 +128,14 @@ pub(crate) fn kick_drift_chunk(
     x: &mut [Point],
     v: &mut [Vector],
     f: &[Vector],
-    minv: &[Vector],
-    mass: &[f64],
+    (minv, mass, quiet): (&[Vector], &[f64], &[Vector]),
     h: f64,
     dt: f64,
     damp: Damping,
 ) -> f64 {
     let mut d = 0.0;
-    for ((((x, v), &f), &mi), &m) in x.iter_mut().zip(v.iter_mut()).zip(f).zip(minv).zip(mass) {
-        let removed = half_kick(v, f, mi, h, damp);
+    for (k, ((((x, v), &f), &mi), &m)) in x.iter_mut().zip(v.iter_mut()).zip(f).zip(minv).zip(mass).enumerate() {
+        let removed = half_kick(v, f, mi, h, damp, quiet.get(k).copied());
         if damp.active {
             d += damping_work(removed, *v, m);
         }
@@ -162,6 +168,10 @@ pub(crate) struct ForceData<'a, L> {
     pub fext: &'a [Vector],
     pub minv: &'a [Vector],
     pub mass: &'a [f64],
+    /// Per node, the dashpots' half-kick factors `exp(-c h / m)`; empty without dashpots.
+    pub quiet: &'a [Vector],
+    /// Coulomb friction coefficient of broken and failed bonds in compression (0 for none).
+    pub friction: f64,
 }
 
 impl<L> Clone for ForceData<'_, L> {
@@ -178,9 +188,34 @@ pub(crate) const FINAL: u8 = 1;
 /// Forces, both half kicks into `v_next` and the drift into `x_next` (a step inside a run).
 pub(crate) const FUSED: u8 = 2;
 
-/// The slow path of one incidence: the law proper and, when the bond's history changed, the
+/// The law's view of a history: a broken or failed bond's value is its tangential force
+/// (the frictional contact's, docs/physics.md section 8), not the law's.
+#[inline]
+pub(crate) fn law_history(h: History) -> History {
+    if h.state.is_intact() { h } else { History { value: 0.0, ..h } }
+}
+
+/// The tangential force (N) of a broken or failed bond at `i`'s end after this step, and half
+/// the work its slip dissipated (J): a spring of the bond's stiffness `k` on the relative
+/// tangential displacement `delta`, limited to `mu |f_n|`, zero once the pair separates
+/// (`f_n >= 0`). `delta` and `f_n` are the same bits at both ends, so `f_t` is too.
+#[inline]
+fn tangential(ft_old: f64, delta: f64, f_n: f64, k: f64, mu: f64) -> (f64, f64) {
+    let ft = if f_n < 0.0 {
+        let limit = mu * -f_n;
+        (ft_old + k * delta).clamp(-limit, limit)
+    } else {
+        0.0
+    };
+    // The trapezoid work the pair's tangential forces absorbed, less the spring's energy change.
+    let slip = 0.5 * (ft_old + ft) * delta - (ft * ft - ft_old * ft_old) / (2.0 * k);
+    (ft, 0.5 * slip)
+}
+
+/// The slow path of one incidence: the law proper and, when the law's history changed, the
 /// energy that change released (half of it: the other end adds the other half) and, for a
-/// bond that left the intact state, the count.
+/// bond that left the intact state, the count; for a broken or failed bond with friction,
+/// its tangential force. Returns the incidence's force on `i` (N).
 #[cold]
 #[inline(never)]
 #[allow(clippy::too_many_arguments)]
@@ -193,20 +228,16 @@ fn slow_incidence<L: BondPotential>(
     (li, kl, lw): (f64, f64, u16),
     (dx, dy, l, d): (f64, f64, f64, f64),
     st: &mut NodeStats,
-) -> f64 {
-    let old = history_at(code, data.value, p);
+) -> Vector {
+    let stored = history_at(code, data.value, p);
+    let old = law_history(stored);
     let law = &data.laws[lw as usize];
     let l0 = 1.0 / li;
     let mut new = old;
     let g = law.step(d, l0, &mut new);
+    let (va, vb) = (data.v[i], data.v[o as usize]);
     if new != old {
-        let c = code_of(new);
-        data.state[p].store(c, Relaxed);
-        if c & VALUE_BIT != 0 {
-            data.value[p].store(new.value.to_bits(), Relaxed);
-        }
         let released = if data.previous {
-            let (va, vb) = (data.v[i], data.v[o as usize]);
             let dxn = dx - data.dt * (vb.x - va.x);
             let dyn_ = dy - data.dt * (vb.y - va.y);
             let ln = (dxn * dxn + dyn_ * dyn_).sqrt();
@@ -225,7 +256,27 @@ fn slow_incidence<L: BondPotential>(
             }
         }
     }
-    g
+    let s = kl * g / l;
+    let mut f = Vector::new(s * dx, s * dy);
+    let mut next = new;
+    if !new.state.is_intact() && (data.friction > 0.0 || stored.value != 0.0) {
+        // perp(dx) / l: the tangent, and the relative tangential displacement of the step.
+        let (tx, ty) = (-dy / l, dx / l);
+        let delta = if data.previous { data.dt * ((vb.x - va.x) * tx + (vb.y - va.y) * ty) } else { 0.0 };
+        let ft_old = if old.state.is_intact() { 0.0 } else { stored.value };
+        let (ft, slip) = tangential(ft_old, delta, kl * g, kl * li, data.friction);
+        st.slip += slip;
+        next.value = ft;
+        f += Vector::new(ft * tx, ft * ty);
+    }
+    if next != stored {
+        let c = code_of(next);
+        data.state[p].store(c, Relaxed);
+        if c & VALUE_BIT != 0 {
+            data.value[p].store(next.value.to_bits(), Relaxed);
+        }
+    }
+    f
 }
 
 /// The total force on internal node `i`: its external load plus `(f / l) (x_other - x_i)`
@@ -249,13 +300,12 @@ fn node_force<L: BondPotential>(data: &ForceData<'_, L>, i: usize, st: &mut Node
         let l = (dx.x * dx.x + dx.y * dx.y).sqrt();
         let d = l * li - 1.0;
         let code = state.load(Relaxed);
-        let g = if code == 0 && d <= data.linear_limit[lw as usize] {
-            d
+        if code == 0 && d <= data.linear_limit[lw as usize] {
+            let s = kl * d / l;
+            f += s * dx;
         } else {
-            slow_incidence(data, i, o, p, code, (li, kl, lw), (dx.x, dx.y, l, d), st)
-        };
-        let s = kl * g / l;
-        f += s * dx;
+            f += slow_incidence(data, i, o, p, code, (li, kl, lw), (dx.x, dx.y, l, d), st);
+        }
     }
     f
 }
@@ -286,7 +336,7 @@ pub(crate) fn force_chunk<L: BondPotential, const MODE: u8>(
                 f[k] = fi;
                 let w = data.v[i];
                 let mut v = w;
-                let removed = half_kick(&mut v, fi, data.minv[i], h, damp);
+                let removed = half_kick(&mut v, fi, data.minv[i], h, damp, data.quiet.get(i).copied());
                 if damp.active {
                     st.damping += damping_work(removed, w, data.mass[i]);
                 }
@@ -299,8 +349,9 @@ pub(crate) fn force_chunk<L: BondPotential, const MODE: u8>(
                 }
                 let w = data.v[i];
                 let mut v = w;
-                let removed = half_kick(&mut v, fi, mi, h, damp);
-                let removed_next = half_kick(&mut v, fi, mi, h, damp);
+                let q = data.quiet.get(i).copied();
+                let removed = half_kick(&mut v, fi, mi, h, damp, q);
+                let removed_next = half_kick(&mut v, fi, mi, h, damp, q);
                 if damp.active {
                     st.damping += damping_work(removed, w, m);
                     st.damping_next += damping_work(removed_next, v, m);
@@ -328,7 +379,11 @@ pub(crate) fn strain_chunk<L: BondPotential>(data: ForceData<'_, L>, base: usize
             let d = (dx.x * dx.x + dx.y * dx.y).sqrt() * data.l0inv[p] - 1.0;
             let h = history_at(data.state[p].load(Relaxed), data.value, p);
             let l0 = 1.0 / data.l0inv[p];
-            e += data.kl0[p] / data.l0inv[p] * data.laws[data.law[p] as usize].energy_factor(d, l0, h);
+            e += data.kl0[p] / data.l0inv[p] * data.laws[data.law[p] as usize].energy_factor(d, l0, law_history(h));
+            if !h.state.is_intact() && h.value != 0.0 {
+                // The tangential spring of a broken bond in contact: f_t^2 / (2 k).
+                e += h.value * h.value / (2.0 * data.kl0[p] * data.l0inv[p]);
+            }
         }
     }
     e

@@ -73,6 +73,7 @@ mod kernel;
 mod layout;
 mod options;
 mod output;
+mod release;
 mod solver;
 mod step;
 

@@ -56,6 +56,15 @@ pub struct ExplicitOptions {
     /// External nodal forces (N), e.g. pressure loads turned into nodal forces by the caller;
     /// several entries on one node add up. Constant in time.
     pub nodal_forces: Vec<(usize, Vector)>,
+    /// Viscous dashpots (a quiet boundary's, docs/physics.md section 8): per node, the
+    /// coefficients `c` (N s/m) of a force `-c v` per component; several entries on one node add.
+    /// The force is integrated exactly (`v <- v exp(-c h / m)` per half kick, like mass
+    /// damping) and its work counts as damping.
+    pub dashpots: Vec<(usize, Vector)>,
+    /// Coulomb coefficient `mu` of broken and failed bonds in compression (docs/physics.md,
+    /// section 8): such a bond carries a tangential force up to `mu |f_n|`, with its history
+    /// per bond; 0 (default) for none.
+    pub bond_friction: f64,
     /// Initial velocity per node (m/s); empty for rest. Overridden on prescribed components.
     pub initial_velocity: Vec<Vector>,
     /// Initial displacement per node (m), e.g. from the static stage; empty for none.
@@ -73,6 +82,12 @@ pub struct ExplicitOptions {
     pub runaway_factor: f64,
     /// Energy floor of the runaway test (J); `None` for `1e-9 * sum k l0^2`.
     pub energy_floor: Option<f64>,
+    /// The largest energy balance error the watchdog accepts: the drift of kinetic + strain +
+    /// contact + dissipated - external work since the start over the largest kinetic, strain or
+    /// |external work| seen at a check (plus the energy floor); `None` for no limit.
+    pub balance_limit: Option<f64>,
+    /// The largest node speed (m/s) the watchdog accepts; `None` for no limit.
+    pub speed_limit: Option<f64>,
     /// Contact between pieces not joined by an intact bond (docs/physics.md, section 5); `None`
     /// for none. With one piece it costs nothing.
     pub contact: Option<contact::ContactParams>,
@@ -87,6 +102,8 @@ impl Default for ExplicitOptions {
             local_damping: 0.0,
             fixed: Vec::new(),
             nodal_forces: Vec::new(),
+            dashpots: Vec::new(),
+            bond_friction: 0.0,
             initial_velocity: Vec::new(),
             initial_displacement: Vec::new(),
             initial_history: Vec::new(),
@@ -95,6 +112,8 @@ impl Default for ExplicitOptions {
             check_interval: 100,
             runaway_factor: 10.0,
             energy_floor: None,
+            balance_limit: None,
+            speed_limit: None,
             contact: None,
         }
     }
@@ -174,6 +193,20 @@ pub(crate) fn check(o: &ExplicitOptions, n: usize, nb: usize) -> Result<(), Solv
             return Err(opt_err("nodal_forces", format!("force {:?} on node {node} is not finite", math::to_array(f))));
         }
     }
+    if !(o.bond_friction.is_finite() && o.bond_friction >= 0.0) {
+        return Err(opt_err("bond_friction", format!("{}: must be finite and >= 0", o.bond_friction)));
+    }
+    for &(node, c) in &o.dashpots {
+        if node >= n {
+            return Err(opt_err("dashpots", format!("node {node} does not exist ({n} nodes)")));
+        }
+        if !(finite2(c) && c.x >= 0.0 && c.y >= 0.0) {
+            return Err(opt_err(
+                "dashpots",
+                format!("{:?} on node {node}: must be finite and >= 0", math::to_array(c)),
+            ));
+        }
+    }
     for (key, v) in [("initial_velocity", &o.initial_velocity), ("initial_displacement", &o.initial_displacement)] {
         if !v.is_empty() && v.len() != n {
             return Err(opt_err(key, format!("{} entries for {n} nodes", v.len())));
@@ -198,6 +231,16 @@ pub(crate) fn check(o: &ExplicitOptions, n: usize, nb: usize) -> Result<(), Solv
         && !(f.is_finite() && f >= 0.0)
     {
         return Err(opt_err("energy_floor", format!("{f} J: must be finite and >= 0")));
+    }
+    if let Some(b) = o.balance_limit
+        && !(b.is_finite() && b > 0.0)
+    {
+        return Err(opt_err("balance_limit", format!("{b}: must be finite and > 0")));
+    }
+    if let Some(v) = o.speed_limit
+        && !(v.is_finite() && v > 0.0)
+    {
+        return Err(opt_err("speed_limit", format!("{v} m/s: must be finite and > 0")));
     }
     Ok(())
 }

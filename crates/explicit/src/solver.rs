@@ -42,6 +42,10 @@ pub(crate) struct Nodes {
     pub mass: Vec<f64>,
     /// Extra stiffness per node for the stable bound, e.g. contact (N/m); empty for none.
     pub extra: Vec<f64>,
+    /// Dashpot rates `c / m` per component (1/s), and their half-kick factors
+    /// `exp(-c / m dt / 2)` at the current dt; both empty without dashpots.
+    pub quiet_rate: Vec<Vector>,
+    pub quiet: Vec<Vector>,
 }
 
 /// The time step and the clock.
@@ -96,6 +100,10 @@ pub struct ExplicitSolver<L = BondLaw> {
     pub(crate) accounts: Accounts,
     pub(crate) watch: Watch,
     pub(crate) contact: Option<ContactStage>,
+    /// Coulomb coefficient of broken and failed bonds in compression (docs/physics.md, 8).
+    pub(crate) bond_friction: f64,
+    /// Forces relaxed to zero over a time (a gradual excavation), if any.
+    pub(crate) release: Option<crate::release::Release>,
 }
 
 impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
@@ -170,7 +178,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         let damping = Damping {
             mass: 1.0, // set once dt is known
             local: 0.0,
-            active: options.mass_damping > 0.0 || options.local_damping > 0.0,
+            active: options.mass_damping > 0.0 || options.local_damping > 0.0 || !options.dashpots.is_empty(),
         };
         let linear_limit = laws.iter().map(|l| l.linear_intact_limit().unwrap_or(f64::NEG_INFINITY)).collect();
         let mut solver = Self {
@@ -191,8 +199,10 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             stats: vec![NodeStats::default(); n.div_ceil(NODE_CHUNK)],
             moving,
             accounts,
-            watch: Watch::new(options.check_interval, options.runaway_factor, floor),
+            watch: Watch::new(&options, floor),
             contact: None,
+            bond_friction: options.bond_friction,
+            release: None,
         };
         if let Some(params) = options.contact {
             solver.start_contact(&cells, params)?;
@@ -216,6 +226,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         solver.set_dt_checked(dt)?;
         solver.damping.mass = (-options.mass_damping * 0.5 * dt).exp();
         solver.damping.local = options.local_damping * 0.5 * dt;
+        solver.set_quiet_factors();
 
         // Initial forces (state updates at the start count as fracture), reactions, energies.
         let pool = solver.pool.clone();
@@ -246,6 +257,14 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             minv[i][dof.component] = 0.0;
             v[i][dof.component] = dof.velocity;
         }
+        let mut quiet_rate = Vec::new();
+        if !o.dashpots.is_empty() {
+            quiet_rate = vec![Vector::zeros(); n];
+            for &(node, c) in &o.dashpots {
+                let i = node_at[node] as usize;
+                quiet_rate[i] += c / mass[i];
+            }
+        }
         let g = o.gravity;
         let mut fext: Vec<Vector> = huge::collect(mass.iter().map(|&m| m * g));
         for &(node, force) in &o.nodal_forces {
@@ -265,6 +284,17 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             minv,
             mass,
             extra: Vec::new(),
+            quiet: quiet_rate.clone(),
+            quiet_rate,
+        }
+    }
+
+    /// The dashpots' half-kick factors at the current dt.
+    pub(crate) fn set_quiet_factors(&mut self) {
+        let h = 0.5 * self.clock.dt;
+        let n = &mut self.nodes;
+        for (q, r) in n.quiet.iter_mut().zip(&n.quiet_rate) {
+            *q = r.map(|r| (-r * h).exp());
         }
     }
 

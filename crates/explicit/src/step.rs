@@ -29,6 +29,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             self.kick_drift();
             for k in 1..=n {
                 self.contact_forces()?;
+                self.release_forces();
                 // A smaller dt from a rebuild of the contact list: this step drifted with the
                 // old dt, so it ends with the old half kick (a full step), and the next step
                 // starts with the new dt.
@@ -64,14 +65,17 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
     fn kick_drift(&mut self) {
         let (h, dt, damp) = (0.5 * self.clock.dt, self.clock.dt, self.damping);
         let n = &mut self.nodes;
+        let quiet = &n.quiet;
         n.x.par_chunks_mut(NODE_CHUNK)
             .zip(n.v.par_chunks_mut(NODE_CHUNK))
             .zip(n.f.par_chunks(NODE_CHUNK))
             .zip(n.minv.par_chunks(NODE_CHUNK))
             .zip(n.mass.par_chunks(NODE_CHUNK))
             .zip(self.stats.par_iter_mut())
-            .for_each(|(((((x, v), f), minv), mass), st)| {
-                st.damping = kernel::kick_drift_chunk(x, v, f, minv, mass, h, dt, damp);
+            .enumerate()
+            .for_each(|(c, (((((x, v), f), minv), mass), st))| {
+                let q = if quiet.is_empty() { &[][..] } else { &quiet[c * NODE_CHUNK..(c * NODE_CHUNK + x.len())] };
+                st.damping = kernel::kick_drift_chunk(x, v, f, (minv, mass, q), h, dt, damp);
             });
         for st in &self.stats {
             self.accounts.damping += st.damping;
@@ -99,6 +103,8 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             fext: &n.fext,
             minv: &n.minv,
             mass: &n.mass,
+            quiet: &n.quiet,
+            friction: self.bond_friction,
         }
     }
 
@@ -128,6 +134,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         // single steps would add them: the accounts are bit-identical either way.
         for st in &self.stats {
             self.accounts.fracture += st.released;
+            self.accounts.friction += st.slip;
             self.accounts.damping += st.damping;
             self.accounts.broken_intra += u64::from(st.broken_intra);
             self.accounts.failed_inter += u64::from(st.failed_inter);
