@@ -26,13 +26,49 @@ pub fn explicit_options(s: &Scenario, model: &Model) -> ExplicitOptions {
         o.local_damping = d.damping.local;
     }
     let l = loads(s, model);
-    o.fixed = l.fixed.iter().map(|d| FixedDof::fixed(d.node, d.component)).collect();
+    // Every fixed component once, moving at its rule's velocity (a prescribed one wins over
+    // a support of the same component).
+    let mut velocity = std::collections::BTreeMap::new();
+    for r in &l.rules {
+        for (d, &v) in r.fixed.iter().zip(&r.velocity) {
+            let e = velocity.entry((d.node, d.component)).or_insert(0.0);
+            if v != 0.0 {
+                *e = v;
+            }
+        }
+    }
+    o.fixed = l
+        .fixed
+        .iter()
+        .map(|d| FixedDof {
+            velocity: velocity.get(&(d.node, d.component)).copied().unwrap_or(0.0),
+            ..FixedDof::fixed(d.node, d.component)
+        })
+        .collect();
     o.nodal_forces = l.rules.iter().flat_map(|r| r.forces.iter().copied()).collect();
     if s.bodies.iter().any(|b| b.initial_velocity.is_some()) {
-        // The scenario's per-body velocity, from its file format.
-        let velocity = |b: usize| s.bodies[b].initial_velocity.map_or(math::Vector::zeros(), math::from_array);
-        o.initial_velocity = model.body.iter().map(|&b| velocity(b)).collect();
+        // The scenario's per-body velocity (a field is evaluated at each node's position).
+        o.initial_velocity = model
+            .nodes
+            .iter()
+            .zip(&model.body)
+            .map(|(p, &b)| {
+                s.bodies[b]
+                    .initial_velocity
+                    .as_ref()
+                    .map_or(math::Vector::zeros(), |v| math::from_array(v.at(math::point_to_array(*p))))
+            })
+            .collect();
     }
+    // The scenario's guess of whether the run follows a static stage; the dynamic stage
+    // decides from its input (solve-dynamic --initial).
+    o.dashpots = crate::dynamic::dashpots(s, model, s.statics.is_some());
+    o.bond_friction = s.contact.friction;
+    if let Some(d) = &s.dynamic {
+        o.balance_limit = Some(d.watchdog.energy_balance);
+        o.runaway_factor = d.watchdog.runaway_factor;
+    }
+    o.speed_limit = crate::dynamic::speed_limit(s, model);
     o
 }
 

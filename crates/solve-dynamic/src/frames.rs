@@ -110,6 +110,37 @@ impl Drop for FrameWriter {
     }
 }
 
+/// The cells turned inside out (negative signed area) at `positions`: a measure of nodes
+/// that crossed the edges of their own cells.
+pub fn inverted_cells(cells: &[Vec<usize>], positions: &[math::Point]) -> usize {
+    cells
+        .iter()
+        .filter(|c| {
+            let n = c.len();
+            let twice: f64 = (0..n)
+                .map(|a| {
+                    let (p, q) = (positions[c[a]], positions[c[(a + 1) % n]]);
+                    p.x * q.y - q.x * p.y
+                })
+                .sum();
+            twice < 0.0
+        })
+        .count()
+}
+
+/// Each history record of `summary` gets `reactions` {name: [fx, fy]} (N) and
+/// `boundary_displacement` {name: [ux, uy]} (m) of the named boundaries, when there are any.
+pub fn add_boundary_records(summary: &mut serde_json::Value, records: &[crate::boundaries::Record]) {
+    let Some(history) = summary["history"].as_array_mut() else { return };
+    for (h, r) in history.iter_mut().zip(records) {
+        if r.is_empty() {
+            continue;
+        }
+        h["reactions"] = r.iter().map(|(k, (f, _))| (k.clone(), serde_json::json!(f))).collect();
+        h["boundary_displacement"] = r.iter().map(|(k, (_, u))| (k.clone(), serde_json::json!(u))).collect();
+    }
+}
+
 /// dynamic.json (docs/files.md), with the energy balance error and, after a failure, why.
 pub fn summary(
     s: &ExplicitSolver,
@@ -148,6 +179,7 @@ pub fn summary(
         "bond_updates_per_second": if wall > 0.0 { updates / wall } else { 0.0 },
         "threads": s.threads(),
         "energy_balance_error": balance,
+        "fastest": s.fastest_seen().map(|(_, speed, time)| serde_json::json!({"speed": speed, "time": time})),
         "error": failure.map(|e| e.to_string()),
         "history": history,
     })

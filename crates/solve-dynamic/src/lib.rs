@@ -2,6 +2,7 @@
 //! [`start`] builds the solver of a scenario on a model, from rest or from a static state
 //! after the scenario's excavation; [`run`] steps it to each frame time, writing the frames.
 
+pub mod boundaries;
 pub mod frames;
 
 use chain_files::{StateLayout, StateReader};
@@ -22,6 +23,10 @@ pub struct Started {
     /// Nodes and bonds at the start (after the excavation).
     pub nodes: usize,
     pub bonds: usize,
+    /// The cells' nodes (counter-clockwise at the start), to count those turned inside out.
+    pub cells: Vec<Vec<usize>>,
+    /// The model the solver runs (after the excavation), without its bonds.
+    pub model: Model,
 }
 
 /// The files `start` reads, for the messages of input errors.
@@ -44,6 +49,7 @@ pub fn start(
     threads: Option<usize>,
 ) -> Result<Started, StageError> {
     let layout = StateLayout::of_model_file(model_mesh);
+    let mut touched = Vec::new();
     let (model, layout, start, removed) = match (initial, files.initial) {
         (Some(state), Some(path)) => {
             let reader = StateReader::new(&layout, model_mesh, state).map_err(|e| StageError::input(path, e))?;
@@ -51,11 +57,18 @@ pub fn start(
             let removal = setup::excavate(s, &model).map_err(|e| StageError::input(files.model, e))?;
             let displacement = removal.node_of.iter().map(|&i| frame.displacement[i]).collect();
             let history: Vec<History> = removal.bond_of.iter().map(|&b| frame.history[b]).collect();
+            // The nodes that shared a removed cell: their lumped mass lost that cell's share.
+            touched = (0..removal.node_of.len())
+                .filter(|&i| removal.model.mass[i] < model.mass[removal.node_of[i]])
+                .collect();
             (removal.model.clone(), layout.after(&removal), Some((displacement, history)), removal.removed)
         }
         _ => (model, layout, None, [0; 3]),
     };
     let mut options = setup::explicit_options(s, &model);
+    // Quiet sides by default when the run starts from a static state (their traction then
+    // balances a state at rest).
+    options.dashpots = setup::dashpots(s, &model, initial.is_some());
     if let Some((displacement, history)) = start {
         options.initial_displacement = displacement;
         options.initial_history = history;
@@ -69,37 +82,53 @@ pub fn start(
     options.contact = Some(params);
     let (nodes, bonds) = (model.nodes.len(), model.bonds.len());
     let stress = frames::StressOfFrames::new(&model);
-    let solver = ExplicitSolver::new(model, setup::laws(s), options).map_err(|e| match e {
+    let cells = model.cells.iter().map(|c| c.nodes.clone()).collect();
+    let kept = Model { bonds: Vec::new(), ..model.clone() };
+    let mut solver = ExplicitSolver::new(model, setup::laws(s), options).map_err(|e| match e {
         SolveError::DtAboveBound { .. } | SolveError::NoStableBound { .. } => {
             StageError::input(files.scenario, format!("dynamic.dt: {e}"))
         }
         other => StageError::input(files.model, other),
     })?;
-    Ok(Started { solver, layout, stress, removed, nodes, bonds })
+    // A gradual excavation: what the removed cells held at the touched nodes, relaxed.
+    if let Some(ex) = s.excavation.as_ref().filter(|ex| ex.release_time > 0.0 && !touched.is_empty()) {
+        solver
+            .relax_unbalanced_forces(&touched, ex.release_time)
+            .map_err(|e| StageError::input(files.scenario, format!("excavation.release_time: {e}")))?;
+    }
+    Ok(Started { solver, layout, stress, removed, nodes, bonds, cells, model: kept })
 }
 
 /// How a run ended: complete, or stopped by the watchdog (the solver then stands at its last
-/// good state).
+/// good state); the named boundaries' record at the start and at every history record.
 pub struct Outcome {
     pub failure: Option<SolveError>,
     pub wall_seconds: f64,
+    pub boundary_records: Vec<boundaries::Record>,
 }
 
 /// Steps the solver to every frame time (0, interval, ..., the duration), writing a frame at
-/// each; `progress` is told the fraction of the duration done. A watchdog failure ends the
-/// run at the last good state, which is written as a last frame.
+/// each, and records the history there and at every `history_interval` in between;
+/// `progress` is told the fraction of the duration done. A watchdog failure ends the run at
+/// the last good state, which is written as a last frame.
+#[allow(clippy::too_many_arguments)]
 pub fn run(
     solver: &mut ExplicitSolver,
     writer: &mut frames::FrameWriter,
     duration: f64,
     interval: f64,
+    history_interval: Option<f64>,
+    named: &[boundaries::Named],
     mut progress: impl FnMut(f64, Option<&explicit::HistoryRecord>),
 ) -> Result<Outcome, StageError> {
-    let times = frames::frame_times(duration, interval);
+    let frame_times = frames::frame_times(duration, interval);
+    let times = boundaries::record_times(&frame_times, duration, history_interval, solver.dt());
     let started = std::time::Instant::now();
     let mut failure = None;
-    'frames: for (k, &target) in times.iter().enumerate() {
-        // Steps until the frame's time (within half a step); dt may change on the way.
+    let mut boundary_records = vec![boundaries::record(named, solver)];
+    let mut frame = 0;
+    'records: for &target in &times {
+        // Steps until the record's time (within half a step); dt may change on the way.
         loop {
             let remaining = target - solver.time();
             if remaining <= 0.5 * solver.dt() {
@@ -108,7 +137,7 @@ pub fn run(
             let n = ((remaining / solver.dt()).round() as u64).clamp(1, 1000);
             if let Err(e) = solver.run(n) {
                 failure = Some(e);
-                break 'frames;
+                break 'records;
             }
             progress(solver.time() / duration, None);
         }
@@ -119,12 +148,16 @@ pub fn run(
                 break;
             }
         }
-        writer.frame(solver, k as i64)?;
+        boundary_records.push(boundaries::record(named, solver));
+        if frame < frame_times.len() && frame_times[frame] == target {
+            writer.frame(solver, frame as i64)?;
+            frame += 1;
+        }
     }
     let wall_seconds = started.elapsed().as_secs_f64();
     if failure.is_some() {
         solver.restore_last_good();
-        writer.frame(solver, times.len() as i64)?;
+        writer.frame(solver, frame_times.len() as i64)?;
     }
-    Ok(Outcome { failure, wall_seconds })
+    Ok(Outcome { failure, wall_seconds, boundary_records })
 }

@@ -60,7 +60,7 @@ fn run(args: Args) -> Result<(), StageError> {
     let initial = args.initial.as_deref().map(stage::read_msh).transpose()?;
 
     let files = Inputs { scenario: &args.scenario, model: &args.model, initial: args.initial.as_deref() };
-    let Started { mut solver, layout, stress, removed, nodes, bonds } =
+    let Started { mut solver, layout, stress, removed, nodes, bonds, cells, model: started_model } =
         solve_dynamic::start(&s, model, &mesh, initial.as_ref(), &files, args.allow_unstable, args.threads)?;
     let (dt, bound) = (solver.dt(), solver.stable_dt().dt());
     if !args.quiet {
@@ -84,14 +84,25 @@ fn run(args: Args) -> Result<(), StageError> {
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     let mut writer = FrameWriter::create(&args.output, &mesh, layout, stress, msh::Format::Ascii)?;
-    let outcome = solve_dynamic::run(&mut solver, &mut writer, dynamic.duration, dynamic.output_interval, |f, r| {
-        bar.set_position((1000.0 * f) as u64);
-        if let Some(r) = r {
-            bar.set_message(format!("broken {} failed {}", r.broken_intra, r.failed_inter));
-        }
-    })?;
+    let named = solve_dynamic::boundaries::named(&s, &started_model);
+    let outcome = solve_dynamic::run(
+        &mut solver,
+        &mut writer,
+        dynamic.duration,
+        dynamic.output_interval,
+        dynamic.history_interval,
+        &named,
+        |f, r| {
+            bar.set_position((1000.0 * f) as u64);
+            if let Some(r) = r {
+                bar.set_message(format!("broken {} failed {}", r.broken_intra, r.failed_inter));
+            }
+        },
+    )?;
     bar.finish_and_clear();
-    let summary = frames::summary(&solver, dt, bound, nodes, bonds, outcome.wall_seconds, outcome.failure.as_ref());
+    let mut summary = frames::summary(&solver, dt, bound, nodes, bonds, outcome.wall_seconds, outcome.failure.as_ref());
+    summary["inverted_cells"] = frames::inverted_cells(&cells, &solver.positions()).into();
+    frames::add_boundary_records(&mut summary, &outcome.boundary_records);
     if let Some(e) = outcome.failure {
         writer.finish_as(&kept)?;
         stage::write_json_atomic(&kept_json, &summary)?;

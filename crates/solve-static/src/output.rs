@@ -73,7 +73,7 @@ pub fn rule_forces(s: &Scenario, loads: &Loads, solver: &StaticSolver<BondLaw>) 
         .zip(&loads.rules)
         .map(|(bc, rule)| {
             let mut sum = Vector::zeros();
-            let kind = if bc.fix.is_some() {
+            let kind = if bc.pressure.is_none() {
                 for d in &rule.fixed {
                     sum[d.component] += reactions[d.node][d.component];
                 }
@@ -86,7 +86,7 @@ pub fn rule_forces(s: &Scenario, loads: &Loads, solver: &StaticSolver<BondLaw>) 
             };
             serde_json::json!({
                 "body": bc.body,
-                "side": format!("{:?}", bc.side).to_lowercase(),
+                "side": bc.side.map(|s| s.name()),
                 "type": kind,
                 "components": rule.fixed.len(),
                 "force": math::to_array(sum),

@@ -39,12 +39,25 @@ fn rock_body(name: &str, polygon: Vec<Point>, h: f64) -> Body {
     }
 }
 
+fn bare(body: &str, side: Side) -> Boundary {
+    Boundary {
+        body: body.into(),
+        side: Some(side),
+        region: None,
+        name: None,
+        fix: None,
+        pressure: None,
+        velocity: None,
+        quiet: None,
+    }
+}
+
 fn fix(body: &str, side: Side, axis: Axis) -> Boundary {
-    Boundary { body: body.into(), side, fix: Some(vec![axis]), pressure: None }
+    Boundary { fix: Some(vec![axis]), ..bare(body, side) }
 }
 
 fn pressure(body: &str, side: Side, p: f64) -> Boundary {
-    Boundary { body: body.into(), side, fix: None, pressure: Some(p) }
+    Boundary { pressure: Some(p), ..bare(body, side) }
 }
 
 /// A verification scene: plane stress, thickness 1 m, the rock, no gravity, no stage yet.
@@ -70,7 +83,14 @@ fn verification(name: &str, note: &str, bodies: Vec<Body>, boundary: Vec<Boundar
 
 /// An undamped explicit stage with the automatic step.
 fn undamped(duration: f64, output_interval: f64) -> Dynamic {
-    Dynamic { dt: TimeStep::Auto, duration, output_interval, damping: Damping::default() }
+    Dynamic {
+        dt: TimeStep::Auto,
+        duration,
+        output_interval,
+        damping: Damping::default(),
+        history_interval: None,
+        watchdog: Default::default(),
+    }
 }
 
 /// Patch test plate 0.1 m x 0.1 m, plane stress, rollers on xmin and ymin, `PATCH_PRESSURE`

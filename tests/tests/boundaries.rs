@@ -1,0 +1,46 @@
+//! Named boundaries, a velocity platen on a region and history records between frames
+//! (docs/physics.md section 8.5, docs/files.md dynamic.json): a plate held at its base and
+//! squeezed by a platen moving down at 0.1 m/s.
+
+use chain_tests::*;
+use std::path::Path;
+
+#[test]
+fn a_platen_records_its_force_and_displacement_at_every_history_record() {
+    let dir = scratch("boundaries-platen");
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(root().join("tests/scenes/static-small.json")).unwrap()).unwrap();
+    v.as_object_mut().unwrap().remove("static");
+    v["gravity"] = serde_json::json!([0.0, 0.0]);
+    v["boundary"] = serde_json::json!([
+        {"body": "plate", "side": "ymin", "fix": ["x", "y"], "name": "base"},
+        {"body": "plate", "region": [[-0.001, 0.019], [0.021, 0.019], [0.021, 0.021], [-0.001, 0.021]],
+         "velocity": [null, -0.1], "name": "platen"}
+    ]);
+    v["dynamic"] = serde_json::json!({"dt": "auto", "duration": 4e-5, "output_interval": 2e-5, "history_interval": 5e-6});
+    let scene = dir.join("scene.json");
+    std::fs::write(&scene, v.to_string()).unwrap();
+    let c = geometry_chain(&scene, &dir);
+    let dy = dir.join("dynamic.msh");
+    run_ok("solve-dynamic", &[&c.scenario, &c.model, Path::new("-o"), &dy]);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dy.with_extension("json")).unwrap()).unwrap();
+    let history = summary["history"].as_array().unwrap();
+    // One record at the start, then every 5e-6 s to 4e-5 s (the frames' times among them).
+    assert_eq!(history.len(), 1 + 9, "{}", history.len());
+    assert_eq!(mesh(&dy).node_data.iter().filter(|b| b.name == "displacement").count(), 3, "frames stay at 2e-5 s");
+    for r in history {
+        let t = r["time"].as_f64().unwrap();
+        let u = r["boundary_displacement"]["platen"][1].as_f64().unwrap();
+        // The platen's nodes move exactly at the prescribed velocity.
+        assert!((u + 0.1 * t).abs() <= 1e-12 + 1e-9 * 0.1 * t, "platen at t = {t}: {u}");
+        assert_eq!(r["boundary_displacement"]["base"][1].as_f64().unwrap(), 0.0);
+    }
+    let last = history.last().unwrap();
+    let (platen, base) = (last["reactions"]["platen"][1].as_f64().unwrap(), last["reactions"]["base"][1].as_f64().unwrap());
+    // Squeezed: the platen pushes the plate down, the base pushes it up, both of the order of
+    // E strain width = 60 GPa x 2e-4 x 0.02 m = 2.4e5 N (the plate is still ringing).
+    assert!(platen < -1e4 && base > 1e4, "platen {platen} N, base {base} N");
+    assert!(platen.abs() < 1e7 && base < 1e7, "platen {platen} N, base {base} N");
+    assert!(last["external_work"].as_f64().unwrap() > 0.0, "the platen does work on the plate");
+}
