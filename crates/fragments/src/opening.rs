@@ -57,8 +57,23 @@ pub struct Fill {
     /// the hole the rock inside would fill at its density (an estimate: a node carries the
     /// whole share of its cells even when part of them is still outside).
     pub fill_fraction: f64,
-    /// The rim node that moved furthest into the hole, if the hole has a rim.
-    pub convergence: Option<Convergence>,
+    /// How far each rim node moved into the hole, in the order of [`Opening::rim`].
+    pub rim: Vec<Convergence>,
+}
+
+impl Fill {
+    /// The rim node that moved furthest into the hole (the first of equals), if there is a rim.
+    pub fn convergence(&self) -> Option<&Convergence> {
+        largest(&self.rim)
+    }
+}
+
+/// The convergence that moved furthest into the hole (the first of equals), if any.
+pub fn largest<'a>(c: impl IntoIterator<Item = &'a Convergence>) -> Option<&'a Convergence> {
+    c.into_iter().fold(None, |best: Option<&Convergence>, x| match best {
+        Some(b) if b.value >= x.value => best,
+        _ => Some(x),
+    })
 }
 
 /// How far a rim node moved into the hole.
@@ -217,27 +232,23 @@ impl Opening {
             );
             mass_by_material[c.material] += share * c.nodes.iter().filter(|&&i| inside[i]).count() as f64;
         }
-        let convergence = self
+        let rim = self
             .rim
             .iter()
-            .map(|r| (r, moved(r.node).dot(&r.normal)))
-            .fold(None::<(&RimNode, f64)>, |best, (r, v)| match best {
-                Some((_, b)) if b >= v => best,
-                _ => Some((r, v)),
-            })
-            .map(|(r, value)| Convergence {
+            .map(|r| Convergence {
                 node: r.node,
-                value,
+                value: moved(r.node).dot(&r.normal),
                 position: model.nodes[r.node],
                 displacement: moved(r.node),
                 normal: r.normal,
-            });
+            })
+            .collect();
         Ok(Fill {
             mass: nodes.iter().map(|&i| model.mass[i]).sum(),
             fill_fraction: nodes.iter().map(|&i| area[i]).sum::<f64>() / self.area,
             mass_by_material,
             nodes,
-            convergence,
+            rim,
         })
     }
 }
@@ -353,12 +364,12 @@ mod tests {
         let f = o.fill(&rest, &zero, &zero, &DENSITY).unwrap();
         assert!(f.nodes.is_empty());
         assert_eq!((f.mass, f.fill_fraction, f.mass_by_material.clone()), (0.0, 0.0, vec![0.0, 0.0]));
-        assert_eq!(f.convergence.unwrap().value, 0.0);
+        assert_eq!(f.convergence().unwrap().value, 0.0);
         // A static shift before the excavation (the origin) moves nothing into the hole.
         let shift = vec![Vector::new(0.01, -0.02); rest.nodes.len()];
         let f = o.fill(&rest, &shift, &shift, &DENSITY).unwrap();
         assert!(f.nodes.is_empty());
-        assert_eq!(f.convergence.unwrap().value, 0.0);
+        assert_eq!(f.convergence().unwrap().value, 0.0);
         // Measured from the reference instead, the shift puts the left wall's nodes and the roof's
         // inside (what the origin is for).
         let f = o.fill(&rest, &shift, &zero, &DENSITY).unwrap();
@@ -392,7 +403,7 @@ mod tests {
         assert_eq!(f.mass_by_material, vec![250.0, 1000.0]);
         // Reference areas 2 / 4 and 1 / 4 m^2 of a 4 m^2 hole.
         assert_eq!(f.fill_fraction, 0.75 / 4.0);
-        let c = f.convergence.unwrap();
+        let c = f.convergence().unwrap();
         assert_eq!((c.node, c.position, c.normal), (roof, Point::new(2.0, 3.0), Vector::new(0.0, -1.0)));
         assert!((c.value - 0.5).abs() < 1e-15 && (c.displacement - Vector::new(0.0, -0.5)).norm() < 1e-15);
         // Just inside the tolerance of a wall: out; just past it: in.
@@ -418,7 +429,7 @@ mod tests {
         let f = o.fill(&rest, &u, &vec![Vector::zeros(); rest.nodes.len()], &DENSITY).unwrap();
         assert_eq!(f.nodes, vec![corner]);
         assert_eq!(f.mass, 500.0, "a quarter of one material-1 cell");
-        let c = f.convergence.unwrap();
+        let c = f.convergence().unwrap();
         assert_eq!((c.node, c.value, c.normal), (corner, 0.5, Vector::new(0.0, -1.0)));
     }
 
