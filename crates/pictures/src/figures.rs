@@ -128,20 +128,63 @@ pub fn strip_size(panels: usize) -> (u32, u32) {
     (panels as u32 * PANEL_PX, PANEL_CAPTION_PX + PANEL_PX)
 }
 
+/// How [`render_panels`] lays out a row of panels.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Panels {
+    /// The longer side of each panel's plot area (px).
+    pub px: u32,
+    /// Caption lines above each panel (the first lines of `scene.caption`).
+    pub caption_lines: usize,
+    /// The model window `(lo, hi)` every panel shows, its scenes clipped to it; `None`: a square
+    /// around everything drawn, with a 2 % margin.
+    pub window: Option<(Point, Point)>,
+}
+
+/// The layout of fragments.png: square panels of [`PANEL_PX`] around everything drawn.
+pub const STRIP: Panels = Panels { px: PANEL_PX, caption_lines: PANEL_CAPTION_LINES, window: None };
+
+/// Height of a caption band of `lines` lines (px).
+fn caption_px(lines: usize) -> u32 {
+    22 * lines as u32 + 10
+}
+
 /// Draw scenes side by side, each in a square panel of [`PANEL_PX`] under its caption (the
 /// first [`PANEL_CAPTION_LINES`] lines of `scene.caption`), all at one scale and one origin so
 /// that motion between panels shows; white background, a thin grey rule between panels.
 pub fn render_strip(panels: &[Scene]) -> Result<Vec<u8>, PictureError> {
-    let (lo, hi) = bounds(panels.iter()).ok_or(PictureError::Empty)?;
+    render_panels(panels, &STRIP)
+}
+
+/// Draw scenes side by side as `layout` says, all at one scale and one origin; white
+/// background, a thin grey rule between panels. With a window, each plot area has the window's
+/// shape and the scenes are clipped to it (a panel does not spill into its neighbour).
+pub fn render_panels(panels: &[Scene], layout: &Panels) -> Result<Vec<u8>, PictureError> {
     if panels.is_empty() {
         return Err(PictureError::Empty);
     }
-    // A square model window around the box, with a margin, so that x and y share a scale.
-    let side = (hi.x - lo.x).max(hi.y - lo.y).max(f64::MIN_POSITIVE) * 1.04;
-    let centre = Point::new(0.5 * (lo.x + hi.x), 0.5 * (lo.y + hi.y));
-    let (x0, x1) = (centre.x - 0.5 * side, centre.x + 0.5 * side);
-    let (y0, y1) = (centre.y - 0.5 * side, centre.y + 0.5 * side);
-    let (width, height) = strip_size(panels.len());
+    let clipped: Vec<Scene>;
+    let (panels, (x0, x1), (y0, y1), (pw, ph)) = match layout.window {
+        Some((lo, hi)) => {
+            if !(lo.x < hi.x && lo.y < hi.y) {
+                return Err(PictureError::Empty);
+            }
+            clipped = panels.iter().map(|s| s.clipped(lo, hi)).collect();
+            let side = (hi.x - lo.x).max(hi.y - lo.y);
+            let px = |l: f64| ((layout.px as f64 * l / side).round() as u32).max(1);
+            (clipped.as_slice(), (lo.x, hi.x), (lo.y, hi.y), (px(hi.x - lo.x), px(hi.y - lo.y)))
+        }
+        None => {
+            let (lo, hi) = bounds(panels.iter()).ok_or(PictureError::Empty)?;
+            // A square model window around the box, with a margin, so that x and y share a scale.
+            let side = (hi.x - lo.x).max(hi.y - lo.y).max(f64::MIN_POSITIVE) * 1.04;
+            let centre = Point::new(0.5 * (lo.x + hi.x), 0.5 * (lo.y + hi.y));
+            let (x, y) =
+                ((centre.x - 0.5 * side, centre.x + 0.5 * side), (centre.y - 0.5 * side, centre.y + 0.5 * side));
+            (panels, x, y, (layout.px, layout.px))
+        }
+    };
+    let top = caption_px(layout.caption_lines);
+    let (width, height) = (panels.len() as u32 * pw, top + ph);
     let mut buf = vec![255u8; (width * height * 3) as usize];
     let text = crate::picture::font_ready();
     {
@@ -150,19 +193,19 @@ pub fn render_strip(panels: &[Scene]) -> Result<Vec<u8>, PictureError> {
         let rgb = |c: Rgb| RGBColor(c[0], c[1], c[2]);
         let pt = |p: &Point| (p.x, -p.y);
         for (k, scene) in panels.iter().enumerate() {
-            let left = (k as u32 * PANEL_PX) as i32;
-            let area = root.clone().shrink((left, 0), (PANEL_PX, height));
+            let left = (k as u32 * pw) as i32;
+            let area = root.clone().shrink((left, 0), (pw, height));
             if text {
-                for (i, line) in scene.caption.iter().take(PANEL_CAPTION_LINES).enumerate() {
+                for (i, line) in scene.caption.iter().take(layout.caption_lines).enumerate() {
                     area.draw(&Text::new(line.clone(), (8, 6 + 22 * i as i32), ("sans-serif", 17).into_font()))
                         .map_err(draw_err)?;
                 }
             }
-            let plot = root.clone().shrink((left, PANEL_CAPTION_PX as i32), (PANEL_PX, PANEL_PX));
+            let plot = root.clone().shrink((left, top as i32), (pw, ph));
             let plot = plot.apply_coord_spec(Cartesian2d::<RangedCoordf64, RangedCoordf64>::new(
                 x0..x1,
                 -y1..-y0, // pixel rows run downwards: draw -y so that up is up
-                (left..left + PANEL_PX as i32, PANEL_CAPTION_PX as i32..(PANEL_CAPTION_PX + PANEL_PX) as i32),
+                (left..left + pw as i32, top as i32..(top + ph) as i32),
             ));
             for (poly, c) in &scene.polygons {
                 plot.draw(&Polygon::new(poly.iter().map(pt).collect::<Vec<_>>(), rgb(*c).filled()))

@@ -32,6 +32,83 @@ pub struct Scene {
     pub caption: Vec<String>,
 }
 
+impl Scene {
+    /// The scene inside the box `[lo, hi]`: polygons cut to it (Sutherland-Hodgman, exact for
+    /// the convex cells), lines cut to it, and each outline as its edges cut to it (two-point
+    /// outlines: a path there and back draws the segment); what lies outside goes.
+    pub fn clipped(&self, lo: Point, hi: Point) -> Scene {
+        let polygons = self
+            .polygons
+            .iter()
+            .filter_map(|(p, c)| {
+                let q = clip_polygon(p, lo, hi);
+                (q.len() >= 3).then_some((q, *c))
+            })
+            .collect();
+        let lines = self
+            .lines
+            .iter()
+            .filter_map(|&(a, b, c, w)| clip_segment(a, b, lo, hi).map(|(a, b)| (a, b, c, w)))
+            .collect();
+        let outlines = self
+            .outlines
+            .iter()
+            .flat_map(|(p, c, w)| {
+                (0..p.len()).filter_map(move |k| {
+                    clip_segment(p[k], p[(k + 1) % p.len()], lo, hi).map(|(a, b)| (vec![a, b], *c, *w))
+                })
+            })
+            .collect();
+        Scene { polygons, lines, outlines, caption: self.caption.clone() }
+    }
+}
+
+/// A polygon cut to the box `[lo, hi]`, one side of the box at a time.
+fn clip_polygon(poly: &[Point], lo: Point, hi: Point) -> Vec<Point> {
+    if poly.iter().all(|p| p.x >= lo.x && p.x <= hi.x && p.y >= lo.y && p.y <= hi.y) {
+        return poly.to_vec();
+    }
+    // Each side: (axis, bound, keep the side above the bound).
+    let sides = [(0, lo.x, true), (0, hi.x, false), (1, lo.y, true), (1, hi.y, false)];
+    let mut out = poly.to_vec();
+    for (axis, bound, above) in sides {
+        let inside = |p: &Point| if above { p[axis] >= bound } else { p[axis] <= bound };
+        let input = std::mem::take(&mut out);
+        for (k, &b) in input.iter().enumerate() {
+            let a = input[(k + input.len() - 1) % input.len()];
+            if inside(&b) != inside(&a) {
+                let t = (bound - a[axis]) / (b[axis] - a[axis]);
+                out.push(a + t * (b - a));
+            }
+            if inside(&b) {
+                out.push(b);
+            }
+        }
+        if out.is_empty() {
+            break;
+        }
+    }
+    out
+}
+
+/// The part of the segment `ab` inside the box `[lo, hi]` (Liang-Barsky), if any.
+fn clip_segment(a: Point, b: Point, lo: Point, hi: Point) -> Option<(Point, Point)> {
+    let d = b - a;
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for (p, q) in [(-d.x, a.x - lo.x), (d.x, hi.x - a.x), (-d.y, a.y - lo.y), (d.y, hi.y - a.y)] {
+        if p == 0.0 {
+            if q < 0.0 {
+                return None;
+            }
+        } else if p < 0.0 {
+            t0 = t0.max(q / p);
+        } else {
+            t1 = t1.min(q / p);
+        }
+    }
+    (t0 <= t1).then(|| (a + t0 * d, a + t1 * d))
+}
+
 /// The font for captions: DejaVu Sans from Debian's fonts-dejavu-core (`make deps`),
 /// registered once for every picture of the crate. Without it, pictures are drawn without text.
 pub(crate) fn font_ready() -> bool {
@@ -152,6 +229,35 @@ mod tests {
         let centre = ((50 * 100 + 50) * 3) as usize;
         assert_eq!(&buf[centre..centre + 3], &[200, 30, 30]);
         assert_eq!(&buf[0..3], &[255, 255, 255], "margin stays white");
+    }
+
+    #[test]
+    fn clipping_cuts_polygons_and_lines_to_the_box() {
+        let square = |x: f64, y: f64| math::points(&[[x, y], [x + 2.0, y], [x + 2.0, y + 2.0], [x, y + 2.0]]);
+        let scene = Scene {
+            polygons: vec![
+                (square(0.0, 0.0), [1, 1, 1]),
+                (square(-1.0, -1.0), [2, 2, 2]),
+                (square(5.0, 5.0), [3, 3, 3]),
+            ],
+            lines: vec![(Point::new(-1.0, 1.0), Point::new(3.0, 1.0), [4, 4, 4], 1)],
+            outlines: vec![(square(1.0, -5.0), [5, 5, 5], 2)],
+            caption: vec!["c".into()],
+        };
+        let c = scene.clipped(Point::new(0.0, 0.0), Point::new(2.0, 2.0));
+        assert_eq!(c.polygons.len(), 2, "the square outside goes");
+        assert_eq!(c.polygons[0].0, square(0.0, 0.0), "inside: as it was");
+        let area = |p: &[Point]| shoelace(p);
+        assert!((area(&c.polygons[1].0) - 1.0).abs() < 1e-12, "the overlap of the shifted square: 1 m^2");
+        assert_eq!(c.lines[0].0, Point::new(0.0, 1.0));
+        assert_eq!(c.lines[0].1, Point::new(2.0, 1.0));
+        assert!(c.outlines.is_empty(), "the outline lies below the box");
+        assert_eq!(c.caption, scene.caption);
+    }
+
+    /// Shoelace area.
+    fn shoelace(p: &[Point]) -> f64 {
+        (0..p.len()).map(|k| p[k].x * p[(k + 1) % p.len()].y - p[(k + 1) % p.len()].x * p[k].y).sum::<f64>() / 2.0
     }
 
     #[test]

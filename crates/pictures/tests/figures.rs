@@ -78,6 +78,26 @@ fn a_strip_of_three_states_has_its_size_and_every_fragment_colour() {
 }
 
 #[test]
+fn panels_in_a_window_take_its_shape_and_stay_in_their_panel() {
+    use math::Point;
+    use pictures::picture::Scene;
+    // A cell far larger than the window in the first panel, nothing in the second.
+    let big = math::points(&[[-10.0, -10.0], [10.0, -10.0], [10.0, 10.0], [-10.0, 10.0]]);
+    let panels = vec![Scene { polygons: vec![(big, [200, 30, 30])], ..Scene::default() }, Scene::default()];
+    let layout =
+        figures::Panels { px: 200, caption_lines: 1, window: Some((Point::new(0.0, 0.0), Point::new(2.0, 1.0))) };
+    let png = figures::render_panels(&panels, &layout).unwrap();
+    let (w, h, rgb) = decode(&png);
+    assert_eq!((w, h), (2 * 200, 32 + 100), "each plot area 2:1 like the window, under one caption line");
+    let row = |y: u32| &rgb[(3 * w * y) as usize..(3 * w * (y + 1)) as usize];
+    let (left, right) = row(32 + 50).split_at(3 * 200);
+    assert!(left.chunks(3).all(|p| p == [200, 30, 30]), "the first panel is filled edge to edge");
+    assert!(right.chunks(3).skip(1).all(|p| p == [255, 255, 255]), "nothing spills into the second");
+    let bad = figures::Panels { window: Some((Point::new(1.0, 0.0), Point::new(1.0, 1.0))), ..layout };
+    assert!(figures::render_panels(&panels, &bad).is_err(), "an empty window");
+}
+
+#[test]
 fn an_empty_strip_is_an_error() {
     assert!(figures::render_strip(&[]).is_err());
 }
