@@ -237,15 +237,17 @@ impl Opening {
             .iter()
             .map(|r| Convergence {
                 node: r.node,
-                value: moved(r.node).dot(&r.normal),
+                // + 0 turns a -0 (a still node) into 0.
+                value: moved(r.node).dot(&r.normal) + 0.0,
                 position: model.nodes[r.node],
                 displacement: moved(r.node),
                 normal: r.normal,
             })
             .collect();
         Ok(Fill {
-            mass: nodes.iter().map(|&i| model.mass[i]).sum(),
-            fill_fraction: nodes.iter().map(|&i| area[i]).sum::<f64>() / self.area,
+            // Folded from +0: an empty f64 sum is -0, which the report would print.
+            mass: nodes.iter().fold(0.0, |s, &i| s + model.mass[i]),
+            fill_fraction: nodes.iter().fold(0.0, |s, &i| s + area[i]) / self.area,
             mass_by_material,
             nodes,
             rim,
@@ -364,6 +366,7 @@ mod tests {
         let f = o.fill(&rest, &zero, &zero, &DENSITY).unwrap();
         assert!(f.nodes.is_empty());
         assert_eq!((f.mass, f.fill_fraction, f.mass_by_material.clone()), (0.0, 0.0, vec![0.0, 0.0]));
+        assert!(f.mass.is_sign_positive() && f.fill_fraction.is_sign_positive(), "+0, not -0");
         assert_eq!(f.convergence().unwrap().value, 0.0);
         // A static shift before the excavation (the origin) moves nothing into the hole.
         let shift = vec![Vector::new(0.01, -0.02); rest.nodes.len()];
