@@ -10,11 +10,14 @@
 //!   intra bond broken, not smashed}, `broken_bonds` {`intra`, `inter`}, `excluded` {`host`,
 //!   `unblocked`, `loose`: each {`count`, `mass`}}, `distribution` {`count`, `mass` of the
 //!   counted fragments, `x50` (m), `rosin_rammler` {`xc` (m), `n`}}, and `scenario`, `frame`,
-//!   `time` (s), `smash_fraction`, `include_unblocked`;
+//!   `time` (s), `smash_fraction`, `include_unblocked`; after an excavation, `opening`: what lies
+//!   inside the hole the removed cells left (nodes, mass, by material, the fill fraction, the
+//!   detached part) and how far its rim converged, positions measured from the first frame;
 //! - beside it, in the same directory: `fragments.csv` (a row per fragment),
 //!   `distribution.csv` (size, cumulative mass passing, the fitted law), `fragments.png` (the
 //!   deformed model at a few frames, cells coloured by fragment) and `distribution.png` (the
-//!   passing curve, the Rosin-Rammler fit, x50).
+//!   passing curve, the Rosin-Rammler fit, x50); after an excavation `opening.png` (the opening
+//!   and a margin around it at the first and the reported frame, the nodes inside dotted).
 //!
 //! The distribution counts the fragments broken off (`fragments::census`): not the host of a
 //! body (held by the supports, or without them more than half its mass), not the bodies
@@ -47,8 +50,8 @@ struct Args {
     dynamic: PathBuf,
     /// The blocks (voronoi-gen).
     blocks: PathBuf,
-    /// Output: report.json; fragments.csv, distribution.csv, fragments.png and
-    /// distribution.png are written beside it.
+    /// Output: report.json; fragments.csv, distribution.csv, fragments.png,
+    /// distribution.png and, after an excavation, opening.png are written beside it.
     #[arg(short = 'o', long = "output")]
     output: PathBuf,
     /// The frame to report (its integer tag in dynamic.msh). Default: the last frame.
@@ -90,8 +93,9 @@ fn run(args: Args) -> Result<(), StageError> {
     let model = chain_files::from_msh(&model_mesh, s.thickness).map_err(|e| StageError::input(&args.model, e))?;
     setup::check_model(&s, &model).map_err(|e| StageError::input(&args.model, e))?;
     // After an excavation the state holds a part of the model: report on that part.
-    let (model, layout) = fragment_report::state_model(&s, model, &model_mesh, &state_mesh)
-        .map_err(|e| StageError::input(&args.model, e))?;
+    let fragment_report::StateModel { model, layout, opening } =
+        fragment_report::state_model(&s, model, &model_mesh, &state_mesh)
+            .map_err(|e| StageError::input(&args.model, e))?;
     let reader = chain_files::StateReader::new(&layout, &model_mesh, &state_mesh).map_err(dyn_err)?;
     let available: Vec<i64> = reader.frames().map_err(dyn_err)?.iter().map(|f| f.0).collect();
     let check_frame = |k: i64| -> Result<i64, StageError> {
@@ -115,14 +119,23 @@ fn run(args: Args) -> Result<(), StageError> {
         .collect::<Result<_, _>>()?;
 
     let frame = reader.frame(report_frame).map_err(dyn_err)?;
+    // The opening is measured from the run's first frame: the moment of the excavation.
+    let origin = opening.as_ref().map(|_| reader.frame(available[0])).transpose().map_err(dyn_err)?;
     let options = Options { smash_fraction: args.smash_fraction, include_unblocked: args.include_unblocked };
-    let a = fragment_report::analyse(&s, &model, &frame, block_count, options).map_err(|e| match e {
+    let with_opening = opening.as_ref().zip(origin.as_ref());
+    let a = fragment_report::analyse(&s, &model, &frame, block_count, options, with_opening).map_err(|e| match e {
         AnalysisError::Model(e) => StageError::input(&args.model, e),
         AnalysisError::Blocks(e) => StageError::input(&args.blocks, e),
     })?;
     let frames: Vec<_> = strip.iter().map(|&k| reader.frame(k)).collect::<Result<_, _>>().map_err(dyn_err)?;
     let strip_png = fragment_report::strip(&model, &a, &frames, block_count).map_err(StageError::run)?;
     let dist_png = fragment_report::distribution_png(&s, &a).map_err(StageError::run)?;
+    let opening_png = match (&opening, &origin) {
+        (Some(o), Some(before)) => {
+            Some(fragment_report::opening_png(&model, &a, o, before, &frame, block_count).map_err(StageError::run)?)
+        }
+        _ => None,
+    };
 
     // Everything is computed: write, the report last (make's target).
     let beside = |name: &str| args.output.with_file_name(name);
@@ -130,12 +143,18 @@ fn run(args: Args) -> Result<(), StageError> {
     stage::write_bytes_atomic(&beside("distribution.csv"), output::distribution_csv(&a).as_bytes())?;
     stage::write_bytes_atomic(&beside("fragments.png"), &strip_png)?;
     stage::write_bytes_atomic(&beside("distribution.png"), &dist_png)?;
-    stage::write_json_atomic(&args.output, &output::report_json(&a, block_count))?;
+    if let Some(png) = &opening_png {
+        stage::write_bytes_atomic(&beside("opening.png"), png)?;
+    }
+    let names: Vec<&str> = s.materials.keys().map(String::as_str).collect();
+    stage::write_json_atomic(&args.output, &output::report_json(&a, block_count, &model, &names))?;
     if !args.quiet {
         let smashed = a.blocks.iter().filter(|b| b.smashed).count();
+        let opening =
+            a.opening.as_ref().map_or(String::new(), |o| format!("; {}", fragment_report::opening_summary(o)));
         println!(
             "fragment-report: frame {} (t = {:.4e} s): {} fragments, {smashed} of {block_count} blocks smashed, broken \
-             bonds {} intra / {} inter",
+             bonds {} intra / {} inter{opening}",
             a.frame,
             a.time,
             a.fragmentation.fragments.len(),

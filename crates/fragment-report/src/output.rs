@@ -1,7 +1,9 @@
 //! report.json and the CSV tables, from the analysis of one frame. Numbers are written in
 //! their shortest form that reads back to the same double (serde_json's and Rust's `{}`).
 
-use crate::Analysis;
+use crate::{Analysis, OpeningAnalysis};
+use dvib::Model;
+use fragments::opening::Convergence;
 use fragments::{Role, Tally};
 use serde_json::{Value, json};
 use std::fmt::Write;
@@ -16,9 +18,62 @@ fn tally(t: Tally) -> Value {
     json!({ "count": t.count, "mass": num(t.mass) })
 }
 
+/// A point or vector as `[x, y]`.
+fn pair(x: f64, y: f64) -> Value {
+    json!([num(x), num(y)])
+}
+
+/// A rim node's convergence: its value (m), node tag, reference position, displacement since
+/// the excavation, normal into the opening and the role of its fragment; null for none.
+fn convergence(model: &Model, c: Option<(&Convergence, Role)>) -> Value {
+    let Some((c, role)) = c else { return Value::Null };
+    json!({
+        "value": num(c.value),
+        "node": model.node_tags[c.node],
+        "position": pair(c.position.x, c.position.y),
+        "displacement": pair(c.displacement.x, c.displacement.y),
+        "normal": pair(c.normal.x, c.normal.y),
+        "role": role.name(),
+    })
+}
+
+/// report.json's `opening` (docs/files.md): `material_names` in material index order.
+pub fn opening_json(o: &OpeningAnalysis, model: &Model, material_names: &[&str]) -> Value {
+    let by_material: serde_json::Map<String, Value> =
+        material_names.iter().zip(&o.fill.mass_by_material).map(|(n, m)| (n.to_string(), num(*m))).collect();
+    let any = |c: &Option<(Convergence, Role)>| convergence(model, c.as_ref().map(|(c, r)| (c, *r)));
+    let wall = |c: &Option<Convergence>| convergence(model, c.as_ref().map(|c| (c, Role::Host)));
+    let edges: Vec<Value> = o
+        .edges
+        .iter()
+        .map(|e| {
+            json!({
+                "from": pair(e.from.x, e.from.y),
+                "to": pair(e.to.x, e.to.y),
+                "convergence": any(&e.convergence),
+                "wall_convergence": wall(&e.wall),
+            })
+        })
+        .collect();
+    json!({
+        "from_frame": o.origin_frame,
+        "from_time": num(o.origin_time),
+        "area": num(o.area),
+        "polygon_area": num(o.polygon_area),
+        "nodes": o.fill.nodes.len(),
+        "mass": num(o.fill.mass),
+        "mass_by_material": by_material,
+        "fill_fraction": num(o.fill.fill_fraction),
+        "detached": { "nodes": o.detached.count, "mass": num(o.detached.mass) },
+        "convergence": any(&o.convergence),
+        "wall_convergence": wall(&o.wall),
+        "edges": edges,
+    })
+}
+
 /// report.json: the keys of docs/files.md, plus `scenario`, `frame`, `time`, `smash_fraction`,
-/// `include_unblocked` and, per fragment, `id`, `nodes`, `area`.
-pub fn report_json(a: &Analysis, block_count: usize) -> Value {
+/// `include_unblocked` and, per fragment, `id`, `nodes`, `area`; `opening` after an excavation.
+pub fn report_json(a: &Analysis, block_count: usize, model: &Model, material_names: &[&str]) -> Value {
     let list: Vec<Value> = a
         .fragmentation
         .fragments
@@ -39,7 +94,7 @@ pub fn report_json(a: &Analysis, block_count: usize) -> Value {
         .collect();
     let smashed: Vec<usize> = a.blocks.iter().filter(|b| b.smashed).map(|b| b.id).collect();
     let counted = a.census.of(Role::Counted);
-    json!({
+    let mut report = json!({
         "scenario": a.scenario,
         "frame": a.frame,
         "time": num(a.time),
@@ -68,7 +123,11 @@ pub fn report_json(a: &Analysis, block_count: usize) -> Value {
                 "n": a.fit.map_or(Value::Null, |f| num(f.n)),
             },
         },
-    })
+    });
+    if let Some(o) = &a.opening {
+        report["opening"] = opening_json(o, model, material_names);
+    }
+    report
 }
 
 /// fragments.csv: a row per fragment (by id), the blocks it holds separated by spaces, and its

@@ -174,6 +174,7 @@ fn the_constructed_run_matches_its_goldens() {
     let i = inputs(&dir, &dynamic);
     let r = run_ok(&i, &dir.join("out"), &[]);
     let golden = root().join("data/golden/fragment-report");
+    assert!(!dir.join("out/opening.png").exists(), "no excavation, no opening picture");
     for name in ["report.json", "fragments.csv", "distribution.csv"] {
         compare(&dir.join("out").join(name), &golden.join(name));
     }
@@ -503,4 +504,170 @@ fn bad_inputs_exit_2_with_no_output() {
     std::fs::write(&bad_blocks, serde_json::to_string(&fewer).unwrap()).unwrap();
     let j = Inputs { blocks: bad_blocks.clone(), ..inputs(&dir, &good) };
     refused(&j, &dir, &[], &bad_blocks, "bodies[0]");
+}
+
+/// The small scene with an excavation in the middle of the target, in `dir`; and the polygon.
+fn excavated_scene(dir: &Path) -> (PathBuf, [[f64; 2]; 4]) {
+    let polygon = [[0.006, 0.006], [0.014, 0.006], [0.014, 0.014], [0.006, 0.014]];
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(root().join("tests/scenes/small.json")).unwrap()).unwrap();
+    v["excavation"] = serde_json::json!({ "polygon": polygon });
+    let path = dir.join("excavated.json");
+    std::fs::write(&path, v.to_string()).unwrap();
+    (path, polygon)
+}
+
+/// Area of a cell of `model` (m^2), by the shoelace formula.
+fn cell_area(model: &dvib::Model, c: &dvib::Cell) -> f64 {
+    let p: Vec<Point> = c.nodes.iter().map(|&i| model.nodes[i]).collect();
+    let k = p.len();
+    (0..k).map(|j| p[j].x * p[(j + 1) % k].y - p[(j + 1) % k].x * p[j].y).sum::<f64>().abs() / 2.0
+}
+
+#[test]
+fn an_excavated_run_reports_what_moved_into_the_opening() {
+    let dir = scratch("opening");
+    let s = small();
+    let (scene, polygon) = excavated_scene(&dir);
+    let sc = scenario::parse(&std::fs::read_to_string(&scene).unwrap()).unwrap();
+    let removal = setup::excavate(&sc, &s.model).unwrap();
+    let m = &removal.model;
+    // By hand: the cells whose centroid is inside the square go; the rim is the remaining nodes
+    // they held; the hole's area is theirs.
+    let inside =
+        |p: Point| (polygon[0][0]..polygon[2][0]).contains(&p.x) && (polygon[0][1]..polygon[2][1]).contains(&p.y);
+    let removed: Vec<&dvib::Cell> = s
+        .model
+        .cells
+        .iter()
+        .filter(|c| {
+            let n = c.nodes.len() as f64;
+            inside(Point::from(c.nodes.iter().map(|&i| s.model.nodes[i].coords).sum::<Vector>() / n))
+        })
+        .collect();
+    assert!(removed.len() >= 4, "the excavation removes a few cells: {}", removed.len());
+    let hole_area: f64 = removed.iter().map(|c| cell_area(&s.model, c)).sum();
+    let new_index = |old: usize| removal.node_of.iter().position(|&k| k == old);
+    let rim: Vec<usize> = {
+        let mut r: Vec<usize> = removed.iter().flat_map(|c| c.nodes.iter().filter_map(|&i| new_index(i))).collect();
+        r.sort();
+        r.dedup();
+        r
+    };
+    assert!(rim.len() >= 4);
+    // The state file: the remaining model, every node shifted alike before the excavation
+    // (the static stage's displacement). Frame 1: the target's corner node, freed, lands in the
+    // middle of a removed cell (its mass: a third of each of its triangles); another node lands
+    // exactly on a rim node's place; one rim node moves 10 um towards the hole's centre.
+    let layout = chain_files::StateLayout::of_model_file(&s.mesh).after(&removal);
+    let shift = Vector::new(2e-6, -3e-6);
+    let mut rest = FrameSpec::rest(m, 0.0);
+    rest.displacement.iter_mut().for_each(|u| *u = shift);
+    let mut moved = FrameSpec { time: 1e-5, ..rest.clone() };
+    let corner = (0..m.nodes.len()).find(|&i| m.nodes[i] == Point::origin()).unwrap();
+    let middle = Point::from(removed[0].nodes.iter().map(|&i| s.model.nodes[i].coords).sum::<Vector>() / 3.0);
+    moved.displacement[corner] = shift + (middle - m.nodes[corner]);
+    for (k, b) in m.bonds.iter().enumerate() {
+        if b.nodes.contains(&corner) {
+            moved.state[k] = broken(b.kind);
+        }
+    }
+    let (wall, onto) = (rim[0], rim[1]);
+    let other = (0..m.nodes.len()).find(|&i| i != corner && !rim.contains(&i) && m.body[i] == 0).unwrap();
+    moved.displacement[other] = shift + (m.nodes[onto] - m.nodes[other]);
+    let centre = Point::new(0.01, 0.01);
+    let towards = (centre - m.nodes[wall]).normalize() * 1e-5;
+    moved.displacement[wall] = shift + towards;
+    let dynamic = dynamic_msh(&layout.mesh(&s.mesh), m, &[rest, moved]);
+    let i = Inputs { scenario: scene, ..inputs(&dir, &dynamic) };
+
+    // At the excavation: nothing inside, nothing moved.
+    let r = run_ok(&i, &dir.join("f0"), &["--frame", "0"]);
+    let o = &r["opening"];
+    assert_eq!((o["nodes"].as_u64(), o["mass"].as_f64()), (Some(0), Some(0.0)));
+    assert_eq!(o["convergence"]["value"].as_f64(), Some(0.0));
+    assert_eq!(o["wall_convergence"]["value"].as_f64(), Some(0.0));
+    assert!(dir.join("f0/opening.png").exists());
+
+    let r = run_ok(&i, &dir.join("f1"), &[]);
+    let o = &r["opening"];
+    let keys = |v: &serde_json::Value| v.as_object().unwrap().keys().cloned().collect::<Vec<_>>();
+    assert_eq!(
+        keys(o),
+        [
+            "area",
+            "convergence",
+            "detached",
+            "edges",
+            "fill_fraction",
+            "from_frame",
+            "from_time",
+            "mass",
+            "mass_by_material",
+            "nodes",
+            "polygon_area",
+            "wall_convergence"
+        ]
+    );
+    assert_eq!((o["from_frame"].as_i64(), o["from_time"].as_f64()), (Some(0), Some(0.0)));
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
+    assert!(close(o["area"].as_f64().unwrap(), hole_area), "{} m^2, by hand {hole_area}", o["area"]);
+    assert!(close(o["polygon_area"].as_f64().unwrap(), 0.008 * 0.008));
+    // Inside: the corner node, and the rim node moved 10 um in (more than the tolerance, 1e-9
+    // of the hole's size); not the node on the rim's place. Their masses and areas by hand: a
+    // share of each remaining cell around them.
+    let kept: Vec<&dvib::Cell> = s.model.cells.iter().filter(|c| !removed.iter().any(|r| r.tag == c.tag)).collect();
+    let share = |node: usize| -> f64 {
+        let old = removal.node_of[node];
+        kept.iter().filter(|c| c.nodes.contains(&old)).map(|c| cell_area(&s.model, c) / c.nodes.len() as f64).sum()
+    };
+    let (corner_area, wall_area) = (share(corner), share(wall));
+    let (corner_mass, want) = (2400.0 * corner_area, 2400.0 * (corner_area + wall_area));
+    assert_eq!(o["nodes"], 2);
+    assert!(close(o["mass"].as_f64().unwrap(), want), "{} kg, by hand {want}", o["mass"]);
+    assert!(close(o["mass_by_material"]["rock"].as_f64().unwrap(), want));
+    assert_eq!(o["mass_by_material"]["flyer"].as_f64(), Some(0.0));
+    assert!(close(o["fill_fraction"].as_f64().unwrap(), (corner_area + wall_area) / hole_area));
+    // The freed corner node is loose: detached; the rim node is still in the host.
+    assert_eq!(o["detached"]["nodes"], 1);
+    assert!(close(o["detached"]["mass"].as_f64().unwrap(), corner_mass));
+    // The rim node moved in is the furthest, by at most its displacement.
+    for key in ["convergence", "wall_convergence"] {
+        let c = &o[key];
+        assert_eq!(c["node"].as_u64(), Some(m.node_tags[wall] as u64), "{key}");
+        let v = c["value"].as_f64().unwrap();
+        assert!(v > 0.0 && v <= 1e-5 * (1.0 + 1e-9), "{key}: {v}");
+        assert_eq!(c["role"], "host");
+    }
+    assert_eq!(o["edges"].as_array().unwrap().len(), 4);
+
+    // opening.png: before and after side by side, the outline on both, dots in the second.
+    let (w, h, rgb) = decode(&dir.join("f1/opening.png"));
+    let caption = 22 * 3 + 10;
+    let (pw, ph) = (w / 2, h - caption);
+    assert_eq!(pw.max(ph), fragment_report::OPENING_PANEL_PX, "{w} x {h}");
+    let panel = |k: u32| -> Vec<u8> {
+        rgb.chunks(3 * w as usize)
+            .skip(caption as usize)
+            .flat_map(|row| row[(3 * k * pw) as usize..(3 * (k + 1) * pw) as usize].to_vec())
+            .collect()
+    };
+    let blue = [20, 60, 220];
+    for k in 0..2 {
+        assert!(panel(k).chunks(3).any(|p| p == blue), "the outline in panel {k}");
+    }
+    assert!(!panel(0).chunks(3).any(|p| p == [0, 0, 0]), "no dot before");
+    assert!(panel(1).chunks(3).any(|p| p == [0, 0, 0]), "a dot on the node inside");
+
+    // The summary line gives the mass inside.
+    let o2 = dir.join("loud");
+    std::fs::create_dir_all(&o2).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_fragment-report"))
+        .args([&i.scenario, &i.model, &i.dynamic, &i.blocks])
+        .arg("-o")
+        .arg(o2.join("report.json"))
+        .output()
+        .unwrap();
+    let first = String::from_utf8_lossy(&out.stdout).lines().next().unwrap_or_default().to_string();
+    assert!(first.contains(&format!("opening: {:.4e} kg inside", want)), "{first}");
 }
