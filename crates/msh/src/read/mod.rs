@@ -1,0 +1,222 @@
+//! Reading MSH 4.1, ASCII line by line (binary files go to [`crate::read_binary`]).
+//!
+//! Every record of the ASCII format sits on its own line in what gmsh writes, so the reader
+//! works on lines: a line holds exactly one record, and an error names the line and what it
+//! should hold. Counts read from the file never size an allocation beyond what the rest of the
+//! input could hold.
+//!
+//! A section whose records are not wanted (a data block that the [`DataFilter`] leaves out;
+//! `$Nodes` and `$Elements` for [`data_index`]) is stepped over by [`skip_records`], which
+//! looks for the first `$` and counts the lines it passes without splitting them.
+//!
+//! The text parts of a binary file (`$PhysicalNames`, the tags of `$NodeData`, the `$End`
+//! lines) are read by the same functions, generic over [`TextLines`], so that both formats
+//! check them alike; only the position in an error differs ([`At`]).
+//!
+//! The reader is split by what each part reads: [`options`] (which data blocks to keep),
+//! [`header`](mod@header) (`$MeshFormat`), [`entities`] (`$PhysicalNames` and `$Entities`),
+//! [`nodes`], [`elements`] and [`data`] (`$NodeData` / `$ElementData`), on top of [`lines`]
+//! (the lines of the input, and the stepping over of sections) and [`tokens`] (the tokens of
+//! a line, and the syntax errors that name where they are). This module holds the public
+//! entry points and the loop over the sections of an ASCII file.
+
+use std::io::Read;
+
+use crate::{DataBlock, DataInfo, DataSection, Mesh, MshError};
+
+mod data;
+mod elements;
+mod entities;
+mod header;
+mod lines;
+mod nodes;
+mod options;
+mod tokens;
+
+pub(crate) use data::{DataHeader, data_header_name, read_data_header};
+pub(crate) use entities::read_physical_names;
+pub(crate) use header::parse_format;
+pub(crate) use lines::{TextLines, expect_end, next_line};
+pub use options::{DataFilter, ReadOptions};
+pub(crate) use tokens::{At, quote, syntax};
+
+use data::read_data;
+use elements::read_elements;
+use entities::read_entities;
+use header::{Header, header, read_format};
+use lines::{Lines, skip_records, skip_section};
+use nodes::read_nodes;
+
+/// Reads a whole MSH 4.1 file, ASCII or binary, from a reader (e.g. a `File`); see
+/// [`read_bytes`].
+pub fn read_from<R: Read>(reader: R) -> Result<Mesh, MshError> {
+    read_from_with(reader, &ReadOptions::default())
+}
+
+/// Reads a whole MSH 4.1 file from a reader, keeping the data blocks that `options` asks for;
+/// see [`read_bytes_with`].
+pub fn read_from_with<R: Read>(mut reader: R, options: &ReadOptions) -> Result<Mesh, MshError> {
+    let mut bytes = Vec::new();
+    reader.read_to_end(&mut bytes)?;
+    read_bytes_with(&bytes, options)
+}
+
+/// Parses an MSH 4.1 file held in memory, ASCII (`4.1 0 8`) or binary (`4.1 1 8`), as
+/// `$MeshFormat` says.
+///
+/// An ASCII file must be UTF-8 ([`MshError::Io`] otherwise); a binary file holds bytes that
+/// are not text, and only its text lines (section headers, physical names, data tags) must be
+/// UTF-8. See the crate documentation for the sections read and skipped.
+pub fn read_bytes(bytes: &[u8]) -> Result<Mesh, MshError> {
+    read_bytes_with(bytes, &ReadOptions::default())
+}
+
+/// Parses an MSH 4.1 file held in memory as [`read_bytes`] does, but keeps only the data
+/// blocks whose field passes `options.data`, in file order; the mesh is read whole.
+///
+/// A block left out is stepped over without parsing its values: its tags (name, time, step,
+/// components, count) are read and checked as always; then, in ASCII, the reader goes to the
+/// first `$` after them, which must start the block's `$End` line; in binary, it checks that
+/// the `count * (4 + 8 * components)` bytes of the entries are there and jumps over them to
+/// the `$End` line. So a left-out block that is cut short, or not closed, is an error naming
+/// its section, as when it is read, but the entries themselves (their tags, their values,
+/// their number of values in ASCII) are not checked.
+///
+/// ```
+/// # let mut mesh = msh::Mesh::default();
+/// # for (name, step) in [("displacement", 0), ("stress", 0), ("displacement", 1), ("stress", 1)] {
+/// #     mesh.node_data.push(msh::DataBlock::new(name, step as f64, step, 1));
+/// # }
+/// # let mut bytes = Vec::new();
+/// # msh::write(&mesh, &mut bytes).unwrap();
+/// let options = msh::ReadOptions { data: msh::DataFilter::Only(&["displacement", "state"]) };
+/// let mesh = msh::read_bytes_with(&bytes, &options)?;
+/// assert!(mesh.node_data.iter().all(|b| b.name == "displacement"));
+/// assert_eq!(mesh.node_data.len(), 2);
+/// # Ok::<(), msh::MshError>(())
+/// ```
+pub fn read_bytes_with(bytes: &[u8], options: &ReadOptions) -> Result<Mesh, MshError> {
+    Ok(parse(bytes, None, Plan { mesh: true, data: options.data })?.mesh)
+}
+
+/// Parses an MSH 4.1 file held as text: ASCII, or binary when it happens to be valid UTF-8 (as
+/// [`read_bytes`] does).
+///
+/// The file must start with `$MeshFormat` saying `4.1 0 8` (or `4.1 1 8`); see the crate
+/// documentation for the sections read and skipped.
+pub fn read(text: &str) -> Result<Mesh, MshError> {
+    read_with(text, &ReadOptions::default())
+}
+
+/// Parses an MSH 4.1 file held as text, keeping the data blocks that `options` asks for; see
+/// [`read_bytes_with`].
+pub fn read_with(text: &str, options: &ReadOptions) -> Result<Mesh, MshError> {
+    Ok(parse(text.as_bytes(), Some(text), Plan { mesh: true, data: options.data })?.mesh)
+}
+
+/// Lists the `$NodeData` / `$ElementData` blocks of an MSH 4.1 file held in memory (ASCII or
+/// binary), in file order, from their tags alone: name, section, time, step, components and
+/// number of entries.
+///
+/// Nothing is decoded but section headers, `$PhysicalNames`, `$Entities` and the tags of the
+/// data blocks; `$Nodes`, `$Elements` and the entries of the data blocks are stepped over as
+/// [`read_bytes_with`] steps over a block it leaves out (in binary, the node and element block
+/// headers are read to learn how many bytes to step over). The cost is a scan of the file,
+/// not a parse, and a file that [`read_bytes`] reads always gives its index; a file whose
+/// nodes or elements are malformed (but whose sections are all there and closed) may give
+/// one too.
+///
+/// ```
+/// # let mut mesh = msh::Mesh::default();
+/// # let mut block = msh::DataBlock::new("stress", 0.5, 1, 9);
+/// # block.push(1, &[0.0; 9]);
+/// # mesh.element_data.push(block);
+/// # let mut bytes = Vec::new();
+/// # msh::write_with(&mesh, &mut bytes, msh::Format::Binary).unwrap();
+/// let index = msh::data_index(&bytes)?;
+/// let stress = &index[0];
+/// assert_eq!((stress.name.as_str(), stress.section), ("stress", msh::DataSection::Element));
+/// assert_eq!((stress.time, stress.step, stress.components, stress.len), (0.5, 1, 9, 1));
+/// # Ok::<(), msh::MshError>(())
+/// ```
+pub fn data_index(bytes: &[u8]) -> Result<Vec<DataInfo>, MshError> {
+    Ok(parse(bytes, None, Plan { mesh: false, data: DataFilter::None })?.index)
+}
+
+/// What a parse decodes.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Plan<'a> {
+    /// Whether `$Nodes` and `$Elements` are decoded (otherwise stepped over).
+    pub(crate) mesh: bool,
+    /// Which data blocks are decoded and kept.
+    pub(crate) data: DataFilter<'a>,
+}
+
+/// What a parse found: the mesh, and the tags of every data block, kept or not.
+#[derive(Debug, Default)]
+pub(crate) struct Parsed {
+    pub(crate) mesh: Mesh,
+    pub(crate) index: Vec<DataInfo>,
+}
+
+impl Parsed {
+    /// Records a data block, and keeps it when it was decoded.
+    pub(crate) fn add(&mut self, info: DataInfo, block: Option<DataBlock>) {
+        if let Some(block) = block {
+            match info.section {
+                DataSection::Node => self.mesh.node_data.push(block),
+                DataSection::Element => self.mesh.element_data.push(block),
+            }
+        }
+        self.index.push(info);
+    }
+}
+
+/// Parses a file held in memory; `text` is `bytes` when the caller already holds it as text.
+fn parse(bytes: &[u8], text: Option<&str>, plan: Plan) -> Result<Parsed, MshError> {
+    let header = header(bytes)?;
+    if header.binary {
+        return crate::read_binary::read(bytes, header.end, header.size, plan);
+    }
+    let text = match text {
+        Some(text) => text,
+        None => std::str::from_utf8(bytes).map_err(|e| {
+            let at = e.valid_up_to();
+            let line = 1 + bytes[..at].iter().filter(|&&b| b == b'\n').count();
+            MshError::Io(std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                format!("line {line} is not UTF-8 text (byte {at}), which an ASCII MSH file must be"),
+            ))
+        })?,
+    };
+    read_ascii(text, &header, plan)
+}
+
+fn read_ascii(text: &str, header: &Header, plan: Plan) -> Result<Parsed, MshError> {
+    let mut lines = Lines { rest: &text[header.end..], line: header.line };
+    let mut out = Parsed::default();
+    expect_end(&mut lines, "$MeshFormat")?;
+    while let Some(header) = lines.next() {
+        match header {
+            "$MeshFormat" => read_format(&mut lines)?,
+            "$PhysicalNames" => read_physical_names(&mut lines, &mut out.mesh.physical_names)?,
+            "$Entities" => read_entities(&mut lines, &mut out.mesh.entities)?,
+            "$Nodes" | "$Elements" if !plan.mesh => skip_records(&mut lines, header)?,
+            "$Nodes" => read_nodes(&mut lines, &mut out.mesh.nodes)?,
+            "$Elements" => read_elements(&mut lines, &mut out.mesh.elements)?,
+            "$NodeData" => {
+                let (info, block) = read_data(&mut lines, DataSection::Node, plan.data)?;
+                out.add(info, block);
+            }
+            "$ElementData" => {
+                let (info, block) = read_data(&mut lines, DataSection::Element, plan.data)?;
+                out.add(info, block);
+            }
+            _ if header.starts_with('$') && !header.starts_with("$End") => skip_section(&mut lines, header)?,
+            _ => {
+                return Err(syntax(lines.line, "a section header such as $Nodes", quote(header)));
+            }
+        }
+    }
+    Ok(out)
+}
