@@ -17,7 +17,8 @@ fn a_platen_records_its_force_and_displacement_at_every_history_record() {
         {"body": "plate", "region": [[-0.001, 0.019], [0.021, 0.019], [0.021, 0.021], [-0.001, 0.021]],
          "velocity": [null, -0.1], "name": "platen"}
     ]);
-    v["dynamic"] = serde_json::json!({"dt": "auto", "duration": 4e-5, "output_interval": 2e-5, "history_interval": 5e-6});
+    v["dynamic"] =
+        serde_json::json!({"dt": "auto", "duration": 4e-5, "output_interval": 2e-5, "history_interval": 5e-6});
     let scene = dir.join("scene.json");
     std::fs::write(&scene, v.to_string()).unwrap();
     let c = geometry_chain(&scene, &dir);
@@ -37,7 +38,8 @@ fn a_platen_records_its_force_and_displacement_at_every_history_record() {
         assert_eq!(r["boundary_displacement"]["base"][1].as_f64().unwrap(), 0.0);
     }
     let last = history.last().unwrap();
-    let (platen, base) = (last["reactions"]["platen"][1].as_f64().unwrap(), last["reactions"]["base"][1].as_f64().unwrap());
+    let (platen, base) =
+        (last["reactions"]["platen"][1].as_f64().unwrap(), last["reactions"]["base"][1].as_f64().unwrap());
     // Squeezed: the platen pushes the plate down, the base pushes it up, both of the order of
     // E strain width = 60 GPa x 2e-4 x 0.02 m = 2.4e5 N (the plate is still ringing).
     assert!(platen < -1e4 && base > 1e4, "platen {platen} N, base {base} N");
