@@ -130,3 +130,47 @@ fn the_watchdog_stops_a_run_past_its_speed_or_balance_limit() {
     let e = s.run(5000).unwrap_err();
     assert!(e.to_string().contains("energy balance error"), "{e}");
 }
+
+/// A gradual release: a plate held at x = 0 and pulled at x = W, with the pull first balanced
+/// by relaxed forces on its loaded nodes. At the start those nodes are in equilibrium; once
+/// the relaxed forces have gone to zero (after T) the plate settles, under local damping, where
+/// the same plate pulled at once settles (1e-6 relative: both are the static solution), and
+/// the run's balance counts the relaxed forces' work (to 1e-3 of the work done).
+#[test]
+fn relaxed_forces_start_in_equilibrium_and_release_the_load_gradually() {
+    let model = plate(6, 3, 0.05, PlateMesh::RightTriangle).build();
+    let w = 0.3;
+    let held: Vec<usize> = nodes_where(&model, |p| p.x.abs() < 1e-12);
+    let pulled: Vec<usize> = nodes_where(&model, |p| (p.x - w).abs() < 1e-12);
+    let fixed = held.iter().flat_map(|&i| [FixedDof::fixed(i, 0), FixedDof::fixed(i, 1)]).collect();
+    let opts = ExplicitOptions {
+        fixed,
+        nodal_forces: pulled.iter().map(|&i| (i, Vector::new(1e5, 0.0))).collect(),
+        local_damping: 0.6,
+        ..Default::default()
+    };
+    let laws = elastic();
+    let mut at_once = ExplicitSolver::new(model.clone(), laws.clone(), opts.clone()).unwrap();
+    let mut gradual = ExplicitSolver::new(model, laws, opts).unwrap();
+    let release = 200.0 * gradual.dt();
+    gradual.relax_unbalanced_forces(&pulled, release).unwrap();
+    let f = gradual.nodal_forces();
+    for &i in &pulled {
+        assert!(f[i].norm() <= 1e-9 * 1e5, "node {i} starts in equilibrium: {:?}", f[i]);
+    }
+    gradual.run(100).unwrap();
+    let halfway = gradual.displacements();
+    at_once.run(100).unwrap();
+    let early = at_once.displacements();
+    let tip = pulled[pulled.len() / 2];
+    // Half way through the release about half the pull acts (at once: all of it, overshooting).
+    assert!(halfway[tip].x < 0.6 * early[tip].x, "gradual {} against at once {}", halfway[tip].x, early[tip].x);
+    at_once.run(20_000).unwrap();
+    gradual.run(20_000).unwrap();
+    let (a, g) = (at_once.displacements(), gradual.displacements());
+    for (a, g) in a.iter().zip(&g) {
+        assert!((a - g).norm() <= 1e-6 * a.norm().max(1e-12) + 1e-15, "{a:?} vs {g:?}");
+    }
+    let e = gradual.energies();
+    assert!(e.total().abs() <= 1e-3 * e.external_work().abs(), "balance {e:?}");
+}
