@@ -50,7 +50,7 @@ fn the_coarse_tunnel_runs_its_whole_second_within_the_criteria() {
     let model = mesh(&c.model);
     let kind_block = model.element_data.iter().find(|b| b.name == "kind").unwrap();
     let kind: HashMap<usize, f64> = kind_block.iter().map(|(t, v)| (t, v[0])).collect();
-    let state_block = frames.element_data.iter().filter(|b| b.name == "state").last().unwrap();
+    let state_block = frames.element_data.iter().rfind(|b| b.name == "state").unwrap();
     let state: HashMap<usize, f64> = state_block.iter().map(|(t, v)| (t, v[0])).collect();
     let at: HashMap<usize, [f64; 3]> = frames.nodes.iter().map(|n| (n.tag, n.xyz)).collect();
     let (mut far, mut far_intact) = (0usize, 0usize);

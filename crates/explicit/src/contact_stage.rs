@@ -46,6 +46,8 @@ pub(crate) struct ContactStage {
     /// Rebuilds whose bound fell below a fixed dt, and the lowest such bound (s).
     pub above_bound: u64,
     pub lowest_bound: f64,
+    /// Rigid walls (roller sides) every free node meets.
+    pub walls: Vec<crate::options::Wall>,
     /// A smaller automatic dt asked for by the last rebuild of the candidate list, to take
     /// effect once the step in progress is complete (its drift used the old dt, so its
     /// closing half kick must too).
@@ -74,6 +76,7 @@ impl ContactStage {
             pieces_step: 0,
             active: false,
             pending_dt: None,
+            walls: Vec::new(),
             above_bound: 0,
             lowest_bound: f64::INFINITY,
         })
@@ -110,6 +113,23 @@ impl ContactStage {
     pub fn pieces_due(&self, broken: u64, step: u64) -> bool {
         broken != self.broken_seen && (self.broken_seen == u64::MAX || step >= self.pieces_step + PIECE_INTERVAL)
     }
+}
+
+/// The walls' penalty on every free component beyond them, added to the contact forces;
+/// returns the walls' penalty energy (J).
+fn walls_push(stage: &mut ContactStage, nodes: &crate::solver::Nodes) -> f64 {
+    let kp = kp_of(&stage.contact);
+    let mut energy = 0.0;
+    for w in &stage.walls {
+        for ((f, x), mi) in stage.fc.iter_mut().zip(&nodes.x).zip(&nodes.minv) {
+            let depth = w.inward * (w.position - x[w.axis]);
+            if depth > 0.0 && mi[w.axis] > 0.0 {
+                f[w.axis] += w.inward * kp * depth;
+                energy += 0.5 * kp * depth * depth;
+            }
+        }
+    }
+    energy
 }
 
 fn kp_of(c: &Contact) -> f64 {
@@ -174,7 +194,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
                 cause: self.likely_cause(None),
                 last_good_step: self.last_good_step(),
             })?;
-        stage.energy = step.energy;
+        stage.energy = step.energy + walls_push(stage, &self.nodes);
         stage.friction += step.friction_work;
         self.accounts.friction += step.friction_work;
         stage.deepest = stage.deepest.max(step.deepest_penetration);
@@ -188,6 +208,15 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             stage.contact.node_stiffness(&mut k).map_err(|e| opt_err("contact", e.to_string()))?;
             for (k, a) in k.iter_mut().zip(&stage.apriori) {
                 *k = k.max(*a);
+            }
+            // A node within reach of a wall until the next rebuild may press on it.
+            let (kp, reach) = (kp_of(&stage.contact), stage.contact.params().distance + stage.contact.params().skin);
+            for w in &stage.walls {
+                for ((k, x), mi) in k.iter_mut().zip(&n.x).zip(&n.minv) {
+                    if mi[w.axis] > 0.0 && w.inward * (x[w.axis] - w.position) < reach {
+                        *k += kp;
+                    }
+                }
             }
             n.extra = k;
             self.bound = self.compute_bound();

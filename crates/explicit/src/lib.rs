@@ -80,6 +80,6 @@ mod step;
 pub use dvib::law_slot;
 pub use energy::{Energies, HistoryRecord};
 pub use error::SolveError;
-pub use options::{DEFAULT_DT_FRACTION, ExplicitOptions, FixedDof, StableDt, TimeStep};
+pub use options::{DEFAULT_DT_FRACTION, ExplicitOptions, FixedDof, StableDt, TimeStep, Wall};
 pub use output::Frame;
 pub use solver::{ExplicitSolver, NODE_CHUNK};

@@ -40,6 +40,19 @@ impl FixedDof {
     }
 }
 
+/// A frictionless rigid wall at `x[axis] = position` (a roller side seen by every node that
+/// reaches it, docs/physics.md section 8.1): a node beyond it on a free component is pushed
+/// back by the contact penalty, `k_p` times its depth.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Wall {
+    /// 0 for x, 1 for y.
+    pub axis: usize,
+    /// Where the wall stands (m).
+    pub position: f64,
+    /// +1 when the body lies at `x[axis] >= position`, -1 when below.
+    pub inward: f64,
+}
+
 /// Options of [`ExplicitSolver`]. Node indices are model indices.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ExplicitOptions {
@@ -88,6 +101,9 @@ pub struct ExplicitOptions {
     pub balance_limit: Option<f64>,
     /// The largest node speed (m/s) the watchdog accepts; `None` for no limit.
     pub speed_limit: Option<f64>,
+    /// Rigid walls (roller sides), active with contact once the model is in several pieces;
+    /// empty for none.
+    pub walls: Vec<Wall>,
     /// Contact between pieces not joined by an intact bond (docs/physics.md, section 5); `None`
     /// for none. With one piece it costs nothing.
     pub contact: Option<contact::ContactParams>,
@@ -114,6 +130,7 @@ impl Default for ExplicitOptions {
             energy_floor: None,
             balance_limit: None,
             speed_limit: None,
+            walls: Vec::new(),
             contact: None,
         }
     }
@@ -231,6 +248,14 @@ pub(crate) fn check(o: &ExplicitOptions, n: usize, nb: usize) -> Result<(), Solv
         && !(f.is_finite() && f >= 0.0)
     {
         return Err(opt_err("energy_floor", format!("{f} J: must be finite and >= 0")));
+    }
+    for w in &o.walls {
+        if w.axis > 1 || !w.position.is_finite() || !(w.inward == 1.0 || w.inward == -1.0) {
+            return Err(opt_err("walls", format!("{w:?}: axis 0 or 1, a finite position, inward +1 or -1")));
+        }
+    }
+    if !o.walls.is_empty() && o.contact.is_none() {
+        return Err(opt_err("walls", "walls push with the contact penalty: give contact too"));
     }
     if let Some(b) = o.balance_limit
         && !(b.is_finite() && b > 0.0)

@@ -206,6 +206,9 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         };
         if let Some(params) = options.contact {
             solver.start_contact(&cells, params)?;
+            if let Some(stage) = solver.contact.as_mut() {
+                stage.walls = options.walls.clone();
+            }
         }
 
         solver.bound = solver.compute_bound();

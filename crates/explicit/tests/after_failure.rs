@@ -174,3 +174,51 @@ fn relaxed_forces_start_in_equilibrium_and_release_the_load_gradually() {
     let e = gradual.energies();
     assert!(e.total().abs() <= 1e-3 * e.external_work().abs(), "balance {e:?}");
 }
+
+/// A roller side is a wall for every node that reaches it: a piece broken off a plate (its
+/// inter-block bonds failed) flies at 2 m/s towards a wall at x = 0 and comes back, no node
+/// deeper behind the wall than the contact distance, with the wall's penalty energy in the
+/// balance (within 1 %: the small impact's Verlet error with breakage and contact is 0.3 %).
+#[test]
+fn a_wall_sends_back_a_piece_that_reaches_it() {
+    let mut p = plate(8, 4, 0.05, PlateMesh::RightTriangle);
+    p.origin = Point::new(0.01, 0.0);
+    p.block_splits_x = vec![0.21];
+    let model = p.build();
+    let failed: Vec<History> = model
+        .bonds
+        .iter()
+        .map(|b| History::from(if b.kind == BondKind::Inter { BondState::Failed } else { BondState::Intact }))
+        .collect();
+    let l0: Vec<f64> = model.bonds.iter().map(|b| b.l0).collect();
+    let k: Vec<f64> = model.bonds.iter().map(|b| b.stiffness).collect();
+    let params = contact::ContactParams::from_bonds(&l0, &k, 1.0, 0.0).unwrap();
+    let v: Vec<Vector> = model.nodes.iter().map(|p| Vector::new(if p.x < 0.21 { -2.0 } else { 0.0 }, 0.0)).collect();
+    let left: Vec<usize> = nodes_where(&model, |p| p.x < 0.21);
+    let opts = ExplicitOptions {
+        initial_velocity: v,
+        initial_history: failed,
+        contact: Some(params),
+        walls: vec![explicit::Wall { axis: 0, position: 0.0, inward: 1.0 }],
+        ..Default::default()
+    };
+    let laws = vec![BondLaw::Elastobrittle(Elastobrittle { beta: None }), capped_inter()];
+    let mass: Vec<f64> = model.mass.clone();
+    let mut s = ExplicitSolver::new(model, laws, opts).unwrap();
+    let start = s.energies().total();
+    let mut deepest = 0.0f64;
+    while s.time() < 0.02 {
+        s.run(50).unwrap();
+
+        deepest = deepest.max(s.positions().iter().map(|p| -p.x).fold(f64::NEG_INFINITY, f64::max));
+    }
+    let vel = s.velocities();
+    let m: f64 = left.iter().map(|&i| mass[i]).sum();
+    let vx = left.iter().map(|&i| mass[i] * vel[i].x).sum::<f64>() / m;
+    // It rebounds (0.42 m/s measured: the rest of its kinetic energy rings in the piece, whose
+    // strain energy is 29 J of the 175 J after the bounce).
+    assert!(vx > 0.1, "the piece comes back from the wall: {vx} m/s");
+    assert!(deepest < params.distance, "{deepest} m behind the wall (d_c = {} m)", params.distance);
+    let e = s.energies();
+    assert!((e.total() - start).abs() <= 0.01 * start, "balance {e:?} against {start} J at the start");
+}

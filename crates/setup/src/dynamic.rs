@@ -63,6 +63,30 @@ pub fn dashpots(s: &Scenario, model: &Model, after_static: bool) -> Vec<(usize, 
     out
 }
 
+/// The roller sides as walls (docs/physics.md, section 8.1): a side whose normal component is
+/// held (`fix` with the side's axis) is also a frictionless wall at the side's coordinate for
+/// every node of the model that reaches it later.
+pub fn walls(s: &Scenario, model: &Model) -> Vec<explicit::Wall> {
+    let mut out: Vec<explicit::Wall> = Vec::new();
+    for bc in &s.boundary {
+        let (Some(side), Some(fix)) = (bc.side, &bc.fix) else { continue };
+        let axis = side.normal_axis();
+        if !fix.iter().any(|a| (*a == scenario::Axis::X) == (axis == 0)) {
+            continue;
+        }
+        let Some(b) = s.bodies.iter().position(|x| x.name == bc.body) else { continue };
+        let nodes = crate::supports::side_nodes(model, b, side);
+        let Some(&first) = nodes.first() else { continue };
+        let position = model.nodes[first][axis];
+        let inward = crate::supports::inward_normal(side)[axis];
+        let wall = explicit::Wall { axis, position, inward };
+        if !out.contains(&wall) {
+            out.push(wall);
+        }
+    }
+    out
+}
+
 /// How many times the largest speed the scene explains the watchdog's default speed limit is.
 pub const SPEED_MARGIN: f64 = 3.0;
 

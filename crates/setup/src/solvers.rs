@@ -14,7 +14,8 @@ pub fn time_step(dt: scenario::TimeStep) -> explicit::TimeStep {
     }
 }
 
-/// Explicit solver options from the scenario: time step, gravity, damping, supports and
+/// Explicit solver options from the scenario (the roller sides' walls need contact, which is
+/// the caller's to set): time step, gravity, damping, supports and
 /// pressure loads (the rules the static stage uses; gravity acts through the solver's
 /// `gravity` on the lumped masses), and the initial velocities per body. Contact, initial
 /// state and run options are the caller's.
@@ -69,6 +70,7 @@ pub fn explicit_options(s: &Scenario, model: &Model) -> ExplicitOptions {
         o.runaway_factor = d.watchdog.runaway_factor;
     }
     o.speed_limit = crate::dynamic::speed_limit(s, model);
+    o.walls = crate::dynamic::walls(s, model);
     o
 }
 
