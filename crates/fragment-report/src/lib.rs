@@ -439,6 +439,90 @@ pub fn strip_frames(available: &[i64], report: i64, asked: Option<&[i64]>) -> Ve
     }
 }
 
+/// Frame `k` if `available` holds it, else the error message naming what the file holds (the
+/// first and last of more than 8 frames, else all of them).
+pub fn check_frame(available: &[i64], k: i64) -> Result<i64, String> {
+    if available.contains(&k) {
+        return Ok(k);
+    }
+    let range = if available.len() > 8 {
+        format!("{} .. {} ({} frames)", available[0], available[available.len() - 1], available.len())
+    } else {
+        available.iter().map(|k| k.to_string()).collect::<Vec<_>>().join(", ")
+    };
+    Err(format!("frame {k} is out of range: the file holds frames {range}"))
+}
+
+/// The reported frame (`frame`, else the last of `available`) and the frames of the picture
+/// strip ([`strip_frames`]), each checked against `available` ([`check_frame`]); the error
+/// is a message about the state file.
+pub fn pick_frames(available: &[i64], frame: Option<i64>, asked: Option<&[i64]>) -> Result<(i64, Vec<i64>), String> {
+    let report = check_frame(available, frame.unwrap_or(available[available.len() - 1]))?;
+    if asked.is_some_and(|l| l.is_empty()) {
+        return Err("--frames: no frame given".into());
+    }
+    let strip = strip_frames(available, report, asked)
+        .into_iter()
+        .map(|k| check_frame(available, k))
+        .collect::<Result<_, _>>()?;
+    Ok((report, strip))
+}
+
+/// The pictures of one report: fragments.png, distribution.png and, after an excavation,
+/// opening.png.
+pub struct Pictures {
+    pub strip: Vec<u8>,
+    pub distribution: Vec<u8>,
+    pub opening: Option<Vec<u8>>,
+}
+
+/// Draws the report's pictures: the [`strip`] of `frames`, the [`distribution_png`] and, with
+/// an opening and the frame it is measured from, the [`opening_png`] of that frame against the
+/// reported one `after` (in that order: the first error is returned).
+pub fn pictures(
+    s: &Scenario,
+    model: &Model,
+    a: &Analysis,
+    frames: &[StateFrame],
+    block_count: usize,
+    opening: Option<(&Opening, &StateFrame)>,
+    after: &StateFrame,
+) -> Result<Pictures, Box<dyn std::error::Error>> {
+    let strip = strip(model, a, frames, block_count)?;
+    let distribution = distribution_png(s, a)?;
+    let opening = match opening {
+        Some((o, before)) => Some(opening_png(model, a, o, before, after, block_count)?),
+        None => None,
+    };
+    Ok(Pictures { strip, distribution, opening })
+}
+
+/// The two lines the stage prints about the reported frame: the fragments, smashed blocks,
+/// broken bonds (and the opening), then the distribution and what it leaves out.
+pub fn summary(a: &Analysis, block_count: usize) -> [String; 2] {
+    let smashed = a.blocks.iter().filter(|b| b.smashed).count();
+    let opening = a.opening.as_ref().map_or(String::new(), |o| format!("; {}", opening_summary(o)));
+    let counted = a.census.of(Role::Counted);
+    [
+        format!(
+            "fragment-report: frame {} (t = {:.4e} s): {} fragments, {smashed} of {block_count} blocks smashed, broken \
+             bonds {} intra / {} inter{opening}",
+            a.frame,
+            a.time,
+            a.fragmentation.fragments.len(),
+            a.broken.intra,
+            a.broken.inter,
+        ),
+        format!(
+            "fragment-report: distribution of {} fragments ({:.4e} kg), x50 = {}; {}",
+            counted.count,
+            counted.mass,
+            a.x50.map_or("-".into(), |x| format!("{x:.4e} m")),
+            left_out(&a.census),
+        ),
+    ]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -33,7 +33,6 @@
 
 use clap::Parser;
 use fragment_report::{AnalysisError, FIELDS, Options, output};
-use fragments::Role;
 use stage::StageError;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -98,25 +97,8 @@ fn run(args: Args) -> Result<(), StageError> {
             .map_err(|e| StageError::input(&args.model, e))?;
     let reader = chain_files::StateReader::new(&layout, &model_mesh, &state_mesh).map_err(dyn_err)?;
     let available: Vec<i64> = reader.frames().map_err(dyn_err)?.iter().map(|f| f.0).collect();
-    let check_frame = |k: i64| -> Result<i64, StageError> {
-        if available.contains(&k) {
-            return Ok(k);
-        }
-        let range = if available.len() > 8 {
-            format!("{} .. {} ({} frames)", available[0], available[available.len() - 1], available.len())
-        } else {
-            available.iter().map(|k| k.to_string()).collect::<Vec<_>>().join(", ")
-        };
-        Err(dyn_err(format!("frame {k} is out of range: the file holds frames {range}")))
-    };
-    let report_frame = check_frame(args.frame.unwrap_or(available[available.len() - 1]))?;
-    if args.frames.as_ref().is_some_and(|l| l.is_empty()) {
-        return Err(dyn_err("--frames: no frame given".into()));
-    }
-    let strip: Vec<i64> = fragment_report::strip_frames(&available, report_frame, args.frames.as_deref())
-        .into_iter()
-        .map(check_frame)
-        .collect::<Result<_, _>>()?;
+    let (report_frame, strip) =
+        fragment_report::pick_frames(&available, args.frame, args.frames.as_deref()).map_err(dyn_err)?;
 
     let frame = reader.frame(report_frame).map_err(dyn_err)?;
     // The opening is measured from the run's first frame: the moment of the excavation.
@@ -128,47 +110,24 @@ fn run(args: Args) -> Result<(), StageError> {
         AnalysisError::Blocks(e) => StageError::input(&args.blocks, e),
     })?;
     let frames: Vec<_> = strip.iter().map(|&k| reader.frame(k)).collect::<Result<_, _>>().map_err(dyn_err)?;
-    let strip_png = fragment_report::strip(&model, &a, &frames, block_count).map_err(StageError::run)?;
-    let dist_png = fragment_report::distribution_png(&s, &a).map_err(StageError::run)?;
-    let opening_png = match (&opening, &origin) {
-        (Some(o), Some(before)) => {
-            Some(fragment_report::opening_png(&model, &a, o, before, &frame, block_count).map_err(StageError::run)?)
-        }
-        _ => None,
-    };
+    let pictures = fragment_report::pictures(&s, &model, &a, &frames, block_count, with_opening, &frame)
+        .map_err(StageError::run)?;
 
     // Everything is computed: write, the report last (make's target).
     let beside = |name: &str| args.output.with_file_name(name);
     stage::write_bytes_atomic(&beside("fragments.csv"), output::fragments_csv(&a).as_bytes())?;
     stage::write_bytes_atomic(&beside("distribution.csv"), output::distribution_csv(&a).as_bytes())?;
-    stage::write_bytes_atomic(&beside("fragments.png"), &strip_png)?;
-    stage::write_bytes_atomic(&beside("distribution.png"), &dist_png)?;
-    if let Some(png) = &opening_png {
+    stage::write_bytes_atomic(&beside("fragments.png"), &pictures.strip)?;
+    stage::write_bytes_atomic(&beside("distribution.png"), &pictures.distribution)?;
+    if let Some(png) = &pictures.opening {
         stage::write_bytes_atomic(&beside("opening.png"), png)?;
     }
     let names: Vec<&str> = s.materials.keys().map(String::as_str).collect();
     stage::write_json_atomic(&args.output, &output::report_json(&a, block_count, &model, &names))?;
     if !args.quiet {
-        let smashed = a.blocks.iter().filter(|b| b.smashed).count();
-        let opening =
-            a.opening.as_ref().map_or(String::new(), |o| format!("; {}", fragment_report::opening_summary(o)));
-        println!(
-            "fragment-report: frame {} (t = {:.4e} s): {} fragments, {smashed} of {block_count} blocks smashed, broken \
-             bonds {} intra / {} inter{opening}",
-            a.frame,
-            a.time,
-            a.fragmentation.fragments.len(),
-            a.broken.intra,
-            a.broken.inter,
-        );
-        let counted = a.census.of(Role::Counted);
-        println!(
-            "fragment-report: distribution of {} fragments ({:.4e} kg), x50 = {}; {}",
-            counted.count,
-            counted.mass,
-            a.x50.map_or("-".into(), |x| format!("{x:.4e} m")),
-            fragment_report::left_out(&a.census),
-        );
+        for line in fragment_report::summary(&a, block_count) {
+            println!("{line}");
+        }
         println!("fragment-report: {}", args.output.display());
     }
     Ok(())
