@@ -18,8 +18,9 @@ pub fn time_step(dt: scenario::TimeStep) -> explicit::TimeStep {
 /// the caller's to set): time step, gravity, damping, supports and
 /// pressure loads (the rules the static stage uses; gravity acts through the solver's
 /// `gravity` on the lumped masses), and the initial velocities per body. Contact, initial
-/// state and run options are the caller's.
-pub fn explicit_options(s: &Scenario, model: &Model) -> ExplicitOptions {
+/// state and run options are the caller's. `after_static`: the run starts from a static state,
+/// so that the pressure sides are quiet by default.
+pub fn explicit_options(s: &Scenario, model: &Model, after_static: bool) -> ExplicitOptions {
     let mut o = ExplicitOptions { gravity: math::from_array(s.gravity), ..ExplicitOptions::default() };
     if let Some(d) = &s.dynamic {
         o.dt = time_step(d.dt);
@@ -61,9 +62,7 @@ pub fn explicit_options(s: &Scenario, model: &Model) -> ExplicitOptions {
             })
             .collect();
     }
-    // The scenario's guess of whether the run follows a static stage; the dynamic stage
-    // decides from its input (solve-dynamic --initial).
-    o.dashpots = crate::dynamic::dashpots(s, model, s.statics.is_some());
+    o.dashpots = crate::dynamic::dashpots(s, model, after_static);
     o.bond_friction = s.contact.friction;
     if let Some(d) = &s.dynamic {
         o.balance_limit = Some(d.watchdog.energy_balance);

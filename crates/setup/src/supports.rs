@@ -167,22 +167,24 @@ pub fn loads(s: &Scenario, model: &Model) -> Loads {
                     }
                 }
             }
+            // Validation gives a pressure a side; without one it has no edges to act on.
             Condition::Pressure(p) => {
-                let side = bc.side.expect("validation: a pressure acts on a side");
-                let mut on = vec![false; n];
-                for &i in &nodes {
-                    on[i] = true;
-                }
-                // Inward normal of the side: a compressive pressure pushes into the body.
-                let normal = inward_normal(side);
-                for &[i, j] in edges.iter().filter(|[i, j]| on[*i] && on[*j]) {
-                    let edge = model.nodes[j] - model.nodes[i];
-                    let half = 0.5 * p * edge.x.hypot(edge.y) * s.thickness;
-                    let f = half * normal;
-                    rule.forces.push((i, f));
-                    rule.forces.push((j, f));
-                    for node in [i, j] {
-                        load[node] += f;
+                if let Some(side) = bc.side {
+                    let mut on = vec![false; n];
+                    for &i in &nodes {
+                        on[i] = true;
+                    }
+                    // Inward normal of the side: a compressive pressure pushes into the body.
+                    let normal = inward_normal(side);
+                    for &[i, j] in edges.iter().filter(|[i, j]| on[*i] && on[*j]) {
+                        let edge = model.nodes[j] - model.nodes[i];
+                        let half = 0.5 * p * edge.x.hypot(edge.y) * s.thickness;
+                        let f = half * normal;
+                        rule.forces.push((i, f));
+                        rule.forces.push((j, f));
+                        for node in [i, j] {
+                            load[node] += f;
+                        }
                     }
                 }
             }

@@ -65,10 +65,9 @@ pub fn start(
         }
         _ => (model, layout, None, [0; 3]),
     };
-    let mut options = setup::explicit_options(s, &model);
     // Quiet sides by default when the run starts from a static state (their traction then
     // balances a state at rest).
-    options.dashpots = setup::dashpots(s, &model, initial.is_some());
+    let mut options = setup::explicit_options(s, &model, initial.is_some());
     if let Some((displacement, history)) = start {
         options.initial_displacement = displacement;
         options.initial_history = history;
