@@ -27,6 +27,23 @@ struct Args {
     /// The same sweeps on small, short runs (the study's own test).
     #[arg(long)]
     quick: bool,
+    /// Run only these sections (comma-separated; default: all). Size fields compare with the
+    /// tunnel runs, so `size-fields` needs `tunnel` too.
+    #[arg(long, value_delimiter = ',')]
+    only: Vec<Section>,
+}
+
+/// The report's sections, for `--only`.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Section {
+    ClosedForms,
+    Impact,
+    TimeStep,
+    Cap,
+    InterBlockRule,
+    Tunnel,
+    SizeFields,
+    Unused,
 }
 
 fn main() {
@@ -42,14 +59,34 @@ fn run(a: Args) -> Result<()> {
     let mut rep = Report::default();
     let mut choices: Vec<Choice> = Vec::new();
     let started = std::time::Instant::now();
-    sections::closed_forms(&runner, &plan, &mut rep)?;
-    sections::impact_mesh_and_seeds(&runner, &a.root, &plan, &mut rep, &mut choices)?;
-    sections::time_step(&runner, &a.root, &plan, &mut rep, &mut choices)?;
-    sections::compression_cap(&runner, &a.root, &plan, &mut rep)?;
-    sections::inter_block_rule(&runner, &a.root, &plan, &mut rep)?;
-    let tunnel = sections::tunnel_mesh(&runner, &a.root, &plan, &mut rep, &mut choices)?;
-    sections::size_fields(&runner, &a.root, &plan, &tunnel, &mut rep)?;
-    sections::unused_features(&runner, &a.root, &plan, &a.bins, &mut rep)?;
+    let on = |s: Section| a.only.is_empty() || a.only.contains(&s);
+    if on(Section::SizeFields) && !on(Section::Tunnel) {
+        anyhow::bail!("--only size-fields needs tunnel too (the size fields are compared with the tunnel runs)");
+    }
+    if on(Section::ClosedForms) {
+        sections::closed_forms(&runner, &plan, &mut rep)?;
+    }
+    if on(Section::Impact) {
+        sections::impact_mesh_and_seeds(&runner, &a.root, &plan, &mut rep, &mut choices)?;
+    }
+    if on(Section::TimeStep) {
+        sections::time_step(&runner, &a.root, &plan, &mut rep, &mut choices)?;
+    }
+    if on(Section::Cap) {
+        sections::compression_cap(&runner, &a.root, &plan, &mut rep)?;
+    }
+    if on(Section::InterBlockRule) {
+        sections::inter_block_rule(&runner, &a.root, &plan, &mut rep)?;
+    }
+    if on(Section::Tunnel) {
+        let tunnel = sections::tunnel_mesh(&runner, &a.root, &plan, &mut rep, &mut choices)?;
+        if on(Section::SizeFields) {
+            sections::size_fields(&runner, &a.root, &plan, &tunnel, &mut rep)?;
+        }
+    }
+    if on(Section::Unused) {
+        sections::unused_features(&runner, &a.root, &plan, &a.bins, &mut rep)?;
+    }
 
     let mut head = Report::default();
     head.para(&format!(
@@ -60,6 +97,9 @@ fn run(a: Args) -> Result<()> {
         if a.quick { " --quick" } else { "" },
         a.bins.display()
     ));
+    if !a.only.is_empty() {
+        head.para("Only some sections were run (`--only`): the others are not in this report.");
+    }
     head.heading("The cheapest settings within 5 % of the finest run");
     let rows: Vec<Vec<String>> = choices
         .iter()

@@ -21,8 +21,8 @@ pub fn impact_mesh_and_seeds(
 ) -> Result<()> {
     rep.heading("2. The impact scene against mesh size and Voronoi seed");
     rep.para(&format!(
-        "Both impact scenes (the paper's 25 m/s and 100 m/s, where blocks are smashed) at {} mesh sizes and {} Voronoi seeds \
-         each (100 blocks; the flyer meshed at the same size, at most its own 2 mm: the flyer starts 1.5 mm above the target, and the default contact distance is half the finest mesh size). Fragments: connected pieces at the last frame; smashed: blocks \
+        "The impact scenes ({}: the paper's 25 m/s and 100 m/s, where blocks are smashed, and the same two with both bond \
+         laws in the strength and fracture-energy form, `-soft`) at {} mesh sizes and {} Voronoi seeds each (100 blocks; the flyer meshed at the same size, at most its own 2 mm: the flyer starts 1.5 mm above the target, and the default contact distance is half the finest mesh size). Fragments: connected pieces at the last frame; smashed: blocks \
          split into pieces holding > 5 % of the block; x50: the median fragment size (equivalent diameter) of the mass passing \
          curve. Mean ± sample standard deviation over the seeds: the standard deviation is the scatter a user must expect \
          from the block pattern alone. 'Converged' compares each size's means with the finest size's: fragments and x50 \
@@ -30,11 +30,12 @@ pub fn impact_mesh_and_seeds(
          at most 1 %. 'Blocks the mesh splits': blocks whose nodes their own intra-block bonds do not connect (blocks \
          smaller than a few cells); such a block falls apart when its inter-block bonds fail, with no intra-block bond \
          broken, and fragment-report lists it as split by the mesh, not as smashed.",
+        plan.impact_scenes.join(", "),
         plan.impact_sizes.len(),
         plan.seeds.len()
     ));
     let mut all = serde_json::Map::new();
-    for scene in ["impact", "impact-fast"] {
+    for &scene in &plan.impact_scenes {
         let base = impact_base(root, scene, plan)?;
         let default_h = scenes::mesh_size(&base);
         let mut per_size: Vec<(f64, Vec<Outcome>)> = Vec::new();
@@ -96,6 +97,7 @@ pub fn impact_mesh_and_seeds(
             sig(Some(default_h * 1e3), 3)
         ));
         rep.table(&header, &rows);
+        rep.para(&two_finest(&per_size, plan.seeds.len()));
         let series = |v: &[Vec<(f64, f64)>]| {
             v.iter()
                 .zip(&plan.seeds)
@@ -150,4 +152,34 @@ pub fn impact_mesh_and_seeds(
     }
     rep.data.insert("impact_mesh_seeds".into(), Value::Object(all));
     Ok(())
+}
+
+/// The two finest sizes where every seed ran, compared: the relative difference of their mean
+/// fragment count, x50 and smashed blocks, and whether all three are within 10 % (a smashed
+/// count within 10 % of the blocks, since a few smashed blocks make a relative difference
+/// meaningless).
+fn two_finest(per_size: &[(f64, Vec<Outcome>)], seeds: usize) -> String {
+    let full: Vec<&(f64, Vec<Outcome>)> = per_size.iter().filter(|(_, o)| o.len() == seeds).collect();
+    let [.., (ha, a), (hb, b)] = full.as_slice() else {
+        return "Two finest sizes: fewer than two sizes where every seed ran.".into();
+    };
+    let mean = |v: &[Outcome], f: &dyn Fn(&Outcome) -> f64| v.iter().map(f).sum::<f64>() / v.len() as f64;
+    let rel = |f: &dyn Fn(&Outcome) -> f64| (mean(a, f) - mean(b, f)).abs() / mean(b, f).abs();
+    let fragments = rel(&|o| o.fragments);
+    let x50 = rel(&|o| o.x50.unwrap_or(f64::NAN));
+    let blocks = b.first().map_or(f64::NAN, |o| o.blocks);
+    let smashed = (mean(a, &|o| o.smashed) - mean(b, &|o| o.smashed)).abs();
+    let within = fragments <= 0.1 && x50 <= 0.1 && smashed <= 0.1 * blocks;
+    format!(
+        "Two finest sizes ({} and {} mm, means over {seeds} seeds): fragments differ by {}, x50 by {}, smashed blocks by {} \
+         ({} of the {} blocks): {}.",
+        sig(Some(ha * 1e3), 3),
+        sig(Some(hb * 1e3), 3),
+        pct(Some(fragments)),
+        pct(Some(x50)),
+        sig(Some(smashed), 2),
+        pct(Some(smashed / blocks)),
+        blocks,
+        if within { "converged (all three within 10 %)" } else { "not converged (not all within 10 %)" }
+    )
 }

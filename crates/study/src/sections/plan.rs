@@ -10,6 +10,10 @@ pub struct Plan {
     pub dt_fractions: Vec<f64>,
     pub caps: Vec<Option<f64>>,
     pub impact_sizes: Vec<f64>,
+    /// The impact scenes of section 2 (pipelines/impact/NAME.json), each at every size of
+    /// `impact_sizes`: the paper's two, and the same two in the strength and fracture-energy
+    /// form of the bond laws.
+    pub impact_scenes: Vec<&'static str>,
     pub seeds: Vec<u64>,
     pub tunnel_sizes: Vec<f64>,
     /// Shortened durations for the quick plan (None: the scene's own).
@@ -35,6 +39,7 @@ impl Plan {
             dt_fractions: vec![0.1, 0.25, 0.5, 0.7, 0.9],
             caps: vec![Some(1.0), Some(3.0), Some(6.0), None],
             impact_sizes: vec![0.004, 0.004 / R2, 0.002, 0.002 / R2, 0.001],
+            impact_scenes: vec!["impact", "impact-fast", "impact-soft", "impact-fast-soft"],
             seeds: vec![2020, 1, 2, 3, 4],
             tunnel_sizes: vec![0.4, 0.4 / R2, 0.2, 0.2 / R2, 0.1],
             impact_duration: None,
@@ -53,7 +58,9 @@ impl Plan {
             kirsch_arcs: vec![10, 14],
             dt_fractions: vec![0.5, 0.9],
             caps: vec![Some(1.0), None],
-            impact_sizes: vec![0.005, 0.005 / R2],
+            impact_sizes: vec![0.004, 0.004 / R2],
+            // The softening form refuses meshes coarser than its cohesive length (4 mm here).
+            impact_scenes: vec!["impact", "impact-fast", "impact-fast-soft"],
             seeds: vec![2020, 1],
             tunnel_sizes: vec![0.8, 0.8 / R2],
             impact_duration: Some(3e-4),
