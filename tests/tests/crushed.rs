@@ -170,7 +170,7 @@ fn a_crushed_sample_flows_without_friction_and_holds_with_it() {
 /// mm), since its grains start in their jammed original packing and cannot roll (section 8.8
 /// of docs/physics.md); the slope a heap of crushed rock comes to rest at is not reached.
 #[test]
-#[ignore = "known shortfall: the balance error is 2.7 % (kinetic energy 3e-4 of the released; docs/measurements.md 3.3)"]
+#[ignore = "known shortfall: the balance error is 1.3 % (kinetic energy 3e-4 of the released; docs/measurements.md 3.3)"]
 fn a_crushed_column_on_a_floor_comes_to_rest_with_its_energy_balanced() {
     let (w, h, size, gap, duration) = (0.06, 0.12, 0.005, 0.003, 0.6);
     let scene = json!({

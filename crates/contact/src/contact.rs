@@ -7,7 +7,7 @@ use math::{Point, Vector};
 use serde::{Deserialize, Serialize};
 
 use crate::candidates::Candidates;
-use crate::friction::Friction;
+use crate::friction::{AppliedFriction, Friction};
 use crate::guard::Guard;
 use crate::narrow::{grain_diameter, loose_pair, nearest};
 use crate::penalty::Penalty;
@@ -20,7 +20,10 @@ use crate::{ContactError, ContactParams};
 pub struct ContactStep {
     /// Penalty energy stored, sum of 0.5 k_p (d_c - g)^2 over the active contacts (J).
     pub energy: f64,
-    /// Work dissipated by friction in this step, sum of |f_t| |v_t| dt (J), >= 0.
+    /// Work dissipated by friction over the step that led to this evaluation (J): the
+    /// trapezoid rule, half of the last evaluation's friction forces' work and half of this
+    /// one's, over the nodes' motion `dt v`. Positive but for a friction force that outlives
+    /// a reversal of the motion by one step.
     pub friction_work: f64,
     /// Number of active contacts (node-edge, node-vertex and pairs of loose nodes).
     pub active: usize,
@@ -73,7 +76,7 @@ pub struct GuardState {
 /// forces or when it rebuilds its list, for a restart: the partition, where the candidate
 /// list was built (rebuilt from there it is the same list, and it goes stale at the same
 /// step), and the guard. The rest is rebuilt from the construction's inputs or is scratch
-/// (friction keeps no history).
+/// (friction keeps no history, only its last forces, for the accounts).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct ContactState {
     /// The partition (one label per node); empty before the first [`Contact::set_pieces`].
@@ -83,6 +86,10 @@ pub struct ContactState {
     pub x_build: Vec<(u32, [f64; 2])>,
     /// Every node's reach and last penetration.
     pub guard: GuardState,
+    /// The friction forces of the last evaluation (their work's second half is still to
+    /// count).
+    #[serde(default)]
+    pub friction_last: Vec<AppliedFriction>,
 }
 
 /// A surface edge of the current partition, for inspection.
@@ -273,6 +280,7 @@ impl Contact {
             piece: self.piece.clone(),
             x_build: self.cand.built_at().iter().zip(&self.surf.nodes).map(|(p, &i)| (i, [p.x, p.y])).collect(),
             guard: self.guard.state(),
+            friction_last: self.friction.last.clone(),
         }
     }
 
@@ -301,6 +309,16 @@ impl Contact {
         } else if self.multi {
             self.cand.invalidate();
         }
+        if let Some(a) = s.friction_last.iter().find(|a| a.len > 3 || a.nodes[..a.len].iter().any(|&i| i as usize >= n))
+        {
+            return Err(ContactError::Value {
+                what: "friction_last (a node of a friction force)",
+                index: 0,
+                value: a.nodes[0] as f64,
+                expected: "nodes of this model, at most 3 per force",
+            });
+        }
+        self.friction.last = s.friction_last.clone();
         self.guard.restore(&s.guard).map_err(|what| ContactError::Value {
             what,
             index: 0,
@@ -504,6 +522,7 @@ impl Contact {
             }
         }
         step.cut = penalty.watch.cut;
+        // Also with no contact active now: the last forces' second half.
         if mu > 0.0 && !self.friction.is_empty() {
             let eta = self.params.friction_regularisation;
             step.friction_work = self.friction.apply(&self.mass, mu, eta, v, dt, forces_out);

@@ -147,7 +147,10 @@
 //! the friction angle, creeps instead of sticking, at about n (M / m_c) g sin(theta) dt /
 //! eta, m_c the sum of its contacts' effective masses (about its bottom row of nodes): for a
 //! block 100 nodes high at dt = 1e-7 s, 0.2 mm/s, negligible over a fragmentation run.
-//! The work f_t . v_t dt dissipated is reported as [`ContactStep::friction_work`] (>= 0).
+//! The work dissipated is reported as [`ContactStep::friction_work`]: the trapezoid rule over
+//! each step, half the last evaluation's friction forces' work and half the new ones' (the
+//! form velocity Verlet's kinetic energy follows; the new force's work alone drifted by 2.7 %
+//! of a crushed column's energy).
 //!
 //! # Broad phase and cost
 //! Candidates are the (surface node, surface edge) pairs within r = d_c + s (s the skin,
@@ -204,6 +207,7 @@ mod topology;
 
 pub use contact::{Contact, ContactState, ContactStats, ContactStep, GuardState, SurfaceEdge};
 pub use error::ContactError;
+pub use friction::AppliedFriction;
 pub use narrow::point_segment_distance_squared;
 pub use params::{
     ContactParams, DEFAULT_FRICTION_REGULARISATION, DEFAULT_SKIN_FACTOR, DEFAULT_STIFFNESS_FACTOR, default_distance,

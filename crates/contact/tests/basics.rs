@@ -138,9 +138,13 @@ fn friction_opposes_sliding_and_is_capped_at_coulomb() {
     assert_eq!(step.active, 1);
     assert!((f[3][1] + f_n).abs() < 1e-9 * f_n, "normal {:?}", f[3]);
     assert!((f[3][0] + 0.3 * f_n).abs() < 1e-9 * f_n, "friction {:?}", f[3]);
-    assert!((step.friction_work - 0.3 * f_n * 20.0 * dt).abs() < 1e-9);
+    // The trapezoid rule: the first evaluation counts half its force's work over the step,
+    // the next the other half with half of its own.
+    assert!((step.friction_work - 0.5 * 0.3 * f_n * 20.0 * dt).abs() < 1e-9, "{}", step.friction_work);
     assert!((step.energy - 0.5 * 1e5 * 0.05 * 0.05).abs() < 1e-9);
     assert!((step.deepest_penetration - 0.05).abs() < 1e-12);
+    let again = c.forces(&x, &v, dt, &mut vec![Vector::zeros(); 4]).unwrap();
+    assert!((again.friction_work - 0.3 * f_n * 20.0 * dt).abs() < 1e-9, "{}", again.friction_work);
     // Slowly: viscous, c |v_t| with c = eta m_eff / dt (one contact), m_eff = 1 / (1 +
     // 0.6^2 + 0.4^2).
     let v = vec![Vector::zeros(), Vector::zeros(), Vector::zeros(), Vector::new(1e-3, 0.0)];

@@ -172,6 +172,11 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
                 for e in &mut s.x_build {
                     e.0 = of(e.0) as u32;
                 }
+                for a in &mut s.friction_last {
+                    for j in 0..a.len.min(3) {
+                        a.nodes[j] = of(a.nodes[j]) as u32;
+                    }
+                }
                 if let Some(prev) = s.guard.split_from.as_mut() {
                     let mut m = vec![0; prev.len()];
                     for (k, &p) in prev.iter().enumerate() {
@@ -342,6 +347,11 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         }
         for e in &mut s.x_build {
             e.0 = at(e.0 as usize)?;
+        }
+        for a in &mut s.friction_last {
+            for j in 0..a.len.min(3) {
+                a.nodes[j] = at(a.nodes[j] as usize)?;
+            }
         }
         // The contact crate keeps its surface nodes in ascending (internal) order.
         s.x_build.sort_unstable_by_key(|e| e.0);
