@@ -143,7 +143,7 @@ fn friction_opposes_sliding_and_is_capped_at_coulomb() {
     assert!((step.friction_work - 0.5 * 0.3 * f_n * 20.0 * dt).abs() < 1e-9, "{}", step.friction_work);
     assert!((step.energy - 0.5 * 1e5 * 0.05 * 0.05).abs() < 1e-9);
     assert!((step.deepest_penetration - 0.05).abs() < 1e-12);
-    let again = c.forces(&x, &v, dt, &mut vec![Vector::zeros(); 4]).unwrap();
+    let again = c.forces(&x, &v, dt, &mut [Vector::zeros(); 4]).unwrap();
     assert!((again.friction_work - 0.3 * f_n * 20.0 * dt).abs() < 1e-9, "{}", again.friction_work);
     // Slowly: viscous, c |v_t| with c = eta m_eff / dt (one contact), m_eff = 1 / (1 +
     // 0.6^2 + 0.4^2).
