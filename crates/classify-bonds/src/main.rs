@@ -1,4 +1,4 @@
-//! classify-bonds SCENARIO.json mesh.msh blocks.json -o model.msh
+//! classify-bonds SCENARIO.json mesh.msh blocks.json -o model.msh [--format ascii|binary]
 //!
 //! Assigns every mesh node to its Voronoi block (exact point location over blocks.json),
 //! makes every node pair of every cell a bond, intra- or inter-block (docs/physics.md, section 2),
@@ -30,6 +30,9 @@ struct Args {
     /// Output: model.msh (model.json is written beside it).
     #[arg(short = 'o', long = "output")]
     output: PathBuf,
+    /// The MSH format of model.msh (every stage reads both).
+    #[arg(long, value_enum, default_value_t)]
+    format: stage::MshFormat,
     /// Print nothing but errors.
     #[arg(long)]
     quiet: bool,
@@ -42,9 +45,7 @@ fn run(args: Args) -> Result<(), StageError> {
         &[args.output.clone(), stage::beside(&args.output, "json")],
     )?;
     let s = stage::read_scenario(&args.scenario)?;
-    let mesh_text = stage::read_text(&args.mesh)?;
-    let mesh = msh::read(&mesh_text).map_err(|e| StageError::input(&args.mesh, e))?;
-    drop(mesh_text);
+    let mesh = stage::read_msh(&args.mesh)?;
     let blocks = geometry::blocks::parse(&stage::read_text(&args.blocks)?, &s)
         .map_err(|e| StageError::input(&args.blocks, e))?;
     let read = started.elapsed();
@@ -55,7 +56,7 @@ fn run(args: Args) -> Result<(), StageError> {
     let built = started.elapsed();
 
     let out = chain_files::to_msh(&mesh, &model);
-    stage::write_atomic(&args.output, |w| msh::write(&out, w))?;
+    stage::write_atomic(&args.output, |w| msh::write_with(&out, w, args.format.into()))?;
     let json = model_file::summary_json(&s, &model, &summary, &blocks);
     let mut text = serde_json::to_string_pretty(&json).map_err(StageError::run)?;
     text.push('\n');

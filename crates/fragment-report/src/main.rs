@@ -85,10 +85,8 @@ fn run(args: Args) -> Result<(), StageError> {
         .map_err(|e| StageError::input(&args.blocks, e))?;
     let block_count: usize = blocks.bodies.iter().map(|b| b.blocks.len()).sum();
     let dyn_err = |m: String| StageError::input(&args.dynamic, m);
-    let bytes = std::fs::read(&args.dynamic).map_err(|e| dyn_err(format!("cannot read: {e}")))?;
     let only = msh::ReadOptions { data: msh::DataFilter::Only(&FIELDS) };
-    let state_mesh = msh::read_bytes_with(&bytes, &only).map_err(|e| dyn_err(e.to_string()))?;
-    drop(bytes);
+    let state_mesh = stage::read_msh_with(&args.dynamic, &only)?;
     let model = chain_files::from_msh(&model_mesh, s.thickness).map_err(|e| StageError::input(&args.model, e))?;
     setup::check_model(&s, &model).map_err(|e| StageError::input(&args.model, e))?;
     // After an excavation the state holds a part of the model: report on that part.

@@ -34,8 +34,7 @@ struct Args {
 fn run(args: Args) -> Result<(), StageError> {
     stage::check_outputs(&[&args.scenario, &args.model, &args.blocks], std::slice::from_ref(&args.output))?;
     let s = stage::read_scenario(&args.scenario)?;
-    let text = stage::read_text(&args.model)?;
-    let mesh = msh::read(&text).map_err(|e| StageError::input(&args.model, e))?;
+    let mesh = stage::read_msh(&args.model)?;
     let model = chain_files::from_msh(&mesh, s.thickness).map_err(|e| StageError::input(&args.model, e))?;
     let text = stage::read_text(&args.blocks)?;
     let de = &mut serde_json::Deserializer::from_str(&text);

@@ -1,4 +1,5 @@
 //! solve-dynamic SCENARIO.json model.msh [--initial static.msh | --restart dynamic.msh] -o dynamic.msh
+//!     [--format ascii|binary]
 //!
 //! Explicit dynamics of the bond model (docs/physics.md, section 4): velocity Verlet with the
 //! lumped mass, breakage, damping, gravity, supports, pressure loads and contact from the
@@ -38,6 +39,9 @@ struct Args {
     /// Output: dynamic.msh (dynamic.json is written beside it).
     #[arg(short = 'o', long = "output")]
     output: PathBuf,
+    /// The MSH format of dynamic.msh, mesh and frames (every stage reads both).
+    #[arg(long, value_enum, default_value_t)]
+    format: stage::MshFormat,
     /// Run a dt above the stable bound anyway (the watchdog still stops a blow-up).
     #[arg(long)]
     allow_unstable: bool,
@@ -141,7 +145,7 @@ fn run(args: Args) -> Result<(), StageError> {
         indicatif::ProgressStyle::with_template("{bar:40} {percent}% of the duration, {elapsed} (eta {eta}) {msg}")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
-    let mut writer = FrameWriter::create(&args.output, &mesh, layout, stress, msh::Format::Ascii)?;
+    let mut writer = FrameWriter::create(&args.output, &mesh, layout, stress, args.format.into())?;
     let named = solve_dynamic::boundaries::named(&s, &started_model);
     let outcome = solve_dynamic::run(
         &mut solver,

@@ -1,4 +1,4 @@
-//! solve-static SCENARIO.json model.msh -o static.msh
+//! solve-static SCENARIO.json model.msh -o static.msh [--format ascii|binary]
 //!
 //! Implicit statics of the bond model (docs/physics.md, section 4): gravity on the lumped
 //! masses and boundary pressures, ramped linearly over `static.load_steps`; Newton-Raphson with
@@ -33,6 +33,9 @@ struct Args {
     /// Picture width in pixels.
     #[arg(long, default_value_t = 1400)]
     width: u32,
+    /// The MSH format of static.msh (every stage reads both).
+    #[arg(long, value_enum, default_value_t)]
+    format: stage::MshFormat,
     /// Print nothing but errors.
     #[arg(long)]
     quiet: bool,
@@ -54,7 +57,7 @@ fn run(args: Args) -> Result<(), StageError> {
     let png_path = args.output.with_file_name(format!("{stem}-stress.png"));
     let png = output::picture(&s, &solved.solver, &fields, args.stress_component, args.width, &solved.steps)
         .map_err(|e| StageError::run(format!("picture: {e}")))?;
-    output::write_msh(&args.output, &mesh, &layout, &fields, solved.options.load_steps)?;
+    output::write_msh(&args.output, &mesh, &layout, &fields, solved.options.load_steps, args.format.into())?;
     let summary = output::summary(&s, &solved, started.elapsed().as_secs_f64());
     stage::write_json_atomic(&json_path, &summary)?;
     stage::write_bytes_atomic(&png_path, &png)?;

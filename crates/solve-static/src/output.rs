@@ -9,7 +9,7 @@ use crate::Component;
 use chain_files::{FrameFields, StateLayout};
 use dvib::BondLaw;
 use math::{Matrix, Vector};
-use msh::Mesh;
+use msh::{Format, Mesh};
 use pictures::field_picture::{FieldScene, render_field_png};
 use scenario::Scenario;
 use setup::Loads;
@@ -38,14 +38,15 @@ impl Fields {
     }
 }
 
-/// Writes static.msh atomically: the model's mesh and the final state as one frame (real
-/// tag = load factor 1, integer tag = the number of load steps).
+/// Writes static.msh atomically in `format`: the model's mesh and the final state as one frame
+/// (real tag = load factor 1, integer tag = the number of load steps).
 pub fn write_msh(
     path: &Path,
     mesh: &Mesh,
     layout: &StateLayout,
     f: &Fields,
     load_steps: usize,
+    format: Format,
 ) -> Result<(), StageError> {
     let velocity = vec![Vector::zeros(); f.displacement.len()];
     let frame = FrameFields {
@@ -58,8 +59,8 @@ pub fn write_msh(
         stress: &f.stress,
     };
     stage::write_atomic(path, |mut w| {
-        msh::write(&layout.mesh(mesh), &mut w)?;
-        chain_files::write_frame(&mut w, layout, &frame, msh::Format::Ascii)
+        msh::write_with(&layout.mesh(mesh), &mut w, format)?;
+        chain_files::write_frame(&mut w, layout, &frame, format)
     })
 }
 

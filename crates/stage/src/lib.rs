@@ -59,11 +59,39 @@ pub fn read_scenario(path: &Path) -> Result<scenario::Scenario, StageError> {
     scenario::parse(&text).map_err(|e| StageError::input(path, e))
 }
 
-/// Read an MSH 4.1 file (ASCII or binary); a missing, unreadable or invalid file is an input
-/// error naming the line or section.
+/// Read an MSH 4.1 file, ASCII or binary as its `$MeshFormat` says; a missing, unreadable or
+/// invalid file (a truncated one) is an input error naming the file and the line (ASCII) or
+/// the section and byte offset (binary).
 pub fn read_msh(path: &Path) -> Result<msh::Mesh, StageError> {
+    read_msh_with(path, &msh::ReadOptions::default())
+}
+
+/// Read an MSH 4.1 file as [`read_msh`] does, keeping only the data blocks `options` asks for
+/// (e.g. the fields of a state file that a stage uses).
+pub fn read_msh_with(path: &Path, options: &msh::ReadOptions) -> Result<msh::Mesh, StageError> {
     let bytes = fs::read(path).map_err(|e| StageError::input(path, format!("cannot read: {e}")))?;
-    msh::read_bytes(&bytes).map_err(|e| StageError::input(path, e))
+    msh::read_bytes_with(&bytes, options).map_err(|e| StageError::input(path, e))
+}
+
+/// The MSH format a stage writes its output in (`--format ascii|binary`): every reader of the
+/// chain reads both, so the choice is only speed and size.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum MshFormat {
+    /// MSH 4.1 ASCII: every number as the shortest text that reads back to the same bits (the
+    /// golden files).
+    #[default]
+    Ascii,
+    /// MSH 4.1 binary (gmsh's `-bin`): numbers as their bytes; faster to write and read.
+    Binary,
+}
+
+impl From<MshFormat> for msh::Format {
+    fn from(f: MshFormat) -> Self {
+        match f {
+            MshFormat::Ascii => msh::Format::Ascii,
+            MshFormat::Binary => msh::Format::Binary,
+        }
+    }
 }
 
 /// Write a JSON document atomically, pretty-printed with a final newline.
@@ -152,6 +180,24 @@ mod tests {
         assert_eq!(fs::read_dir(&dir).unwrap().count(), 0, "temporary file left behind");
         write_atomic(&out, |w| w.write_all(b"whole")).unwrap();
         assert_eq!(fs::read_to_string(&out).unwrap(), "whole");
+        fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_truncated_binary_msh_is_an_input_error_naming_the_file() {
+        let dir = std::env::temp_dir().join(format!("stage-msh-test-{}", std::process::id()));
+        fs::create_dir_all(&dir).unwrap();
+        let mut mesh = msh::Mesh::default();
+        mesh.nodes.push(msh::Node { tag: 1, entity_dim: 0, entity_tag: 1, xyz: [0.0; 3] });
+        let mut bytes = Vec::new();
+        msh::write_with(&mesh, &mut bytes, MshFormat::Binary.into()).unwrap();
+        let path = dir.join("cut.msh");
+        fs::write(&path, &bytes).unwrap();
+        assert_eq!(read_msh(&path).unwrap().nodes, mesh.nodes);
+        fs::write(&path, &bytes[..bytes.len() - 30]).unwrap();
+        let e = read_msh(&path).unwrap_err();
+        assert_eq!(e.exit_status(), 2);
+        assert!(e.to_string().starts_with(&format!("{}: ", path.display())), "{e}");
         fs::remove_dir_all(&dir).unwrap();
     }
 
