@@ -4,29 +4,57 @@ for ParaView, with meshio (Debian's python3-meshio).
 
 meshio keeps only the last time step of each field, so the data blocks are read here, frame by
 frame, and meshio writes each frame's VTU (cells: the triangles/quadrangles; bonds as lines).
+The state file may be ASCII or binary (`--format binary`); meshio reads a binary file's data
+only when its node and element tags are 1, 2, ..., n in file order, which a state after an
+excavation does not have (write that one ASCII for this converter).
 
     msh_to_vtu.py dynamic.msh OUT_DIR
 """
-import os, sys
+import io, os, sys
 import numpy as np
 import meshio
 
 def data_blocks(path):
-    """Yield (section, name, time, step, components, tags, values) for every data block."""
-    with open(path) as f:
-        for line in f:
-            s = line.strip()
-            if s not in ("$NodeData", "$ElementData"):
-                continue
+    """Yield (section, name, time, step, components, tags, values) for every data block of an
+    ASCII or a binary MSH 4.1 file, as its $MeshFormat says. Other sections are stepped over up to
+    their $End line (in binary as gmsh and meshio do: the first line that is that $End line)."""
+    with open(path, "rb") as f:
+        buf = f.read()
+    pos, binary, order = 0, False, "<"
+
+    def line():
+        nonlocal pos
+        end = buf.index(b"\n", pos)
+        s = buf[pos:end].decode().strip()
+        pos = end + 1
+        return s
+
+    while pos < len(buf):
+        s = line()
+        if s == "$MeshFormat":
+            binary = line().split()[1] == "1"
+            if binary:  # the integer 1 in the file's byte order, then a newline
+                order = "<" if int.from_bytes(buf[pos:pos + 4], "little") == 1 else ">"
+                pos += 5
+            continue
+        if s in ("$NodeData", "$ElementData"):
             section = s[1:]
-            n = int(f.readline()); name = f.readline().strip().strip('"')
-            for _ in range(n - 1): f.readline()
-            n = int(f.readline()); time = float(f.readline())
-            for _ in range(n - 1): f.readline()
-            n = int(f.readline()); ints = [int(f.readline()) for _ in range(n)]
-            step, comps, count = ints[0], ints[1], ints[2]
-            rows = np.loadtxt(f, max_rows=count, ndmin=2)
-            yield section, name, time, step, comps, rows[:, 0].astype(int), rows[:, 1:]
+            strings = [line() for _ in range(int(line()))]
+            reals = [float(line()) for _ in range(int(line()))]
+            ints = [int(line()) for _ in range(int(line()))]
+            name, time, (step, comps, count) = strings[0].strip('"'), reals[0], ints[:3]
+            if binary:
+                row = np.dtype([("tag", order + "i4"), ("values", order + "f8", (comps,))])
+                rows = np.frombuffer(buf, dtype=row, count=count, offset=pos)
+                pos += count * row.itemsize
+                yield section, name, time, step, comps, rows["tag"].astype(int), rows["values"].astype(float)
+            else:
+                end = buf.index(b"$End", pos)
+                rows = np.loadtxt(io.BytesIO(buf[pos:end]), max_rows=count, ndmin=2)
+                pos = end
+                yield section, name, time, step, comps, rows[:, 0].astype(int), rows[:, 1:]
+        elif s.startswith("$") and not s.startswith("$End"):
+            pos = buf.index(b"\n$End" + s[1:].encode() + b"\n", pos - 1) + 1
 
 def main():
     src, out = sys.argv[1], sys.argv[2]
