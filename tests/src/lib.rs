@@ -70,9 +70,14 @@ pub fn blocks(path: &Path) -> geometry::BlockSet {
     serde_json::from_str(&std::fs::read_to_string(path).expect("read blocks")).expect("valid blocks.json")
 }
 
-/// Parse an MSH file.
+/// Parse an MSH file, ASCII or binary.
 pub fn mesh(path: &Path) -> msh::Mesh {
-    msh::read(&std::fs::read_to_string(path).expect("read msh")).expect("valid msh")
+    msh::read_bytes(&std::fs::read(path).expect("read msh")).expect("valid msh")
+}
+
+/// Whether an MSH file is binary (`$MeshFormat` `4.1 1 8`, what `--format binary` writes).
+pub fn is_binary(path: &Path) -> bool {
+    std::fs::read(path).expect("read msh").starts_with(b"$MeshFormat\n4.1 1 8\n")
 }
 
 /// Run a Python snippet with Debian's interpreter (the one that sees python3-meshio), with

@@ -77,3 +77,50 @@ fn meshio_and_gmsh_read_mesh_and_model() {
     gmsh_opens(&c.mesh, &dir);
     gmsh_opens(&c.model, &dir);
 }
+
+/// meshio reads a binary file (`--format binary`) as the ASCII one: the same points, cells and
+/// fields, bit for bit.
+const MESHIO_SAME: &str = r#"
+import sys, meshio, numpy as np
+a, b = meshio.read(sys.argv[1]), meshio.read(sys.argv[2])
+assert np.array_equal(a.points, b.points), "points"
+assert [(c.type, c.data.tolist()) for c in a.cells] == [(c.type, c.data.tolist()) for c in b.cells], "cells"
+assert sorted(a.point_data) == sorted(b.point_data) and sorted(a.cell_data) == sorted(b.cell_data), "fields"
+for k in a.point_data:
+    assert np.array_equal(a.point_data[k], b.point_data[k]), k
+for k in a.cell_data:
+    assert all(np.array_equal(x, y) for x, y in zip(a.cell_data[k], b.cell_data[k])), k
+print(len(b.points), " ".join(sorted(b.point_data)), "|", " ".join(sorted(b.cell_data)))
+"#;
+
+#[test]
+fn meshio_gmsh_and_the_vtu_converter_read_binary_files() {
+    let dir = scratch("files-binary");
+    let c = geometry_chain(&root().join("tests/scenes/small-impact.json"), &dir);
+    let (o, format, binary) = (Path::new("-o"), Path::new("--format"), Path::new("binary"));
+    let model_bin = dir.join("model-bin.msh");
+    run_ok("classify-bonds", &[&c.scenario, &c.mesh, &c.blocks, o, &model_bin, format, binary]);
+    let (ascii, bin) = (dir.join("dynamic.msh"), dir.join("dynamic-bin.msh"));
+    run_ok("solve-dynamic", &[&c.scenario, &c.model, o, &ascii]);
+    run_ok("solve-dynamic", &[&c.scenario, &c.model, o, &bin, format, binary]);
+    assert!(is_binary(&model_bin) && is_binary(&bin));
+    let r = python(MESHIO_SAME, &[&c.model, &model_bin]);
+    assert!(r.contains("mass") && r.contains("stiffness"), "meshio read model-bin.msh: {r}");
+    let r = python(MESHIO_SAME, &[&ascii, &bin]);
+    assert!(r.contains("displacement") && r.contains("stress"), "meshio read dynamic-bin.msh: {r}");
+    gmsh_opens(&model_bin, &dir);
+    gmsh_opens(&bin, &dir);
+    // make <scene>-vtu's converter: the same VTU files from either.
+    let converter = root().join("scripts/msh_to_vtu.py");
+    let vtu = |msh: &Path, out: &str| {
+        let out = dir.join(out);
+        let o = Command::new("/usr/bin/python3").arg(&converter).arg(msh).arg(&out).output().unwrap();
+        assert!(o.status.success(), "msh_to_vtu.py {}: {}", msh.display(), String::from_utf8_lossy(&o.stderr));
+        let mut files: Vec<_> = std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().path()).collect();
+        files.sort();
+        files.iter().map(|f| (f.file_name().unwrap().to_owned(), std::fs::read(f).unwrap())).collect::<Vec<_>>()
+    };
+    let (a, b) = (vtu(&ascii, "vtu-ascii"), vtu(&bin, "vtu-bin"));
+    assert!(a.len() >= 3, "frames and frames.pvd");
+    assert!(a == b, "msh_to_vtu.py writes other VTU files from the binary dynamic.msh");
+}

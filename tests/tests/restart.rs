@@ -3,8 +3,10 @@
 //! T/2 on (the frames, every history record of dynamic.json, the final solver state), for the
 //! small impact (contact, bonds breaking), for a tunnel from a static state with a gradual
 //! excavation and quiet sides, and for that tunnel with softening bonds (strength and fracture
-//! energy). The runs use different thread counts, which must not matter either. Bad restarts
-//! are refused with exit status 2 and leave nothing behind.
+//! energy). The runs use different thread counts, which must not matter either. The small impact
+//! and the tunnel restart the same way from binary state files (`--format binary`: the static
+//! state, the half run and the restarted run all binary). Bad restarts are refused with exit
+//! status 2 and leave nothing behind.
 
 use chain_tests::*;
 use serde_json::Value;
@@ -71,10 +73,12 @@ struct Split {
 }
 
 /// Runs `scene` (duration `t`) whole with 1 thread, to `t / 2` with 2, and restarted from
-/// there to `t` with 2; asserts that they agree bit for bit from `t / 2` on.
-fn split_run(name: &str, scene: Value, t: f64, from_static: bool) -> Split {
+/// there to `t` with 2, every state file (static.msh too) in `format` (`ascii` or `binary`);
+/// asserts that they agree bit for bit from `t / 2` on.
+fn split_run(name: &str, scene: Value, t: f64, from_static: bool, format: &str) -> Split {
     let dir = scratch(name);
     let (o, threads) = (Path::new("-o"), Path::new("--threads"));
+    let as_format = [Path::new("--format"), Path::new(format)];
     let (one, two) = (Path::new("1"), Path::new("2"));
     let mut scene = scene;
     scene["dynamic"]["duration"] = t.into();
@@ -85,7 +89,7 @@ fn split_run(name: &str, scene: Value, t: f64, from_static: bool) -> Split {
     let st = dir.join("static.msh");
     let mut start: Vec<&Path> = Vec::new();
     if from_static {
-        run_ok("solve-static", &[&c.scenario, &c.model, o, &st]);
+        run_ok("solve-static", &[&c.scenario, &c.model, o, &st, as_format[0], as_format[1]]);
         start = vec![Path::new("--initial"), &st];
     }
     let (full, half, restarted) = (dir.join("full.msh"), dir.join("half.msh"), dir.join("next.msh"));
@@ -93,12 +97,16 @@ fn split_run(name: &str, scene: Value, t: f64, from_static: bool) -> Split {
         let mut a: Vec<PathBuf> = vec![scene.into(), c.model.clone()];
         a.extend(extra.iter().map(|p| p.to_path_buf()));
         a.extend([o.into(), out.into(), threads.into(), n.into()]);
+        a.extend(as_format.iter().map(|p| p.to_path_buf()));
         a
     };
     let run_with = |a: Vec<PathBuf>| run_ok("solve-dynamic", &a.iter().map(PathBuf::as_path).collect::<Vec<_>>());
     run_with(args(&whole, &start, &full, one));
     run_with(args(&half_scene, &start, &half, two));
     run_with(args(&whole, &[Path::new("--restart"), &half], &restarted, two));
+    for f in [&st, &full, &half, &restarted].into_iter().filter(|f| f.exists()) {
+        assert_eq!(is_binary(f), format == "binary", "{} is not {format}", f.display());
+    }
 
     let half_state = json(&half.with_extension("restart.json"));
     let k = half_state["frame"].as_i64().unwrap();
@@ -142,7 +150,7 @@ fn history_values(state: &Value) -> usize {
 fn the_small_impact_restarted_halfway_is_the_uninterrupted_run() {
     let mut v = json(&root().join("tests/scenes/small-impact.json"));
     v["dynamic"]["output_interval"] = 1e-5.into();
-    let s = split_run("restart-impact", v, 6e-5, false);
+    let s = split_run("restart-impact", v, 6e-5, false, "ascii");
     let st = &s.half_state["state"];
     let broken = st["accounts"]["broken_intra"].as_u64().unwrap() + st["accounts"]["failed_inter"].as_u64().unwrap();
     assert!(broken > 0 && st["contact"]["active"] == true, "bonds broken and contact on at the restart");
@@ -182,7 +190,7 @@ fn tunnel() -> Value {
 
 #[test]
 fn a_tunnel_from_a_static_state_with_a_gradual_excavation_restarts_bit_for_bit() {
-    let s = split_run("restart-tunnel", tunnel(), 0.1, true);
+    let s = split_run("restart-tunnel", tunnel(), 0.1, true, "ascii");
     let st = &s.half_state["state"];
     assert!(s.half_state["from_static"] == true && st["release"].is_object(), "the release is in the state");
     assert!(st["contact"]["active"] == true, "contact on at the restart");
@@ -190,6 +198,17 @@ fn a_tunnel_from_a_static_state_with_a_gradual_excavation_restarts_bit_for_bit()
     // Contact lowers dt after the restart: the damping factors follow from the restored ones.
     let end = json(&s.full.with_extension("restart.json"));
     assert!(end["state"]["steps_at_dt"].as_u64() > st["steps"].as_u64(), "dt changed after the restart");
+}
+
+#[test]
+fn the_small_impact_and_the_tunnel_restart_bit_for_bit_from_binary_files() {
+    let mut v = json(&root().join("tests/scenes/small-impact.json"));
+    v["dynamic"]["output_interval"] = 1e-5.into();
+    let s = split_run("restart-impact-binary", v, 6e-5, false, "binary");
+    assert!(s.half_state["state"]["contact"]["active"] == true, "contact on at the restart");
+    // --initial from a binary static.msh, the excavation, and --restart from a binary dynamic.msh.
+    let s = split_run("restart-tunnel-binary", tunnel(), 0.1, true, "binary");
+    assert!(s.half_state["from_static"] == true && s.half_state["state"]["release"].is_object());
 }
 
 #[test]
@@ -201,7 +220,7 @@ fn a_tunnel_of_softening_bonds_restarts_bit_for_bit() {
             serde_json::json!({"E": e, "tensile_strength": sigma, "fracture_energy": 200.0});
     }
     // To 0.15 s, so that the restart at 0.075 s falls amid contacts (the guard's memory).
-    let s = split_run("restart-softening", v, 0.15, true);
+    let s = split_run("restart-softening", v, 0.15, true, "ascii");
     // D_max of bonds softening and the tangential force of broken ones: values in the state.
     assert!(history_values(&s.half_state) > 0, "history values in the state");
     let guard = &s.half_state["state"]["contact"]["contact"]["guard"];
