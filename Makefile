@@ -40,9 +40,11 @@ bench: deps $(addprefix $(BIN)/,$(STAGES)) $(BIN)/bench-kernel
 ## The whole explicit stage against problem size (a flyer at 100 m/s on a blocky target: breakage
 ## and contact), beside the bare kernel at the same sizes: bond updates per second, time outside
 ## the stepping loop, peak bytes per bond. SIZES=1e4,1e5 for a quick look (default to 4e6).
+## FORMATS=ascii,binary runs each size with model.msh and dynamic.msh in both MSH formats.
 SIZES ?= 1e4,1e5,1e6,4e6
+FORMATS ?= ascii
 bench-stage: deps $(addprefix $(BIN)/,$(STAGES)) $(BIN)/bench-kernel
-	SIZES=$(SIZES) /usr/bin/python3 scripts/bench_stage.py
+	SIZES=$(SIZES) FORMATS=$(FORMATS) /usr/bin/python3 scripts/bench_stage.py
 
 ## Factorisation and solve time of the static stage against degrees of freedom.
 bench-static: deps

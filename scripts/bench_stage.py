@@ -8,8 +8,11 @@ dynamic.json's step count is the one used). The meshes are made by the real stag
 the bonds, the stage's bond updates per second over its stepping loop (dynamic.json), the time
 outside the loop (dynamic.json's `seconds_outside_loop`: reading, setup and writing), its peak
 memory per bond, and bench-kernel's rate at the same bond count
-with the same threads, and their ratio. Run through `make bench-stage` (SIZES=1e4,1e5 for a
-quick look; the default goes to 4e6 bonds, which takes several minutes to mesh).
+with the same threads, and their ratio. FORMATS=ascii,binary (default ascii) runs classify-bonds
+and solve-dynamic of each size once per MSH format (`--format`), and prints per format the
+stage's whole wall time and the sizes of model.msh and dynamic.msh beside the time outside the
+loop. Run through `make bench-stage` (SIZES=1e4,1e5 for a quick look; the default goes to 4e6
+bonds, which takes several minutes to mesh; FORMATS=ascii,binary to compare the formats).
 """
 import json, os, subprocess, sys
 
@@ -52,8 +55,10 @@ def kernel_rate(bonds):
 
 def main():
     sizes = [float(s) for s in os.environ.get("SIZES", "1e4,1e5,1e6,4e6").split(",")]
+    formats = os.environ.get("FORMATS", "ascii").split(",")
     os.makedirs(OUT, exist_ok=True)
-    print(f"{'bonds':>9} {'steps':>6} {'stage upd/s':>12} {'outside s':>9} {'B/bond':>7} {'kernel upd/s':>13} {'stage/kernel':>12}")
+    print(f"{'bonds':>9} {'format':>6} {'steps':>6} {'stage upd/s':>12} {'outside s':>9} {'wall s':>7} {'model MB':>8} "
+          f"{'dynamic MB':>10} {'B/bond':>7} {'kernel upd/s':>13} {'stage/kernel':>12}")
     for target in sizes:
         # Bonds of a Frontal-Delaunay triangle mesh: about 3.5 per h^2 per unit area (0.0108 m^2).
         h = round((3.5 * 0.0108 / target) ** 0.5, 7)
@@ -65,19 +70,25 @@ def main():
             json.dump(scene(h, 100, STEPS * 0.375 * h / 5000.0), f)
         run([f"{BIN}/voronoi-gen", sc, "-o", f"{d}/blocks.json", "--quiet"])
         run([f"{BIN}/dvib-mesh", sc, "-o", f"{d}/mesh.msh", "--quiet"])
-        run([f"{BIN}/classify-bonds", sc, f"{d}/mesh.msh", f"{d}/blocks.json", "-o", f"{d}/model.msh", "--quiet"])
-        res = subprocess.run(["/usr/bin/time", "-f", "%e %M", f"{BIN}/solve-dynamic", sc, f"{d}/model.msh", "-o",
-                              f"{d}/dynamic.msh", "--threads", THREADS, "--quiet"], capture_output=True, text=True)
-        if res.returncode != 0:
-            print(f"{target:>9.0e} solve-dynamic failed: {res.stderr.strip().splitlines()[0]}")
-            continue
-        kib = res.stderr.strip().splitlines()[-1].split()[1]
-        summary = json.load(open(f"{d}/dynamic.json"))
-        bonds, steps = summary["bonds"], summary["steps"]
-        rate = summary["bond_updates_per_second"]
-        kernel = kernel_rate(bonds)
-        outside = summary["seconds_outside_loop"]
-        print(f"{bonds:>9} {steps:>6} {rate:>12.3e} {outside:>9.2f} {int(kib) * 1024 / bonds:>7.0f} {kernel:>13.3e} {rate / kernel:>12.2f}")
+        kernel = None
+        for fmt in formats:
+            model, dynamic = f"{d}/model-{fmt}.msh", f"{d}/dynamic-{fmt}.msh"
+            run([f"{BIN}/classify-bonds", sc, f"{d}/mesh.msh", f"{d}/blocks.json", "-o", model, "--format", fmt,
+                 "--quiet"])
+            res = subprocess.run(["/usr/bin/time", "-f", "%e %M", f"{BIN}/solve-dynamic", sc, model, "-o", dynamic,
+                                  "--threads", THREADS, "--format", fmt, "--quiet"], capture_output=True, text=True)
+            if res.returncode != 0:
+                print(f"{target:>9.0e} {fmt:>6} solve-dynamic failed: {res.stderr.strip().splitlines()[0]}")
+                continue
+            wall, kib = res.stderr.strip().splitlines()[-1].split()
+            summary = json.load(open(dynamic[:-len(".msh")] + ".json"))
+            bonds, steps = summary["bonds"], summary["steps"]
+            rate = summary["bond_updates_per_second"]
+            kernel = kernel or kernel_rate(bonds)
+            outside = summary["seconds_outside_loop"]
+            mb = lambda path: os.path.getsize(path) / 1e6
+            print(f"{bonds:>9} {fmt:>6} {steps:>6} {rate:>12.3e} {outside:>9.2f} {float(wall):>7.2f} {mb(model):>8.1f} "
+                  f"{mb(dynamic):>10.1f} {int(kib) * 1024 / bonds:>7.0f} {kernel:>13.3e} {rate / kernel:>12.2f}")
 
 
 if __name__ == "__main__":
