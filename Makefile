@@ -57,9 +57,10 @@ bench-peer: deps $(BIN)/bench-kernel
 ## Speed against accuracy (issue 6): sweeps of mesh size, dt, compression cap, inter-block rule,
 ## Voronoi seed and size fields over the real stages; build/study/report.md with tables and
 ## PNG plots, results.json with every number. Runs are cached in build/study/runs/ (a run is
-## redone when its scenario or a stage binary changed).
+## redone when its scenario or a stage binary changed). STUDY_ARGS="--only impact,tunnel" runs some
+## sections only.
 study: deps $(addprefix $(BIN)/,$(STAGES)) $(BIN)/dvib-study $(BIN)/bench-kernel
-	$(BIN)/dvib-study --out $(BUILD)/study --bins $(BIN) --root .
+	$(BIN)/dvib-study --out $(BUILD)/study --bins $(BIN) --root . $(STUDY_ARGS)
 
 # cargo decides whether a binary is stale; make re-reads its time stamp afterwards, so stages
 # rerun only when the binary really changed.
