@@ -278,3 +278,20 @@ fn bad_restarts_are_refused_with_nothing_written() {
     // And the good restart works.
     run_ok("solve-dynamic", &[&longer, &c.model, Path::new("--restart"), &done, o, &dir.join("next.msh")]);
 }
+
+/// The small impact at twice its speed with friction and rolling grains (docs/physics.md
+/// section 8.9): nodes come loose and spin before the restart, and the restarted run is the
+/// uninterrupted one bit for bit (angular velocities, torques and the rolling resistance's
+/// last torques in the restart file).
+#[test]
+fn rolling_grains_restart_bit_for_bit() {
+    let mut v = json(&root().join("tests/scenes/small-impact.json"));
+    v["dynamic"]["output_interval"] = 1e-5.into();
+    v["contact"] = serde_json::json!({"friction": 0.5, "rolling_resistance": 0.3});
+    let flyer = v["bodies"].as_array_mut().unwrap().iter_mut().find(|b| b["name"] == "flyer").unwrap();
+    flyer["initial_velocity"] = serde_json::json!([0.0, -200.0]);
+    let s = split_run("restart-rolling", v, 8e-5, false, "ascii");
+    let spin = s.half_state["state"]["spin"].as_array().unwrap();
+    assert!(!spin.is_empty(), "no grain came loose before the restart");
+    assert!(spin.iter().any(|g| g[1].as_f64() != Some(0.0)), "no grain spins at the restart");
+}

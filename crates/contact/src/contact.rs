@@ -7,7 +7,7 @@ use math::{Point, Vector};
 use serde::{Deserialize, Serialize};
 
 use crate::candidates::Candidates;
-use crate::friction::{AppliedFriction, Friction};
+use crate::friction::{AppliedFriction, Friction, Spin};
 use crate::guard::Guard;
 use crate::narrow::{grain_diameter, loose_pair, nearest};
 use crate::penalty::Penalty;
@@ -76,7 +76,7 @@ pub struct GuardState {
 /// forces or when it rebuilds its list, for a restart: the partition, where the candidate
 /// list was built (rebuilt from there it is the same list, and it goes stale at the same
 /// step), and the guard. The rest is rebuilt from the construction's inputs or is scratch
-/// (friction keeps no history, only its last forces, for the accounts).
+/// (friction keeps no history).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct ContactState {
     /// The partition (one label per node); empty before the first [`Contact::set_pieces`].
@@ -474,6 +474,38 @@ impl Contact {
         dt: f64,
         forces_out: &mut [Vector],
     ) -> Result<ContactStep, ContactError> {
+        self.forces_inner(x, v, None, dt, forces_out)
+    }
+
+    /// [`Contact::forces`] with loose grains that spin: friction acts at the contact point,
+    /// a lever arm from a spinning node's centre (its gap to a face, or half the distance to
+    /// the other grain of a loose pair), so the relative velocity there counts the spin and
+    /// the force turns the grain; the torques are **added** to `spin.torque`.
+    pub fn forces_with_spin(
+        &mut self,
+        x: &[Point],
+        v: &[Vector],
+        spin: Spin,
+        dt: f64,
+        forces_out: &mut [Vector],
+    ) -> Result<ContactStep, ContactError> {
+        for (what, len) in
+            [("spin.w", spin.w.len()), ("spin.iinv", spin.iinv.len()), ("spin.torque", spin.torque.len())]
+        {
+            self.check_len(what, len)?;
+        }
+        let mut spin = spin;
+        self.forces_inner(x, v, Some(&mut spin), dt, forces_out)
+    }
+
+    fn forces_inner(
+        &mut self,
+        x: &[Point],
+        v: &[Vector],
+        spin: Option<&mut Spin>,
+        dt: f64,
+        forces_out: &mut [Vector],
+    ) -> Result<ContactStep, ContactError> {
         self.check_len("positions", x.len())?;
         self.check_len("velocities", v.len())?;
         self.check_len("forces", forces_out.len())?;
@@ -508,7 +540,7 @@ impl Contact {
             for edges in self.cand.piece_runs(surf, k) {
                 let c = nearest(surf, x, edges, p, xp, &mut step.skipped);
                 if let Some(c) = c.filter(|c| c.s < dc && c.s > -dc) {
-                    penalty.pass(&c, &mut step);
+                    penalty.pass(&c, [c.s.max(0.0), 0.0], &mut step);
                 }
             }
             // Two loose nodes (no surface edge, so neither is met through an edge), two grains
@@ -517,15 +549,17 @@ impl Contact {
                 let q = surf.nodes[vk as usize];
                 let d = grain_diameter(&self.reference, p, q, dc);
                 if let Some(c) = loose_pair(x, (p, xp), q, (d, dc), &mut step.skipped) {
-                    penalty.pass(&c, &mut step);
+                    // The contact point halfway between the two grains' centres.
+                    let half = 0.5 * (c.s + d - dc).max(0.0);
+                    penalty.pass(&c, [half, half], &mut step);
                 }
             }
         }
         step.cut = penalty.watch.cut;
-        // Also with no contact active now: the last forces' second half.
         if mu > 0.0 && !self.friction.is_empty() {
+            // Also with no contact active now: the last forces' second half.
             let eta = self.params.friction_regularisation;
-            step.friction_work = self.friction.apply(&self.mass, mu, eta, v, dt, forces_out);
+            step.friction_work = self.friction.apply(&self.mass, mu, eta, v, spin, dt, forces_out);
         }
         self.guard.finish();
         Ok(step)

@@ -19,6 +19,55 @@ pub struct AppliedFriction {
     pub len: usize,
     /// The force on the contacting node (N).
     pub force: [f64; 2],
+    /// The contact's normal.
+    #[serde(default)]
+    pub n: [f64; 2],
+    /// The lever arms (m) of the contacting node and of the last node (a loose node of a
+    /// pair), 0 where that node does not spin.
+    #[serde(default)]
+    pub lever: [f64; 2],
+    /// The rolling resistance torque on the contacting node (N m; the last node, when it
+    /// spins, gets the opposite).
+    #[serde(default)]
+    pub roll: f64,
+}
+
+/// The spin of loose grains (see [`crate::Contact::forces_with_spin`]): per node, the angular
+/// velocity (rad/s) and inverse moment of inertia (1/(kg m^2), 0 for a node that does not
+/// spin), and the torques (N m) friction adds.
+pub struct Spin<'a> {
+    /// Angular velocities (rad/s), the half-step ones like the velocities.
+    pub w: &'a [f64],
+    /// Inverse moments of inertia; 0 where a node does not spin.
+    pub iinv: &'a [f64],
+    /// Torques, added to (N m).
+    pub torque: &'a mut [f64],
+    /// Rolling resistance coefficient `mu_r`: the relative spin of a contact's grains is
+    /// resisted by a torque up to `mu_r r f_n` (`r` the contacting grain's lever).
+    pub resistance: f64,
+}
+
+/// The relative spin (rad/s) of a contact's grains: the contacting node's less the last
+/// node's where that one spins (`lever[1] > 0`).
+fn relative_spin(spin: &Option<&mut Spin>, nodes: &[u32], lever: [f64; 2]) -> f64 {
+    match spin {
+        Some(sp) => sp.w[nodes[0] as usize] - if lever[1] > 0.0 { sp.w[nodes[nodes.len() - 1] as usize] } else { 0.0 },
+        None => 0.0,
+    }
+}
+
+/// The relative tangential velocity that the grains' spin adds at a contact point: grain p
+/// (lever r_p, the contact point at -r_p n) against the last node q of a pair (at +r_q n):
+/// `-(w_p r_p + w_q r_q) perp(n)`.
+fn spin_velocity(spin: &Option<&mut Spin>, nodes: &[u32], n: Vector, lever: [f64; 2]) -> Vector {
+    match spin {
+        Some(sp) => {
+            let q = nodes[nodes.len() - 1] as usize;
+            let turn = sp.w[nodes[0] as usize] * lever[0] + if lever[1] > 0.0 { sp.w[q] * lever[1] } else { 0.0 };
+            -turn * Vector::new(-n.y, n.x)
+        }
+        None => Vector::zeros(),
+    }
 }
 
 /// One active contact, kept for the friction pass.
@@ -32,6 +81,9 @@ pub(crate) struct Active {
     /// The normal of the pass, and its normal force (N).
     pub n: Vector,
     pub f_n: f64,
+    /// The distance from the contacting node to the contact point, and from the last node
+    /// when it is the other loose node of a pair (0 otherwise) (m).
+    pub lever: [f64; 2],
 }
 
 /// The active contacts of the current evaluation, and a per-node counter (all zero between
@@ -67,18 +119,28 @@ impl Friction {
     /// regularisation `eta`, added to `f`; returns the work dissipated over the step that
     /// just drifted (`dt v`, `v` the half-step velocities that moved the nodes): the
     /// trapezoid rule, half the last evaluation's forces' work and half the new ones', the
-    /// form the velocity Verlet kinetic energy follows. (With the new force's work alone a
-    /// step misses `(f_last - f_new) . v dt / 2`, which in the stick range, where the force
-    /// follows the velocity, adds up: 2.7 % of a crushed column's energy, docs/measurements.md
-    /// 3.3.)
-    pub fn apply(&mut self, mass: &[f64], mu: f64, eta: f64, v: &[Vector], dt: f64, f: &mut [Vector]) -> f64 {
+    /// form the velocity Verlet kinetic energy follows (a force's work over one step with the
+    /// force of one end only misses `(f_last - f_new) . v dt / 2`, which in the stick range,
+    /// where the force follows the velocity, adds up: 2.7 % of a crushed column's energy).
+    #[allow(clippy::too_many_arguments)]
+    pub fn apply(
+        &mut self,
+        mass: &[f64],
+        mu: f64,
+        eta: f64,
+        v: &[Vector],
+        mut spin: Option<&mut Spin>,
+        dt: f64,
+        f: &mut [Vector],
+    ) -> f64 {
         let mut work = 0.0;
         for a in &self.last {
-            let mut vr = Vector::zeros();
+            let mut vr = spin_velocity(&spin, &a.nodes[..a.len], Vector::new(a.n[0], a.n[1]), a.lever);
             for j in 0..a.len {
                 vr += a.w[j] * v[a.nodes[j] as usize];
             }
             work -= 0.5 * (a.force[0] * vr.x + a.force[1] * vr.y) * dt;
+            work -= 0.5 * a.roll * relative_spin(&spin, &a.nodes[..a.len], a.lever) * dt;
         }
         self.last.clear();
         for a in &self.active {
@@ -88,8 +150,23 @@ impl Friction {
         }
         for a in &self.active {
             let nodes = &a.nodes[..a.len];
-            let mut vr = Vector::zeros();
+            // Levers only where a node spins.
+            let lever = match &spin {
+                Some(sp) => {
+                    let q = nodes[nodes.len() - 1] as usize;
+                    [
+                        if sp.iinv[nodes[0] as usize] > 0.0 { a.lever[0] } else { 0.0 },
+                        if sp.iinv[q] > 0.0 { a.lever[1] } else { 0.0 },
+                    ]
+                }
+                None => [0.0; 2],
+            };
+            let mut vr = spin_velocity(&spin, nodes, a.n, lever);
             let mut inv_m = 0.0;
+            if let Some(sp) = &spin {
+                let q = nodes[nodes.len() - 1] as usize;
+                inv_m += lever[0] * lever[0] * sp.iinv[nodes[0] as usize] + lever[1] * lever[1] * sp.iinv[q];
+            }
             let mut count = 0;
             for (j, &i) in nodes.iter().enumerate() {
                 vr += a.w[j] * v[i as usize];
@@ -99,19 +176,38 @@ impl Friction {
             let vn = vr.dot(&a.n);
             let vt = vr - vn * a.n;
             let s = vt.dot(&vt).sqrt();
-            if !(s > 0.0) {
+            let roll = rolling_torque(&spin, nodes, lever, a.f_n, count, dt, eta);
+            if !(s > 0.0) && roll == 0.0 {
                 continue;
             }
             // Viscous in the stick range, c = eta m_eff / (count dt), capped at mu f_n.
             let c = eta / (inv_m * dt * count as f64);
-            let ft = (mu * a.f_n).min(c * s);
-            let dir = -vt / s;
+            let ft = if s > 0.0 { (mu * a.f_n).min(c * s) } else { 0.0 };
+            let dir = if s > 0.0 { -vt / s } else { Vector::zeros() };
             for (j, &i) in nodes.iter().enumerate() {
                 f[i as usize] += ft * a.w[j] * dir;
             }
             work += 0.5 * ft * s * dt;
+            work -= 0.5 * roll * relative_spin(&spin, nodes, lever) * dt;
             let force = ft * dir;
-            self.last.push(AppliedFriction { nodes: a.nodes, w: a.w, len: a.len, force: [force.x, force.y] });
+            if let Some(sp) = spin.as_mut() {
+                // The force F on p at -r_p n and -F on q at +r_q n: both turn by -r (n x F).
+                let cross = a.n.x * force.y - a.n.y * force.x;
+                let q = nodes[nodes.len() - 1] as usize;
+                sp.torque[nodes[0] as usize] += roll - lever[0] * cross;
+                if lever[1] > 0.0 {
+                    sp.torque[q] -= roll + lever[1] * cross;
+                }
+            }
+            self.last.push(AppliedFriction {
+                nodes: a.nodes,
+                w: a.w,
+                len: a.len,
+                force: [force.x, force.y],
+                n: [a.n.x, a.n.y],
+                lever,
+                roll,
+            });
         }
         for a in &self.active {
             for &i in &a.nodes[..a.len] {
@@ -120,4 +216,40 @@ impl Friction {
         }
         work
     }
+}
+
+/// The rolling resistance torque on a contact's contacting grain (N m; the last node, when it
+/// spins, gets the opposite): [`rolling_resistance`] with the contacting grain's lever. 0
+/// where the contacting node does not spin.
+fn rolling_torque(
+    spin: &Option<&mut Spin>,
+    nodes: &[u32],
+    lever: [f64; 2],
+    f_n: f64,
+    count: u32,
+    dt: f64,
+    eta: f64,
+) -> f64 {
+    let Some(sp) = spin else { return 0.0 };
+    if lever[0] == 0.0 || sp.resistance == 0.0 {
+        return 0.0;
+    }
+    let q = nodes[nodes.len() - 1] as usize;
+    let iinv = sp.iinv[nodes[0] as usize] + if lever[1] > 0.0 { sp.iinv[q] } else { 0.0 };
+    let wr = relative_spin(spin, nodes, lever);
+    rolling_resistance(sp.resistance, lever[0], f_n, wr, iinv, count as f64, dt, eta)
+}
+
+/// The rolling resistance between two grains (docs/physics.md section 8.9), the torque on the
+/// first (N m; the second gets the opposite): against their relative spin `w_rel` (rad/s),
+/// viscous in the stick range, `c = eta / (iinv count dt)` with `iinv` the sum of their
+/// inverse moments of inertia and `count` the most contacts at either (so that all of a
+/// grain's torques together cannot reverse its relative spin in one step), capped at
+/// `mu_r r |f_n|` (`r` the lever, `f_n` the normal force of either sign). The same bits with
+/// the grains swapped, up to the sign.
+#[allow(clippy::too_many_arguments)]
+pub fn rolling_resistance(mu_r: f64, r: f64, f_n: f64, w_rel: f64, iinv: f64, count: f64, dt: f64, eta: f64) -> f64 {
+    let c = eta / (iinv * dt * count);
+    let m = (mu_r * r * f_n.abs()).min(c * w_rel.abs());
+    if w_rel > 0.0 { -m } else { m }
 }

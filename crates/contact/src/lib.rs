@@ -150,7 +150,9 @@
 //! The work dissipated is reported as [`ContactStep::friction_work`]: the trapezoid rule over
 //! each step, half the last evaluation's friction forces' work and half the new ones' (the
 //! form velocity Verlet's kinetic energy follows; the new force's work alone drifted by 2.7 %
-//! of a crushed column's energy).
+//! of a crushed column's energy). With grains that spin ([`Contact::forces_with_spin`],
+//! docs/physics.md section 8.9) friction acts at the contact point, and [`rolling_resistance`]
+//! resists the grains' relative spin, its work counted the same way.
 //!
 //! # Broad phase and cost
 //! Candidates are the (surface node, surface edge) pairs within r = d_c + s (s the skin,
@@ -207,7 +209,7 @@ mod topology;
 
 pub use contact::{Contact, ContactState, ContactStats, ContactStep, GuardState, SurfaceEdge};
 pub use error::ContactError;
-pub use friction::AppliedFriction;
+pub use friction::{AppliedFriction, Spin, rolling_resistance};
 pub use narrow::point_segment_distance_squared;
 pub use params::{
     ContactParams, DEFAULT_FRICTION_REGULARISATION, DEFAULT_SKIN_FACTOR, DEFAULT_STIFFNESS_FACTOR, default_distance,

@@ -26,7 +26,9 @@ impl Penalty<'_> {
     /// penetration, adds its force to the node and the feature's nodes (`c.w` carries the
     /// reaction), and its energy and count to `step`.
     #[inline]
-    pub fn pass(&mut self, c: &Nearest, step: &mut ContactStep) {
+    /// `lever`: the distances from the node and from a loose pair's other node to the contact
+    /// point (m), the lever arms of friction on grains that spin.
+    pub fn pass(&mut self, c: &Nearest, lever: [f64; 2], step: &mut ContactStep) {
         let Some(pen) = self.watch.penetration(c.nodes[0], c.s, &c.nodes[1..c.len]) else {
             return;
         };
@@ -38,7 +40,7 @@ impl Penalty<'_> {
         step.active += 1;
         step.deepest_penetration = step.deepest_penetration.max(pen);
         if self.keep_active {
-            self.friction.push(Active { nodes: c.nodes, w: c.w, len: c.len, n: c.n, f_n });
+            self.friction.push(Active { nodes: c.nodes, w: c.w, len: c.len, n: c.n, f_n, lever });
         }
     }
 }

@@ -38,6 +38,9 @@ pub(crate) struct Snapshot {
     pub damping: Option<Damping>,
     pub x: Vec<math::Point>,
     pub v: Vec<math::Vector>,
+    /// Grains' angular velocities and inverse moments of inertia (empty without rotation).
+    pub w: Vec<f64>,
+    pub iinv: Vec<f64>,
     /// Incidence history bytes and values.
     pub state: Vec<u8>,
     pub value: Vec<u64>,
@@ -144,12 +147,14 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
 
     fn kinetic(&self) -> f64 {
         let n = &self.nodes;
-        n.v.par_chunks(NODE_CHUNK)
-            .zip(n.mass.par_chunks(NODE_CHUNK))
-            .map(|(v, m)| v.iter().zip(m).map(|(v, &m)| 0.5 * m * v.norm_squared()).sum::<f64>())
-            .collect::<Vec<f64>>()
-            .iter()
-            .sum()
+        let translation: f64 =
+            n.v.par_chunks(NODE_CHUNK)
+                .zip(n.mass.par_chunks(NODE_CHUNK))
+                .map(|(v, m)| v.iter().zip(m).map(|(v, &m)| 0.5 * m * v.norm_squared()).sum::<f64>())
+                .collect::<Vec<f64>>()
+                .iter()
+                .sum();
+        if n.w.is_empty() { translation } else { translation + self.spin_kinetic() }
     }
 
     fn strain(&self) -> f64 {
@@ -187,6 +192,8 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         snap.damping = Some(self.damping);
         snap.x.clone_from(&self.nodes.x);
         snap.v.clone_from(&self.nodes.v);
+        snap.w.clone_from(&self.nodes.w);
+        snap.iinv.clone_from(&self.nodes.iinv);
         snap.state.clear();
         snap.state.extend(self.inc.state.iter().map(|s| s.load(Relaxed)));
         snap.value.clear();
@@ -339,6 +346,8 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         }
         self.nodes.x.copy_from_slice(&snap.x);
         self.nodes.v.copy_from_slice(&snap.v);
+        self.nodes.w.copy_from_slice(&snap.w);
+        self.nodes.iinv.copy_from_slice(&snap.iinv);
         for (s, &c) in self.inc.state.iter().zip(&snap.state) {
             s.store(c, Relaxed);
         }

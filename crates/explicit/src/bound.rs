@@ -15,7 +15,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         let mut w2 = 0.0f64;
         let mut node = 0usize;
         for i in 0..nodes.x.len() {
-            let mut k = nodes.extra.get(i).copied().unwrap_or(0.0);
+            let mut k = nodes.extra.get(i).copied().unwrap_or(0.0) + self.spin_stiffness(i);
             for p in inc.adj_off[i] as usize..inc.adj_off[i + 1] as usize {
                 match self.laws[inc.law[p] as usize].max_tangent(inc.kl0[p] * inc.l0inv[p]) {
                     Some(t) => k += t,

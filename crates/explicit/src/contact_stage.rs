@@ -43,6 +43,8 @@ pub(crate) struct ContactStage {
     pub pieces_step: u64,
     /// Whether more than one piece exists.
     pub active: bool,
+    /// Per node (internal order): in a piece of its own, i.e. none of its bonds intact.
+    pub loose: Vec<bool>,
     /// Rebuilds whose bound fell below a fixed dt, and the lowest such bound (s).
     pub above_bound: u64,
     pub lowest_bound: f64,
@@ -76,6 +78,7 @@ impl ContactStage {
             broken_seen: u64::MAX,
             pieces_step: 0,
             active: false,
+            loose: Vec::new(),
             pending_dt: None,
             walls: Vec::new(),
             above_bound: 0,
@@ -94,6 +97,12 @@ impl ContactStage {
         let intact = self.bonds.iter().zip(states).filter(|(_, s)| s.is_intact()).map(|(b, _)| *b);
         let pieces = contact::pieces(n, intact)?;
         self.active = pieces.iter().any(|&p| p != pieces[0]);
+        // Labels are 0, 1, 2, ... (contact::pieces).
+        let mut size = vec![0u32; n];
+        for &p in &pieces {
+            size[p as usize] += 1;
+        }
+        self.loose = pieces.iter().map(|&p| size[p as usize] == 1).collect();
         self.contact.set_pieces(&pieces)?;
         if self.broken_seen == u64::MAX {
             for &i in self.contact.surface_nodes() {
@@ -174,11 +183,13 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
     fn contact_forces_with(&mut self, stage: &mut ContactStage) -> Result<(), SolveError> {
         let broken = self.accounts.broken_intra + self.accounts.failed_inter;
         let steps = self.clock.steps;
+        let mut came_loose = false;
         if stage.pieces_due(broken, steps) {
             let states = self.bond_states();
             stage
                 .set_pieces(&states, self.nodes.x.len(), broken, steps)
                 .map_err(|e| opt_err("contact", e.to_string()))?;
+            came_loose = self.update_loose(&stage.loose);
         }
         if !stage.active {
             return Ok(());
@@ -186,15 +197,22 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         for f in stage.fc.iter_mut() {
             *f = math::Vector::zeros();
         }
-        let n = &self.nodes;
-        let step =
-            stage.contact.forces(&n.x, &n.v, self.clock.dt, &mut stage.fc).map_err(|e| SolveError::Unstable {
-                step: steps,
-                time: self.time(),
-                what: format!("contact: {e}"),
-                cause: self.likely_cause(None),
-                last_good_step: self.last_good_step(),
-            })?;
+        let n = &mut self.nodes;
+        let evaluated = if n.w.is_empty() {
+            stage.contact.forces(&n.x, &n.v, self.clock.dt, &mut stage.fc)
+        } else {
+            n.text.fill(0.0);
+            let spin =
+                contact::Spin { w: &n.w, iinv: &n.iinv, torque: &mut n.text, resistance: self.rolling_resistance };
+            stage.contact.forces_with_spin(&n.x, &n.v, spin, self.clock.dt, &mut stage.fc)
+        };
+        let step = evaluated.map_err(|e| SolveError::Unstable {
+            step: steps,
+            time: self.time(),
+            what: format!("contact: {e}"),
+            cause: self.likely_cause(None),
+            last_good_step: self.last_good_step(),
+        })?;
         stage.energy = step.energy + walls_push(stage, &self.nodes);
         stage.friction += step.friction_work;
         self.accounts.friction += step.friction_work;
@@ -220,6 +238,8 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
                 }
             }
             n.extra = k;
+        }
+        if step.rebuilt || came_loose {
             self.bound = self.compute_bound();
             stage.pending_dt = None;
             let dt = self.clock.dt;

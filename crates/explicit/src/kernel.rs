@@ -121,7 +121,9 @@ fn damping_work(removed: Vector, w: Vector, m: f64) -> f64 {
     m * removed.dot(&w)
 }
 
-/// Kick and drift of a node chunk: `v += h F / m`, damping, `x += dt v`.
+/// Kick and drift of a node chunk: `v += h F / m`, damping, `x += dt v`; and the loose
+/// grains' spin kick `w += h T / I` (`spin`: angular velocities, torques, inverse moments of
+/// inertia; all empty when grains do not rotate).
 #[inline(never)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn kick_drift_chunk(
@@ -129,10 +131,15 @@ pub(crate) fn kick_drift_chunk(
     v: &mut [Vector],
     f: &[Vector],
     (minv, mass, quiet): (&[Vector], &[f64], &[Vector]),
+    spin: (&mut [f64], &[f64], &[f64]),
     h: f64,
     dt: f64,
     damp: Damping,
 ) -> f64 {
+    let (w, tq, iinv) = spin;
+    for ((w, &t), &ii) in w.iter_mut().zip(tq).zip(iinv) {
+        *w += h * t * ii;
+    }
     let mut d = 0.0;
     for (k, ((((x, v), &f), &mi), &m)) in x.iter_mut().zip(v.iter_mut()).zip(f).zip(minv).zip(mass).enumerate() {
         let removed = half_kick(v, f, mi, h, damp, quiet.get(k).copied());
@@ -172,6 +179,16 @@ pub(crate) struct ForceData<'a, L> {
     pub quiet: &'a [Vector],
     /// Coulomb friction coefficient of broken and failed bonds in compression (0 for none).
     pub friction: f64,
+    /// Whether loose grains rotate; then `w` (half-step angular velocities, rad/s) and `iinv`
+    /// (inverse moments of inertia, 0 where a node is not loose) have an entry per node.
+    pub rotation: bool,
+    pub w: &'a [f64],
+    pub iinv: &'a [f64],
+    /// With rotation: the external (contact friction) torque per node (N m).
+    pub text: &'a [f64],
+    /// With rotation: the rolling resistance coefficient `mu_r` of broken bonds in
+    /// compression (their relative spin resisted by a torque up to `mu_r (l / 2) |f_n|`).
+    pub rolling: f64,
 }
 
 impl<L> Clone for ForceData<'_, L> {
@@ -212,10 +229,27 @@ fn tangential(ft_old: f64, delta: f64, f_n: f64, k: f64, mu: f64) -> (f64, f64) 
     (ft, 0.5 * slip)
 }
 
+/// The rolling resistance of a broken bond in compression (`f_n < 0`) between spinning
+/// grains, on `i` (N m): `contact::rolling_resistance` against the relative spin `w_i - w_o`,
+/// lever `l / 2`, `count` the larger of the two ends' incidence counts and the contact
+/// friction's default regularisation. The other end gets exactly the opposite bits.
+#[inline]
+fn rolling_torque<L>(data: &ForceData<'_, L>, i: usize, o: usize, l: f64, f_n: f64) -> f64 {
+    let iinv = data.iinv[i] + data.iinv[o];
+    if !(f_n < 0.0 && iinv > 0.0 && data.rolling > 0.0) {
+        return 0.0;
+    }
+    let deg = |n: usize| data.adj_off[n + 1] - data.adj_off[n];
+    let count = deg(i).max(deg(o)) as f64;
+    let eta = contact::DEFAULT_FRICTION_REGULARISATION;
+    contact::rolling_resistance(data.rolling, 0.5 * l, f_n, data.w[i] - data.w[o], iinv, count, data.dt, eta)
+}
+
 /// The slow path of one incidence: the law proper and, when the law's history changed, the
 /// energy that change released (half of it: the other end adds the other half) and, for a
 /// bond that left the intact state, the count; for a broken or failed bond with friction,
-/// its tangential force. Returns the incidence's force on `i` (N).
+/// its tangential force. Returns the incidence's force on `i` (N), its torque on `i` (N m)
+/// and the part of that torque that is rolling resistance (both 0 unless grains rotate).
 #[cold]
 #[inline(never)]
 #[allow(clippy::too_many_arguments)]
@@ -228,7 +262,7 @@ fn slow_incidence<L: BondPotential>(
     (li, kl, lw): (f64, f64, u16),
     (dx, dy, l, d): (f64, f64, f64, f64),
     st: &mut NodeStats,
-) -> Vector {
+) -> (Vector, f64, f64) {
     let stored = history_at(code, data.value, p);
     let old = law_history(stored);
     let law = &data.laws[lw as usize];
@@ -259,15 +293,28 @@ fn slow_incidence<L: BondPotential>(
     let s = kl * g / l;
     let mut f = Vector::new(s * dx, s * dy);
     let mut next = new;
+    let (mut torque, mut roll) = (0.0, 0.0);
     if !new.state.is_intact() && (data.friction > 0.0 || stored.value != 0.0) {
-        // perp(dx) / l: the tangent, and the relative tangential displacement of the step.
+        // perp(dx) / l: the tangent, and the relative tangential displacement of the step:
+        // of the contact point (the midpoint), so with grains that spin, less their surface
+        // speed there, l / 2 (w_i + w_o) (the same bits at both ends).
         let (tx, ty) = (-dy / l, dx / l);
-        let delta = if data.previous { data.dt * ((vb.x - va.x) * tx + (vb.y - va.y) * ty) } else { 0.0 };
+        let mut rate = (vb.x - va.x) * tx + (vb.y - va.y) * ty;
+        if data.rotation {
+            rate -= 0.5 * l * (data.w[i] + data.w[o as usize]);
+        }
+        let delta = if data.previous { data.dt * rate } else { 0.0 };
         let ft_old = if old.state.is_intact() { 0.0 } else { stored.value };
         let (ft, slip) = tangential(ft_old, delta, kl * g, kl * li, data.friction);
         st.slip += slip;
         next.value = ft;
         f += Vector::new(ft * tx, ft * ty);
+        // The force f_t t at the midpoint, lever l / 2: the same torque on both ends.
+        torque = 0.5 * l * ft;
+        if data.rotation {
+            roll = rolling_torque(data, i, o as usize, l, kl * g);
+            torque += roll;
+        }
     }
     if next != stored {
         let c = code_of(next);
@@ -276,16 +323,19 @@ fn slow_incidence<L: BondPotential>(
             data.value[p].store(next.value.to_bits(), Relaxed);
         }
     }
-    f
+    (f, torque, roll)
 }
 
 /// The total force on internal node `i`: its external load plus `(f / l) (x_other - x_i)`
-/// over its incidences in CSR order, updating their states.
+/// over its incidences in CSR order, updating their states; the torque of its broken bonds'
+/// tangential forces and rolling resistance (N m), and the rolling resistance's part.
 #[inline(always)]
-fn node_force<L: BondPotential>(data: &ForceData<'_, L>, i: usize, st: &mut NodeStats) -> Vector {
+fn node_force<L: BondPotential>(data: &ForceData<'_, L>, i: usize, st: &mut NodeStats) -> (Vector, f64, f64) {
     let x = data.x;
     let xi = x[i];
     let mut f = data.fext[i];
+    let mut torque = if data.rotation { data.text[i] } else { 0.0 };
+    let mut roll = 0.0;
     let r = data.adj_off[i] as usize..data.adj_off[i + 1] as usize;
     let incidences = data.other[r.clone()]
         .iter()
@@ -304,15 +354,22 @@ fn node_force<L: BondPotential>(data: &ForceData<'_, L>, i: usize, st: &mut Node
             let s = kl * d / l;
             f += s * dx;
         } else {
-            f += slow_incidence(data, i, o, p, code, (li, kl, lw), (dx.x, dx.y, l, d), st);
+            let (fs, ts, rs) = slow_incidence(data, i, o, p, code, (li, kl, lw), (dx.x, dx.y, l, d), st);
+            f += fs;
+            torque += ts;
+            roll += rs;
         }
     }
-    f
+    (f, torque, roll)
 }
 
 /// The force pass over the node chunk starting at internal node `base` (see the modes).
 /// `f` receives the forces (in `FUSED` mode only at nodes with a fixed component, whose
-/// reactions are needed); `v_next` and `x_next` as the mode says.
+/// reactions are needed); `v_next` and `x_next` as the mode says. With rotating grains,
+/// `spin` receives the torques and the angular velocities after the mode's kicks (as `f`
+/// and `v_next`), and holds each node's rolling resistance torque of the last pass, replaced
+/// by this one's (their mean's work over the drift is the dissipation, the trapezoid rule as
+/// for contact friction); otherwise its slices are empty.
 #[inline(never)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn force_chunk<L: BondPotential, const MODE: u8>(
@@ -321,15 +378,30 @@ pub(crate) fn force_chunk<L: BondPotential, const MODE: u8>(
     f: &mut [Vector],
     v_next: &mut [Vector],
     x_next: &mut [Point],
+    spin: (&mut [f64], &mut [f64], &mut [f64]),
     h: f64,
     dt: f64,
     damp: Damping,
 ) -> NodeStats {
     let mut st = NodeStats::default();
     let len = f.len();
+    let (tq, w_next, roll_last) = spin;
     for k in 0..len {
         let i = base + k;
-        let fi = node_force(&data, i, &mut st);
+        let (fi, ti, ri) = node_force(&data, i, &mut st);
+        if data.rotation {
+            if data.previous {
+                st.slip -= 0.5 * (roll_last[k] + ri) * data.w[i] * data.dt;
+            }
+            roll_last[k] = ri;
+            tq[k] = ti;
+            let ii = data.iinv[i];
+            w_next[k] = match MODE {
+                FORCES => data.w[i],
+                FINAL => data.w[i] + h * ti * ii,
+                _ => data.w[i] + h * ti * ii + h * ti * ii,
+            };
+        }
         match MODE {
             FORCES => f[k] = fi,
             FINAL => {

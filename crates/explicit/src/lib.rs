@@ -76,6 +76,7 @@ mod options;
 mod output;
 mod release;
 mod restart;
+mod rotation;
 mod solver;
 mod step;
 

@@ -78,6 +78,13 @@ pub struct ExplicitOptions {
     /// section 8): such a bond carries a tangential force up to `mu |f_n|`, with its history
     /// per bond; 0 (default) for none.
     pub bond_friction: f64,
+    /// Loose grains rotate (docs/physics.md, section 8.9) when this is set, with this rolling
+    /// resistance coefficient `mu_r`: a node none of whose bonds is intact gets a rotational
+    /// degree of freedom, turned by the tangential forces of its broken bonds and of contact
+    /// friction, resisted by torques up to `mu_r r |f_n|`, so that crushed rock can roll as
+    /// well as slide. Needs `bond_friction > 0` and contact (which finds the loose nodes);
+    /// default None (no rotation).
+    pub rolling_resistance: Option<f64>,
     /// Initial velocity per node (m/s); empty for rest. Overridden on prescribed components.
     pub initial_velocity: Vec<Vector>,
     /// Initial displacement per node (m), e.g. from the static stage; empty for none.
@@ -120,6 +127,7 @@ impl Default for ExplicitOptions {
             nodal_forces: Vec::new(),
             dashpots: Vec::new(),
             bond_friction: 0.0,
+            rolling_resistance: None,
             initial_velocity: Vec::new(),
             initial_displacement: Vec::new(),
             initial_history: Vec::new(),

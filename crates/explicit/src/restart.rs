@@ -96,6 +96,11 @@ pub struct RestartState {
     pub extra: Vec<f64>,
     pub contact: Option<ContactStageState>,
     pub release: Option<ReleaseState>,
+    /// The loose grains that rotate (docs/physics.md, section 8.9): model node, angular
+    /// velocity (rad/s), torque and the broken bonds' rolling resistance torque of the last
+    /// force pass (N m); empty without rotation.
+    #[serde(default)]
+    pub spin: Vec<(usize, f64, f64, f64)>,
 }
 
 impl RestartState {
@@ -140,6 +145,13 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             velocities: model(&n.v),
             forces: model(&n.f),
             history: self.bond_histories().iter().map(|h| (h.state.code(), h.value)).collect(),
+            spin: (0..n.iinv.len())
+                .filter(|&i| n.iinv[n.node_at[i] as usize] > 0.0)
+                .map(|i| {
+                    let k = n.node_at[i] as usize;
+                    (i, n.w[k], n.tq[k], n.roll[k])
+                })
+                .collect(),
             accounts: self.accounts,
             watch: WatchState {
                 total_start: w.total_start,
@@ -276,6 +288,21 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         } else {
             nodes.node_of.iter().map(|&i| st.extra[i as usize]).collect()
         };
+        if !st.spin.is_empty() && nodes.iinv.is_empty() {
+            return Err(bad(
+                "rotating grains in the state, none in the run (contact.friction or contact.rolling_resistance differ)",
+            ));
+        }
+        for &(i, w, tq, roll) in &st.spin {
+            let k = *nodes.node_at.get(i).ok_or_else(|| bad(format!("spin: node {i} of {nn}")))? as usize;
+            if !(w.is_finite() && tq.is_finite() && roll.is_finite() && nodes.inertia[k] > 0.0) {
+                return Err(bad(format!("spin of node {i}: {w} rad/s, {tq} N m")));
+            }
+            nodes.iinv[k] = 1.0 / nodes.inertia[k];
+            nodes.w[k] = w;
+            nodes.tq[k] = tq;
+            nodes.roll[k] = roll;
+        }
         // The histories again: the construction's force pass may have changed some (a broken
         // bond's tangential force), and counted them.
         for (b, &(code, value)) in st.history.iter().enumerate() {

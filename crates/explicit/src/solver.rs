@@ -46,6 +46,20 @@ pub(crate) struct Nodes {
     /// `exp(-c / m dt / 2)` at the current dt; both empty without dashpots.
     pub quiet_rate: Vec<Vector>,
     pub quiet: Vec<Vector>,
+    /// The rotation of loose grains (docs/physics.md, section 8.9; `rotation`): angular
+    /// velocity at the half step and the next step's (rad/s), torque of the current full step
+    /// (N m), inverse moment of inertia (0 where a node is not loose), and the moment of
+    /// inertia a node gets when it comes loose (kg m^2). All empty when grains do not rotate.
+    pub w: Vec<f64>,
+    pub w_next: Vec<f64>,
+    pub tq: Vec<f64>,
+    /// The contact friction's torque of the current step on each grain (N m).
+    pub text: Vec<f64>,
+    /// The broken bonds' rolling resistance torque of the last force pass (N m), for the
+    /// second half of its work.
+    pub roll: Vec<f64>,
+    pub iinv: Vec<f64>,
+    pub inertia: Vec<f64>,
 }
 
 /// The time step and the clock.
@@ -102,6 +116,8 @@ pub struct ExplicitSolver<L = BondLaw> {
     pub(crate) contact: Option<ContactStage>,
     /// Coulomb coefficient of broken and failed bonds in compression (docs/physics.md, 8).
     pub(crate) bond_friction: f64,
+    /// Rolling resistance coefficient of loose grains (0 when they do not rotate).
+    pub(crate) rolling_resistance: f64,
     /// Forces relaxed to zero over a time (a gradual excavation), if any.
     pub(crate) release: Option<crate::release::Release>,
 }
@@ -202,8 +218,12 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             watch: Watch::new(&options, floor),
             contact: None,
             bond_friction: options.bond_friction,
+            rolling_resistance: options.rolling_resistance.unwrap_or(0.0),
             release: None,
         };
+        if options.rolling_resistance.is_some() && options.bond_friction > 0.0 && options.contact.is_some() {
+            solver.start_rotation();
+        }
         if let Some(params) = options.contact {
             solver.start_contact(&cells, params)?;
             if let Some(stage) = solver.contact.as_mut() {
@@ -289,6 +309,13 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             extra: Vec::new(),
             quiet: quiet_rate.clone(),
             quiet_rate,
+            w: Vec::new(),
+            w_next: Vec::new(),
+            tq: Vec::new(),
+            text: Vec::new(),
+            roll: Vec::new(),
+            iinv: Vec::new(),
+            inertia: Vec::new(),
         }
     }
 
@@ -320,6 +347,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             .set_pieces(&self.bond_states(), self.nodes.x.len(), broken, 0)
             .map_err(|e| opt_err("contact", e.to_string()))?;
         self.nodes.extra = stage.apriori_extra();
+        self.update_loose(&stage.loose);
         self.contact = Some(stage);
         Ok(())
     }

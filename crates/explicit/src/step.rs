@@ -1,6 +1,7 @@
 //! Stepping: velocity Verlet over fixed node chunks (see the crate documentation, "Step").
 
 use dvib::BondPotential;
+use rayon::iter::Either;
 use rayon::prelude::*;
 
 use crate::error::SolveError;
@@ -39,6 +40,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
                 if full {
                     self.force_pass::<{ kernel::FINAL }>(true);
                     std::mem::swap(&mut self.nodes.v, &mut self.nodes.v_next);
+                    std::mem::swap(&mut self.nodes.w, &mut self.nodes.w_next);
                     self.update_reactions(true);
                     self.clock.steps += 1;
                     if let Some(dt) = new_dt {
@@ -53,6 +55,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
                 } else {
                     self.force_pass::<{ kernel::FUSED }>(true);
                     std::mem::swap(&mut self.nodes.v, &mut self.nodes.v_next);
+                    std::mem::swap(&mut self.nodes.w, &mut self.nodes.w_next);
                     std::mem::swap(&mut self.nodes.x, &mut self.nodes.x_next);
                     self.update_reactions(true);
                     self.clock.steps += 1;
@@ -65,17 +68,21 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
     fn kick_drift(&mut self) {
         let (h, dt, damp) = (0.5 * self.clock.dt, self.clock.dt, self.damping);
         let n = &mut self.nodes;
-        let quiet = &n.quiet;
+        let (quiet, tq, iinv) = (&n.quiet, &n.tq, &n.iinv);
+        let chunks = n.x.len().div_ceil(NODE_CHUNK);
         n.x.par_chunks_mut(NODE_CHUNK)
             .zip(n.v.par_chunks_mut(NODE_CHUNK))
             .zip(n.f.par_chunks(NODE_CHUNK))
             .zip(n.minv.par_chunks(NODE_CHUNK))
             .zip(n.mass.par_chunks(NODE_CHUNK))
+            .zip(chunks_or_empty(&mut n.w, chunks))
             .zip(self.stats.par_iter_mut())
             .enumerate()
-            .for_each(|(c, (((((x, v), f), minv), mass), st))| {
-                let q = if quiet.is_empty() { &[][..] } else { &quiet[c * NODE_CHUNK..(c * NODE_CHUNK + x.len())] };
-                st.damping = kernel::kick_drift_chunk(x, v, f, (minv, mass, q), h, dt, damp);
+            .for_each(|(c, ((((((x, v), f), minv), mass), w), st))| {
+                let r = c * NODE_CHUNK..(c * NODE_CHUNK + x.len());
+                let q = if quiet.is_empty() { &[][..] } else { &quiet[r.clone()] };
+                let spin = if w.is_empty() { (w, &[][..], &[][..]) } else { (w, &tq[r.clone()], &iinv[r]) };
+                st.damping = kernel::kick_drift_chunk(x, v, f, (minv, mass, q), spin, h, dt, damp);
             });
         for st in &self.stats {
             self.accounts.damping += st.damping;
@@ -105,6 +112,11 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             mass: &n.mass,
             quiet: &n.quiet,
             friction: self.bond_friction,
+            rotation: !n.w.is_empty(),
+            w: &n.w,
+            iinv: &n.iinv,
+            text: &n.text,
+            rolling: self.rolling_resistance,
         }
     }
 
@@ -116,19 +128,29 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         let mut f = std::mem::take(&mut self.nodes.f);
         let mut v_next = std::mem::take(&mut self.nodes.v_next);
         let mut x_next = std::mem::take(&mut self.nodes.x_next);
+        let mut tq = std::mem::take(&mut self.nodes.tq);
+        let mut w_next = std::mem::take(&mut self.nodes.w_next);
+        let mut roll = std::mem::take(&mut self.nodes.roll);
         let mut stats = std::mem::take(&mut self.stats);
+        let chunks = f.len().div_ceil(NODE_CHUNK);
         let data = self.force_data(previous);
         f.par_chunks_mut(NODE_CHUNK)
             .zip(v_next.par_chunks_mut(NODE_CHUNK))
             .zip(x_next.par_chunks_mut(NODE_CHUNK))
+            .zip(chunks_or_empty(&mut tq, chunks))
+            .zip(chunks_or_empty(&mut w_next, chunks))
+            .zip(chunks_or_empty(&mut roll, chunks))
             .zip(stats.par_iter_mut())
             .enumerate()
-            .for_each(|(c, (((f, vn), xn), st))| {
-                *st = kernel::force_chunk::<L, MODE>(data, c * NODE_CHUNK, f, vn, xn, h, dt, damp);
+            .for_each(|(c, ((((((f, vn), xn), tq), wn), rl), st))| {
+                *st = kernel::force_chunk::<L, MODE>(data, c * NODE_CHUNK, f, vn, xn, (tq, wn, rl), h, dt, damp);
             });
         self.nodes.f = f;
         self.nodes.v_next = v_next;
         self.nodes.x_next = x_next;
+        self.nodes.tq = tq;
+        self.nodes.w_next = w_next;
+        self.nodes.roll = roll;
         self.stats = stats;
         // In chunk order, and the next step's first half kick after this step's second, as
         // single steps would add them: the accounts are bit-identical either way.
@@ -156,5 +178,15 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             }
             m.reaction = r;
         }
+    }
+}
+
+/// The node chunks of `v`, or `chunks` empty slices where `v` is empty (an array a model
+/// without that feature does not allocate), so that it zips with the other chunk iterators.
+fn chunks_or_empty(v: &mut [f64], chunks: usize) -> impl IndexedParallelIterator<Item = &mut [f64]> {
+    if v.is_empty() {
+        Either::Left((0..chunks).into_par_iter().map(|_| -> &mut [f64] { &mut [] }))
+    } else {
+        Either::Right(v.par_chunks_mut(NODE_CHUNK))
     }
 }

@@ -26,11 +26,17 @@ pub struct Contact {
     /// Penalty stiffness in units of the median bond stiffness, > 0 (default 1).
     #[serde(default = "default_one")]
     pub stiffness_factor: f64,
+    /// Loose grains (nodes none of whose bonds is intact) rotate, so that crushed rock rolls
+    /// as well as slides, resisted by a rolling torque up to this coefficient times the
+    /// grain's radius times the normal force (docs/physics.md, section 8.9), >= 0 and needs
+    /// friction > 0; absent (default) for grains that do not rotate.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rolling_resistance: Option<f64>,
 }
 
 impl Default for Contact {
     fn default() -> Self {
-        Contact { friction: 0.0, distance: None, stiffness_factor: 1.0 }
+        Contact { friction: 0.0, distance: None, stiffness_factor: 1.0, rolling_resistance: None }
     }
 }
 
@@ -43,6 +49,18 @@ impl Contact {
         }
         if let Some(d) = self.distance {
             positive("contact.distance", d, "m")?;
+        }
+        if let Some(r) = self.rolling_resistance {
+            finite("contact.rolling_resistance", r)?;
+            if r < 0.0 {
+                return Err(err("contact.rolling_resistance", "must be >= 0 (0: grains roll freely)"));
+            }
+            if self.friction == 0.0 {
+                return Err(err(
+                    "contact.rolling_resistance",
+                    "needs contact.friction > 0: without friction nothing turns a grain",
+                ));
+            }
         }
         positive("contact.stiffness_factor", self.stiffness_factor, "units of the median bond stiffness")
     }

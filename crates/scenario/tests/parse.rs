@@ -245,3 +245,19 @@ fn the_softening_form_is_validated() {
     assert_eq!(e.key, "bodies[0].mesh_size", "{e}");
     assert!(e.message.contains("cohesive length 6.2832e-7 m of materials.rock.intra"), "{e}");
 }
+
+#[test]
+fn rolling_resistance_is_validated() {
+    let ok = with(|v| v["contact"] = serde_json::json!({"friction": 0.5, "rolling_resistance": 0.3})).unwrap();
+    assert_eq!(ok.contact.rolling_resistance, Some(0.3));
+    assert_eq!(with(|_| ()).unwrap().contact.rolling_resistance, None, "absent: grains do not rotate");
+    for (contact, message) in [
+        (serde_json::json!({"friction": 0.5, "rolling_resistance": -0.1}), "must be >= 0"),
+        (serde_json::json!({"friction": 0.0, "rolling_resistance": 0.3}), "needs contact.friction > 0"),
+        (serde_json::json!({"rolling_resistance": 0.3}), "needs contact.friction > 0"),
+    ] {
+        let e = with(|v| v["contact"] = contact.clone()).unwrap_err();
+        assert_eq!(e.key, "contact.rolling_resistance", "{contact}: {e}");
+        assert!(e.message.contains(message), "{contact}: {e}");
+    }
+}

@@ -64,6 +64,7 @@ pub fn explicit_options(s: &Scenario, model: &Model, after_static: bool) -> Expl
     }
     o.dashpots = crate::dynamic::dashpots(s, model, after_static);
     o.bond_friction = s.contact.friction;
+    o.rolling_resistance = s.contact.rolling_resistance;
     if let Some(d) = &s.dynamic {
         o.balance_limit = Some(d.watchdog.energy_balance);
         o.runaway_factor = d.watchdog.runaway_factor;
