@@ -174,6 +174,11 @@ pub fn from_msh(mesh: &Mesh, thickness: f64) -> Result<Model, ModelFileError> {
         block: block.iter().map(|v| v.round() as i64).collect(),
         ..Model::default()
     };
+    // At their exact sizes: grown by doubling, the two largest arrays would take up to
+    // twice their memory at the stage's peak.
+    let n_bonds = mesh.elements.iter().filter(|e| (e.entity_dim, e.element_type) == (1, msh::LINE2)).count();
+    model.bonds.reserve_exact(n_bonds);
+    model.cells.reserve_exact(mesh.elements.len() - n_bonds);
     for (e, el) in mesh.elements.iter().enumerate() {
         let mut nodes = Vec::with_capacity(el.nodes.len());
         for t in &el.nodes {

@@ -15,7 +15,7 @@ use std::io::{self, Write};
 
 use dvib::{BondState, History};
 use math::{Matrix, Vector};
-use msh::{DataBlock, DataSection, Format, Mesh, TagIndex};
+use msh::{DataBlock, DataHead, DataSection, Format, Mesh, TagIndex};
 
 /// Node field: displacement from the reference position (m).
 pub const DISPLACEMENT: &str = "displacement";
@@ -58,17 +58,32 @@ impl StateLayout {
         }
     }
 
+    /// [`StateLayout::mesh`] in place: `model_mesh` itself restricted and its data dropped,
+    /// so that a stage that no longer needs the model file's mesh holds one mesh, not two.
+    pub fn into_mesh(&self, mut model_mesh: Mesh) -> Mesh {
+        model_mesh.node_data = Vec::new();
+        model_mesh.element_data = Vec::new();
+        let nodes: HashSet<usize> = self.node_tags.iter().copied().collect();
+        let elements: HashSet<usize> = self.cell_tags.iter().chain(&self.bond_tags).copied().collect();
+        model_mesh.nodes.retain(|n| nodes.contains(&n.tag));
+        model_mesh.elements.retain(|e| elements.contains(&e.tag));
+        model_mesh
+    }
+
     /// The state file's mesh: `model_mesh` restricted to this layout's nodes and elements,
     /// without data.
     pub fn mesh(&self, model_mesh: &Mesh) -> Mesh {
         let nodes: HashSet<usize> = self.node_tags.iter().copied().collect();
         let elements: HashSet<usize> = self.cell_tags.iter().chain(&self.bond_tags).copied().collect();
+        // Field by field: cloning the whole mesh would copy its data blocks (the model's
+        // fields, the largest part of model.msh) only to drop them.
         Mesh {
+            physical_names: model_mesh.physical_names.clone(),
+            entities: model_mesh.entities.clone(),
             node_data: vec![],
             element_data: vec![],
             nodes: model_mesh.nodes.iter().filter(|n| nodes.contains(&n.tag)).cloned().collect(),
             elements: model_mesh.elements.iter().filter(|e| elements.contains(&e.tag)).cloned().collect(),
-            ..model_mesh.clone()
         }
     }
 }
@@ -89,36 +104,31 @@ pub struct FrameFields<'a> {
     pub stress: &'a [Matrix],
 }
 
-/// Appends one frame to a state file whose mesh is `layout.mesh(..)`.
+/// Appends one frame to a state file whose mesh is `layout.mesh(..)`. Each field is written
+/// from its values as they are, entry by entry, never gathered into a block: a frame costs no
+/// memory beyond the fields the solver hands over.
 pub fn write_frame(mut w: impl Write, layout: &StateLayout, f: &FrameFields, format: Format) -> io::Result<()> {
-    let (t, k) = (f.time, f.index);
-    let node_vec = |name: &str, v: &[Vector]| {
-        let mut b = DataBlock::new(name, t, k, 3);
-        for (tag, x) in layout.node_tags.iter().zip(v) {
-            b.push(*tag, &[x.x, x.y, 0.0]);
-        }
-        b
-    };
-    for b in [node_vec(DISPLACEMENT, f.displacement), node_vec(VELOCITY, f.velocity)] {
-        msh::write_data_block_with(&mut w, DataSection::Node, &b, format)?;
+    let head = |name| DataHead { name, time: f.time, step: f.index, components: 1 };
+    for (name, v) in [(DISPLACEMENT, f.displacement), (VELOCITY, f.velocity)] {
+        let entries = layout.node_tags.iter().zip(v).map(|(&tag, x)| (tag, [x.x, x.y, 0.0]));
+        let head = DataHead { components: 3, ..head(name) };
+        msh::write_data_with(&mut w, DataSection::Node, &head, layout.node_tags.len(), entries, format)?;
     }
-    let mut state = DataBlock::new(STATE, t, k, 1);
-    let mut force = DataBlock::new(FORCE, t, k, 1);
-    let mut stress = DataBlock::new(STRESS, t, k, 9);
-    for (&tag, s) in layout.cell_tags.iter().zip(f.stress) {
-        state.push(tag, &[-1.0]);
-        force.push(tag, &[0.0]);
-        stress.push(tag, &[s[(0, 0)], s[(0, 1)], 0.0, s[(1, 0)], s[(1, 1)], 0.0, 0.0, 0.0, 0.0]);
-    }
-    for ((&tag, h), &fb) in layout.bond_tags.iter().zip(f.history).zip(f.force) {
-        state.push(tag, &[h.state.code() as f64]);
-        force.push(tag, &[fb]);
-        stress.push(tag, &[0.0; 9]);
-    }
-    for b in [&state, &force, &stress] {
-        msh::write_data_block_with(&mut w, DataSection::Element, b, format)?;
-    }
-    Ok(())
+    // Element data on every element in file order: cells, then bonds.
+    let (cells, bonds) = (&layout.cell_tags, &layout.bond_tags);
+    let count = cells.len() + bonds.len();
+    let on_cells = |value: f64| cells.iter().map(move |&tag| (tag, [value]));
+    let states = bonds.iter().zip(f.history).map(|(&tag, h)| (tag, [h.state.code() as f64]));
+    msh::write_data_with(&mut w, DataSection::Element, &head(STATE), count, on_cells(-1.0).chain(states), format)?;
+    let forces = bonds.iter().zip(f.force).map(|(&tag, &fb)| (tag, [fb]));
+    msh::write_data_with(&mut w, DataSection::Element, &head(FORCE), count, on_cells(0.0).chain(forces), format)?;
+    let stresses = cells
+        .iter()
+        .zip(f.stress)
+        .map(|(&tag, s)| (tag, [s[(0, 0)], s[(0, 1)], 0.0, s[(1, 0)], s[(1, 1)], 0.0, 0.0, 0.0, 0.0]))
+        .chain(bonds.iter().map(|&tag| (tag, [0.0; 9])));
+    let head = DataHead { components: 9, ..head(STRESS) };
+    msh::write_data_with(&mut w, DataSection::Element, &head, count, stresses, format)
 }
 
 /// A frame read back, in model order.

@@ -133,4 +133,4 @@ pub use model::{
 pub use read::{
     DataFilter, ReadOptions, data_index, read, read_bytes, read_bytes_with, read_from, read_from_with, read_with,
 };
-pub use write::{Format, write, write_data_block, write_data_block_with, write_with};
+pub use write::{DataHead, Format, write, write_data_block, write_data_block_with, write_data_with, write_with};

@@ -57,11 +57,11 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> StageError + '_ {
 }
 
 impl FrameWriter {
-    /// Writes the state file's mesh (the layout's part of the model mesh) to a temporary file
-    /// beside `output`.
+    /// Writes the state file's mesh (the layout's part of the model mesh, which it takes and
+    /// frees) to a temporary file beside `output`.
     pub fn create(
         output: &Path,
-        model_mesh: &Mesh,
+        model_mesh: Mesh,
         layout: StateLayout,
         stress: StressOfFrames,
         format: Format,
@@ -69,7 +69,7 @@ impl FrameWriter {
         let tmp = stage::temporary_beside(output);
         let file = File::create(&tmp).map_err(io(&tmp))?;
         let mut w = BufWriter::with_capacity(1 << 20, file);
-        msh::write_with(&layout.mesh(model_mesh), &mut w, format).map_err(io(&tmp))?;
+        msh::write_with(&layout.into_mesh(model_mesh), &mut w, format).map_err(io(&tmp))?;
         Ok(FrameWriter { tmp, w: Some(w), layout, stress, format })
     }
 
@@ -112,9 +112,10 @@ impl Drop for FrameWriter {
 
 /// The cells turned inside out (negative signed area) at `positions`: a measure of nodes
 /// that crossed the edges of their own cells.
-pub fn inverted_cells(cells: &[Vec<usize>], positions: &[math::Point]) -> usize {
+pub fn inverted_cells(cells: &[dvib::Cell], positions: &[math::Point]) -> usize {
     cells
         .iter()
+        .map(|c| &c.nodes)
         .filter(|c| {
             let n = c.len();
             let twice: f64 = (0..n)

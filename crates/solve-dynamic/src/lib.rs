@@ -13,20 +13,31 @@ use scenario::Scenario;
 use stage::StageError;
 use std::path::Path;
 
-/// A solver ready to run, and the layout of the state it writes.
+/// The model a run starts on, before its solver is built: after the scenario's excavation
+/// (from a static state or a restart of a run that had one), with the layout of the state
+/// file it writes and the state it starts from.
+pub struct Prepared {
+    pub model: Model,
+    pub layout: StateLayout,
+    /// From a static state: its last frame's displacements and bond histories.
+    pub initial: Option<(Vec<math::Vector>, Vec<History>)>,
+    /// Cells, bonds and nodes the excavation removed.
+    pub removed: [usize; 3],
+    /// The nodes that shared a removed cell (their forces relax in a gradual excavation).
+    pub touched: Vec<usize>,
+    pub from_static: bool,
+}
+
+/// A solver ready to run.
 pub struct Started {
     pub solver: ExplicitSolver,
-    /// What the frames need of the model: its layout in the state file, its cell stress.
-    pub layout: StateLayout,
-    pub stress: frames::StressOfFrames,
     /// Cells, bonds and nodes the excavation removed.
     pub removed: [usize; 3],
     /// Nodes and bonds at the start (after the excavation).
     pub nodes: usize,
     pub bonds: usize,
-    /// The cells' nodes (counter-clockwise at the start), to count those turned inside out.
-    pub cells: Vec<Vec<usize>>,
-    /// The model the solver runs (after the excavation), without its bonds.
+    /// The model the solver runs (after the excavation), without its bonds; its cells'
+    /// nodes are counter-clockwise at the start, to count those turned inside out.
     pub model: Model,
 }
 
@@ -44,22 +55,20 @@ pub struct Resume<'a> {
     pub path: &'a Path,
 }
 
-/// Builds the solver of the scenario's dynamic stage on `model` (read from `model_mesh`).
-/// With a static state (`initial`: static.msh), the run starts from its last frame's
-/// displacements and bond states, after the scenario's excavation. With `resume`, it stands
-/// where the restarted run ended, on the model that run had (after the same excavation when
-/// that run started from a static state).
-#[allow(clippy::too_many_arguments)]
-pub fn start(
+/// The model the scenario's dynamic stage runs on `model` (read from `model_mesh`). With a
+/// static state (`initial`: static.msh), the run starts from its last frame's displacements
+/// and bond states, after the scenario's excavation. With `resume`, it stands where the
+/// restarted run ended, on the model that run had (after the same excavation when that run
+/// started from a static state). The solver is built by [`start`], so that the caller can
+/// write the state file's mesh and free the model file's before the solver's arrays exist.
+pub fn prepare(
     s: &Scenario,
     model: Model,
     model_mesh: &msh::Mesh,
     initial: Option<&msh::Mesh>,
     resume: Option<&Resume>,
     files: &Inputs,
-    allow_unstable: bool,
-    threads: Option<usize>,
-) -> Result<Started, StageError> {
+) -> Result<Prepared, StageError> {
     let layout = StateLayout::of_model_file(model_mesh);
     let mut touched = Vec::new();
     let from_static = initial.is_some() || resume.is_some_and(|r| r.file.from_static);
@@ -74,12 +83,14 @@ pub fn start(
             touched = (0..removal.node_of.len())
                 .filter(|&i| removal.model.mass[i] < model.mass[removal.node_of[i]])
                 .collect();
-            (removal.model.clone(), layout.after(&removal), Some((displacement, history)), removal.removed)
+            let layout = layout.after(&removal);
+            (removal.model, layout, Some((displacement, history)), removal.removed)
         }
         // The restarted run's model: the excavation is a function of the scenario and model.
         _ if from_static => {
             let removal = setup::excavate(s, &model).map_err(|e| StageError::input(files.model, e))?;
-            (removal.model.clone(), layout.after(&removal), None, removal.removed)
+            let layout = layout.after(&removal);
+            (removal.model, layout, None, removal.removed)
         }
         _ => (model, layout, None, [0; 3]),
     };
@@ -88,6 +99,20 @@ pub fn start(
         let frame = reader.last_frame().map_err(|e| StageError::input(r.path, e))?;
         restart::check_frame(r.file, &frame, &model.nodes).map_err(|e| StageError::input(r.path, e))?;
     }
+    Ok(Prepared { model, layout, initial: start, removed, touched, from_static })
+}
+
+/// Builds the solver of the scenario's dynamic stage on the prepared model (see [`prepare`]);
+/// with `resume`, from the restarted run's state.
+pub fn start(
+    s: &Scenario,
+    prepared: Prepared,
+    resume: Option<&Resume>,
+    files: &Inputs,
+    allow_unstable: bool,
+    threads: Option<usize>,
+) -> Result<Started, StageError> {
+    let Prepared { model, initial: start, removed, touched, from_static, .. } = prepared;
     // Quiet sides by default when the run starts from a static state (their traction then
     // balances a state at rest).
     let mut options = setup::explicit_options(s, &model, from_static);
@@ -103,9 +128,16 @@ pub fn start(
     }
     options.contact = Some(params);
     let (nodes, bonds) = (model.nodes.len(), model.bonds.len());
-    let stress = frames::StressOfFrames::new(&model);
-    let cells = model.cells.iter().map(|c| c.nodes.clone()).collect();
-    let kept = Model { bonds: Vec::new(), ..model.clone() };
+    // Without its bonds (not cloned: the solver takes them).
+    let kept = Model {
+        node_tags: model.node_tags.clone(),
+        nodes: model.nodes.clone(),
+        mass: model.mass.clone(),
+        body: model.body.clone(),
+        block: model.block.clone(),
+        cells: model.cells.clone(),
+        bonds: Vec::new(),
+    };
     let built = match resume {
         Some(r) => ExplicitSolver::resume(model, setup::laws(s), options, &r.file.state)
             .map_err(|e| StageError::input(restart::path_beside(r.path), e)),
@@ -124,7 +156,7 @@ pub fn start(
             .relax_unbalanced_forces(&touched, ex.release_time)
             .map_err(|e| StageError::input(files.scenario, format!("excavation.release_time: {e}")))?;
     }
-    Ok(Started { solver, layout, stress, removed, nodes, bonds, cells, model: kept })
+    Ok(Started { solver, removed, nodes, bonds, model: kept })
 }
 
 /// How a run ended: complete, or stopped by the watchdog (the solver then stands at its last

@@ -71,7 +71,7 @@ fn run(args: Args) -> Result<(), StageError> {
         .dynamic
         .clone()
         .ok_or_else(|| StageError::input(&args.scenario, "dynamic: this stage needs a `dynamic` section"))?;
-    let mesh = stage::read_msh(&args.model)?;
+    let mut mesh = stage::read_msh(&args.model)?;
     let model_print = restart::fingerprint(
         &std::fs::read(&args.model).map_err(|e| StageError::input(&args.model, format!("cannot read: {e}")))?,
     );
@@ -80,6 +80,9 @@ fn run(args: Args) -> Result<(), StageError> {
         restart::check_model(file, &model_print, path, &args.model)?;
     }
     let model = chain_files::from_msh(&mesh, s.thickness).map_err(|e| StageError::input(&args.model, e))?;
+    // The model's fields are in `model` now: only the mesh's nodes and elements are needed on.
+    mesh.node_data = Vec::new();
+    mesh.element_data = Vec::new();
     setup::check_model(&s, &model).map_err(|e| StageError::input(&args.model, e))?;
     let initial = args.initial.as_deref().map(stage::read_msh).transpose()?;
     let scenario_value =
@@ -94,18 +97,16 @@ fn run(args: Args) -> Result<(), StageError> {
     let resume = resumed.as_ref().map(|(state, file, path)| solve_dynamic::Resume { file, state, path });
 
     let files = Inputs { scenario: &args.scenario, model: &args.model, initial: args.initial.as_deref() };
-    let Started { mut solver, layout, stress, removed, nodes, bonds, cells, model: started_model } =
-        solve_dynamic::start(
-            &s,
-            model,
-            &mesh,
-            initial.as_ref(),
-            resume.as_ref(),
-            &files,
-            args.allow_unstable,
-            args.threads,
-        )?;
-    let from_static = initial.is_some() || resume.as_ref().is_some_and(|r| r.file.from_static);
+    let prepared = solve_dynamic::prepare(&s, model, &mesh, initial.as_ref(), resume.as_ref(), &files)?;
+    let from_static = prepared.from_static;
+    // The state file's mesh is written, and the input meshes freed, before the solver's
+    // arrays exist: the stage's peak memory is the solver's, not the solver's and the files'.
+    drop(initial);
+    let stress = solve_dynamic::frames::StressOfFrames::new(&prepared.model);
+    let format = args.format.into();
+    let mut writer = FrameWriter::create(&args.output, mesh, prepared.layout.clone(), stress, format)?;
+    let Started { mut solver, removed, nodes, bonds, model: started_model } =
+        solve_dynamic::start(&s, prepared, resume.as_ref(), &files, args.allow_unstable, args.threads)?;
     // dynamic.json reports the first run's start.
     let (dt, bound) = match &resume {
         Some(r) => (r.file.dt_start, r.file.dt_stable_start),
@@ -145,7 +146,9 @@ fn run(args: Args) -> Result<(), StageError> {
         indicatif::ProgressStyle::with_template("{bar:40} {percent}% of the duration, {elapsed} (eta {eta}) {msg}")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
-    let mut writer = FrameWriter::create(&args.output, &mesh, layout, stress, args.format.into())?;
+    // A restarted run's state file is not needed past this point.
+    let continued = resume.as_ref().map(|r| (r.file.frame, r.file.dt_start, r.file.balance));
+    drop(resumed);
     let named = solve_dynamic::boundaries::named(&s, &started_model);
     let outcome = solve_dynamic::run(
         &mut solver,
@@ -154,7 +157,7 @@ fn run(args: Args) -> Result<(), StageError> {
         dynamic.output_interval,
         dynamic.history_interval,
         &named,
-        resume.as_ref().map(|r| (r.file.frame, r.file.dt_start)),
+        continued.map(|(frame, dt_start, _)| (frame, dt_start)),
         |f, r| {
             bar.set_position((1000.0 * f) as u64);
             if let Some(r) = r {
@@ -163,10 +166,10 @@ fn run(args: Args) -> Result<(), StageError> {
         },
     )?;
     bar.finish_and_clear();
-    let earlier = resume.as_ref().map(|r| r.file.balance);
+    let earlier = continued.map(|(_, _, balance)| balance);
     let mut summary =
         frames::summary(&solver, dt, bound, nodes, bonds, outcome.wall_seconds, outcome.failure.as_ref(), earlier);
-    summary["inverted_cells"] = frames::inverted_cells(&cells, &solver.positions()).into();
+    summary["inverted_cells"] = frames::inverted_cells(&started_model.cells, &solver.positions()).into();
     frames::add_boundary_records(&mut summary, &outcome.boundary_records);
     if !named.is_empty() {
         summary["boundaries"] = solve_dynamic::boundaries::describe(&named);

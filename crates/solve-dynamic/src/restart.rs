@@ -71,8 +71,8 @@ pub fn read(path: &Path) -> Result<RestartFile, StageError> {
 
 /// Writes a restart file atomically (compact: it holds a few numbers per node and bond).
 pub fn write(path: &Path, file: &RestartFile) -> Result<(), StageError> {
-    let bytes = serde_json::to_vec(file).map_err(|e| StageError::run(format!("restart file: {e}")))?;
-    stage::write_bytes_atomic(path, &bytes)
+    // Streamed to the file: gathered in memory first, it would be the stage's peak.
+    stage::write_atomic(path, |w| serde_json::to_writer(w, file).map_err(std::io::Error::other))
 }
 
 /// The first key (a dotted path, `[i]` for array entries) where two scenarios differ, other

@@ -13,7 +13,7 @@ fn invalid(message: String) -> io::Error {
     io::Error::new(io::ErrorKind::InvalidInput, message)
 }
 
-fn check_name(name: &str, what: &str) -> io::Result<()> {
+pub(super) fn check_name(name: &str, what: &str) -> io::Result<()> {
     if name.contains(['"', '\n', '\r']) {
         return Err(invalid(format!("{what} {name:?} holds a double quote or a line break")));
     }

@@ -10,46 +10,87 @@ use crate::{DataBlock, DataSection};
 
 impl<W: Write> Out<W> {
     pub(super) fn data(&mut self, section: DataSection, block: &DataBlock, format: Format) -> io::Result<()> {
+        let head = DataHead { name: &block.name, time: block.time, step: block.step, components: block.components };
+        let entries = block.tags.iter().copied().zip(block.values.chunks_exact(block.components));
+        self.data_entries(section, &head, block.tags.len(), entries, format)
+    }
+
+    /// One block of `count` entries from `entries`, each a tag and `head.components` values;
+    /// an entry that breaks that, or a tag that is 0 (or above `i32::MAX` in binary), is an
+    /// `InvalidInput` error.
+    pub(super) fn data_entries<V: AsRef<[f64]>>(
+        &mut self,
+        section: DataSection,
+        head: &DataHead,
+        count: usize,
+        entries: impl Iterator<Item = (usize, V)>,
+        format: Format,
+    ) -> io::Result<()> {
         let name = section.name();
         self.str("$");
         self.str(name);
         self.str("\n1\n\"");
-        self.str(&block.name);
+        self.str(head.name);
         self.str("\"\n1\n");
-        self.float(block.time);
+        self.float(head.time);
         self.str("\n3\n");
-        self.int(block.step);
+        self.int(head.step);
         self.newline()?;
-        self.uint(block.components as u64);
+        self.uint(head.components as u64);
         self.newline()?;
-        self.uint(block.tags.len() as u64);
+        self.uint(count as u64);
         self.newline()?;
-        let entries = block.tags.iter().zip(block.values.chunks_exact(block.components));
-        match format {
-            Format::Ascii => {
-                for (tag, values) in entries {
-                    self.uint(*tag as u64);
+        let mut written = 0;
+        for (tag, values) in entries {
+            let values = values.as_ref();
+            let tag_ok = tag != 0 && (format == Format::Ascii || i32::try_from(tag).is_ok());
+            if !tag_ok || values.len() != head.components {
+                return Err(invalid(format!(
+                    "data block {:?}: entry with tag {tag} and {} values ({} components)",
+                    head.name,
+                    values.len(),
+                    head.components
+                )));
+            }
+            match format {
+                Format::Ascii => {
+                    self.uint(tag as u64);
                     for &v in values {
                         self.space();
                         self.float(v);
                     }
                     self.newline()?;
                 }
-            }
-            Format::Binary => {
-                for (&tag, values) in entries {
-                    // `check_block` made sure that the tag fits.
+                Format::Binary => {
                     self.bin_int(tag as i32);
                     for &v in values {
                         self.bin_double(v);
                     }
                     self.maybe_flush()?;
                 }
-                self.buf.push(b'\n');
             }
+            written += 1;
+        }
+        if written != count {
+            return Err(invalid(format!("data block {:?}: {written} entries, {count} announced", head.name)));
+        }
+        if format == Format::Binary {
+            self.buf.push(b'\n');
         }
         self.str("$End");
         self.str(name);
         self.newline()
     }
+}
+
+/// What a data block says before its entries (see [`crate::DataBlock`]).
+pub struct DataHead<'a> {
+    pub name: &'a str,
+    pub time: f64,
+    pub step: i64,
+    pub components: usize,
+}
+
+fn invalid(message: String) -> io::Error {
+    io::Error::new(io::ErrorKind::InvalidInput, message)
 }

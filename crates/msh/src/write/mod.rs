@@ -26,6 +26,7 @@ mod layout;
 mod out;
 
 use check::{check_block, check_mesh};
+pub use data::DataHead;
 use out::Out;
 
 /// How numbers are written: as text or as their bytes.
@@ -113,5 +114,28 @@ pub fn write_data_block_with<W: Write>(
     check_block(block, format)?;
     let mut out = Out::new(w);
     out.data(section, block, format)?;
+    out.finish()
+}
+
+/// Appends one data block as [`write_data_block_with`] does, its `count` entries (a tag and
+/// `head.components` values each) taken from an iterator instead of a [`DataBlock`], so that
+/// a large field is written without being gathered first. The same bytes as the block
+/// holding those entries. The checks come entry by entry: a bad name fails before anything is
+/// written, a bad entry (tag 0, a binary tag above `i32::MAX`, the wrong number of values) or
+/// a count the iterator does not give fails with part of the block written.
+pub fn write_data_with<W: Write, V: AsRef<[f64]>>(
+    w: W,
+    section: DataSection,
+    head: &DataHead,
+    count: usize,
+    entries: impl Iterator<Item = (usize, V)>,
+    format: Format,
+) -> io::Result<()> {
+    check::check_name(head.name, "data block name")?;
+    if head.components == 0 {
+        return Err(io::Error::new(io::ErrorKind::InvalidInput, format!("data block {:?}: no components", head.name)));
+    }
+    let mut out = Out::new(w);
+    out.data_entries(section, head, count, entries, format)?;
     out.finish()
 }
