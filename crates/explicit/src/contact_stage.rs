@@ -50,6 +50,9 @@ pub(crate) struct ContactStage {
     pub lowest_bound: f64,
     /// Rigid walls (roller sides) every free node meets.
     pub walls: Vec<crate::options::Wall>,
+    /// While the model is one piece: the nodes a wall pushed at the last evaluation (their
+    /// external force holds the push until the next).
+    pub wall_pushed: Vec<usize>,
     /// A smaller automatic dt asked for by the last rebuild of the candidate list, to take
     /// effect once the step in progress is complete (its drift used the old dt, so its
     /// closing half kick must too).
@@ -81,6 +84,7 @@ impl ContactStage {
             loose: Vec::new(),
             pending_dt: None,
             walls: Vec::new(),
+            wall_pushed: Vec::new(),
             above_bound: 0,
             lowest_bound: f64::INFINITY,
         })
@@ -142,6 +146,56 @@ fn walls_push(stage: &mut ContactStage, nodes: &crate::solver::Nodes) -> f64 {
     energy
 }
 
+impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
+    /// The walls while the model is one piece (no contact pass runs): a node that reached a
+    /// wall is pushed back with the contact penalty, as contact would push it. The pushes are
+    /// kept in the contact forces (zero elsewhere while the model is one piece), and only the
+    /// nodes pushed now or at the last evaluation have their external force rewritten (a
+    /// gradual excavation's relaxed force is added after, as with contact). A node's first
+    /// push adds the penalty to its stiffness in the stable bound, which an automatic dt
+    /// follows from the next step (the contact list's rebuilds count the walls' reach
+    /// instead, once there are pieces).
+    fn walls_alone(&mut self, stage: &mut ContactStage) {
+        let n = &mut self.nodes;
+        for &i in &stage.wall_pushed {
+            stage.fc[i] = math::Vector::zeros();
+            n.fext[i] = n.fload[i];
+        }
+        stage.wall_pushed.clear();
+        let kp = kp_of(&stage.contact);
+        let (mut energy, mut stiffer) = (0.0, false);
+        for w in &stage.walls {
+            for (i, (x, mi)) in n.x.iter().zip(&n.minv).enumerate() {
+                let depth = w.inward * (w.position - x[w.axis]);
+                if depth > 0.0 && mi[w.axis] > 0.0 {
+                    stage.fc[i][w.axis] += w.inward * kp * depth;
+                    energy += 0.5 * kp * depth * depth;
+                    stage.wall_pushed.push(i);
+                    if n.extra.is_empty() {
+                        n.extra = vec![0.0; n.x.len()];
+                    }
+                    if n.extra[i] < kp {
+                        n.extra[i] += kp;
+                        stiffer = true;
+                    }
+                }
+            }
+        }
+        for &i in &stage.wall_pushed {
+            n.fext[i] = n.fload[i] + stage.fc[i];
+        }
+        stage.energy = energy;
+        if stiffer {
+            self.bound = self.compute_bound();
+            if let (Some(fraction), Some(bound)) = (self.auto_fraction, self.bound.dt())
+                && self.clock.dt > bound
+            {
+                stage.pending_dt = Some(fraction * bound);
+            }
+        }
+    }
+}
+
 fn kp_of(c: &Contact) -> f64 {
     c.params().stiffness
 }
@@ -192,8 +246,13 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             came_loose = self.update_loose(&stage.loose);
         }
         if !stage.active {
+            if !stage.walls.is_empty() {
+                self.walls_alone(stage);
+            }
             return Ok(());
         }
+        // Contact's forces replace every node's external force, the walls' pushes with them.
+        stage.wall_pushed.clear();
         for f in stage.fc.iter_mut() {
             *f = math::Vector::zeros();
         }

@@ -108,7 +108,8 @@ pub struct ExplicitOptions {
     pub balance_limit: Option<f64>,
     /// The largest node speed (m/s) the watchdog accepts; `None` for no limit.
     pub speed_limit: Option<f64>,
-    /// Rigid walls (roller sides), active with contact once the model is in several pieces;
+    /// Rigid walls (roller sides), pushing every free node that reaches one with the contact
+    /// penalty, whether the model is one piece or several (they need contact for its penalty);
     /// empty for none.
     pub walls: Vec<Wall>,
     /// Contact between pieces not joined by an intact bond (docs/physics.md, section 5); `None`

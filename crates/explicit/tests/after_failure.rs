@@ -222,3 +222,42 @@ fn a_wall_sends_back_a_piece_that_reaches_it() {
     let e = s.energies();
     assert!((e.total() - start).abs() <= 0.01 * start, "balance {e:?} against {start} J at the start");
 }
+
+/// A wall acts on a model still in one piece (no contact pass runs then): an intact plate
+/// moving at 2 m/s onto a roller wall at x = 0 comes back from it without passing it by more
+/// than the contact distance, its energy balanced to 1 % (the wall's penalty energy in the
+/// balance), and the wall's stiffness entered the stable bound (an automatic dt went down).
+/// Without the one-piece pass the plate goes through the wall, still at -2 m/s.
+#[test]
+fn a_wall_sends_back_a_body_still_in_one_piece() {
+    let mut p = plate(8, 4, 0.05, PlateMesh::RightTriangle);
+    p.origin = Point::new(0.01, 0.0);
+    let model = p.build();
+    let l0: Vec<f64> = model.bonds.iter().map(|b| b.l0).collect();
+    let k: Vec<f64> = model.bonds.iter().map(|b| b.stiffness).collect();
+    let params = contact::ContactParams::from_bonds(&l0, &k, 1.0, 0.0).unwrap();
+    let n = model.nodes.len();
+    let opts = ExplicitOptions {
+        initial_velocity: vec![Vector::new(-2.0, 0.0); n],
+        contact: Some(params),
+        walls: vec![explicit::Wall { axis: 0, position: 0.0, inward: 1.0 }],
+        ..Default::default()
+    };
+    let laws = vec![BondLaw::Elastobrittle(Elastobrittle { beta: None }), capped_inter()];
+    let mass: Vec<f64> = model.mass.clone();
+    let mut s = ExplicitSolver::new(model, laws, opts).unwrap();
+    let (start, dt0) = (s.energies().total(), s.dt());
+    let mut deepest = 0.0f64;
+    while s.time() < 0.02 {
+        s.run(50).unwrap();
+        deepest = deepest.max(s.positions().iter().map(|p| -p.x).fold(f64::NEG_INFINITY, f64::max));
+    }
+    assert_eq!(s.contact_summary().map(|c| c.0), Some(false), "the plate stayed one piece");
+    let vel = s.velocities();
+    let vx = (0..n).map(|i| mass[i] * vel[i].x).sum::<f64>() / mass.iter().sum::<f64>();
+    assert!(vx > 0.1, "the plate comes back from the wall: {vx} m/s");
+    assert!(deepest < params.distance, "{deepest} m behind the wall (d_c = {} m)", params.distance);
+    assert!(s.dt() < dt0, "the wall's stiffness is in the bound: dt {} from {dt0}", s.dt());
+    let e = s.energies();
+    assert!((e.total() - start).abs() <= 0.01 * start, "balance {e:?} against {start} J at the start");
+}

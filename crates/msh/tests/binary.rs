@@ -144,3 +144,28 @@ fn hex(bytes: &[u8]) -> String {
     };
     bytes.chunks(16).map(line).collect::<Vec<_>>().join("\n")
 }
+
+/// `write_data_with` (entries from an iterator) writes the bytes `write_data_block_with`
+/// writes for the block holding the same entries, in both formats, and refuses bad entries.
+#[test]
+fn data_from_an_iterator_is_the_block_bit_for_bit() {
+    let mut block = msh::DataBlock::new("stress", 0.25, 3, 2);
+    block.push(4, &[1.5, -2.0]);
+    block.push(7, &[0.1, 3e-300]);
+    for format in [msh::Format::Ascii, msh::Format::Binary] {
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        msh::write_data_block_with(&mut a, msh::DataSection::Element, &block, format).unwrap();
+        let head = msh::DataHead { name: "stress", time: 0.25, step: 3, components: 2 };
+        let entries = [(4, [1.5, -2.0]), (7, [0.1, 3e-300])];
+        msh::write_data_with(&mut b, msh::DataSection::Element, &head, 2, entries.into_iter(), format).unwrap();
+        assert_eq!(a, b, "{format:?}");
+        let bad = |count: usize, entries: Vec<(usize, Vec<f64>)>| {
+            msh::write_data_with(Vec::new(), msh::DataSection::Element, &head, count, entries.into_iter(), format)
+                .unwrap_err()
+                .kind()
+        };
+        assert_eq!(bad(1, vec![(0, vec![1.0, 2.0])]), std::io::ErrorKind::InvalidInput, "tag 0");
+        assert_eq!(bad(1, vec![(1, vec![1.0])]), std::io::ErrorKind::InvalidInput, "one value of two");
+        assert_eq!(bad(2, vec![(1, vec![1.0, 2.0])]), std::io::ErrorKind::InvalidInput, "one entry of two");
+    }
+}
