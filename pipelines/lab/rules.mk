@@ -21,6 +21,14 @@ brazilian: $(BUILD)/brazilian/lab.json $(BUILD)/brazilian/report.json
 ucs: $(BUILD)/ucs/lab.json
 .PHONY: $(LAB_SCENES)
 
+# Dynamic fragmentation of a bar (docs/lab.md): the bar of pipelines/lab/bar-fragmentation.json stretched
+# uniformly at several rates, its mean fragment length against Grady's energy-balance size.
+BAR_RATES ?= 100,300,1000,3000
+bar-fragmentation: deps $(BIN)/lab-fragmentation $(addprefix $(BIN)/,$(STAGES))
+	@mkdir -p $(BUILD)/bar-fragmentation
+	$(BIN)/lab-fragmentation pipelines/lab/bar-fragmentation.json --rates $(BAR_RATES) -o $(BUILD)/bar-fragmentation/bar.json $(QUIET)
+.PHONY: bar-fragmentation
+
 
 # The softening law's inputs that reproduce a rock's laboratory E, tensile strength and fracture
 # energy (docs/lab.md, "Calibration"): rounds of the tension bar and the notched strip.

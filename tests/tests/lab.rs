@@ -172,3 +172,48 @@ fn calibration_reproduces_the_target_laboratory_values() {
     assert!(String::from_utf8_lossy(&r.stderr).contains("unknown key `poisson`"));
     assert!(!dir.join("x.json").exists());
 }
+
+/// make bar-fragmentation (docs/lab.md, "Dynamic fragmentation of a bar"): the bar of the lab
+/// rock with a Weibull spread of bond strengths (modulus 10), stretched uniformly at 300 and
+/// 1000 /s to 40 % strain through the real stages: the mean fragment length falls with the
+/// rate and stays below Grady's energy-balance size at both (measured: 12.5 and 4.2 mm
+/// against 21.6 and 9.7 mm), each run's energy balanced within 1 %; bar.png is written. A bar
+/// of the paper's form (no fracture energy, so no Grady size) is refused with exit status 2
+/// and nothing written.
+#[test]
+fn a_bar_stretched_faster_breaks_into_shorter_fragments_below_gradys_size() {
+    let dir = scratch("lab-fragmentation");
+    let out = dir.join("bar.json");
+    let scene = root().join("pipelines/lab/bar-fragmentation.json");
+    let r = std::process::Command::new(bin("lab-fragmentation"))
+        .arg(&scene)
+        .args(["--rates", "300,1000", "-o"])
+        .arg(&out)
+        .arg("--quiet")
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let runs = v["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 2);
+    let length: Vec<f64> = runs.iter().map(|r| num(r, "mean_length")).collect();
+    assert!(length[1] < length[0], "mean lengths {length:?} at 300 and 1000 /s");
+    for r in runs {
+        assert!(num(r, "ratio_to_grady") < 1.0, "{r}");
+        assert!(num(r, "fragments") >= 5.0, "{r}");
+        assert!(num(r, "energy_balance_error") <= 0.01, "{r}");
+        assert!(r["error"].is_null(), "{r}");
+    }
+    assert_eq!((v["falls_with_rate"].as_bool(), v["below_grady"].as_bool()), (Some(true), Some(true)));
+    assert!(out.with_extension("png").exists());
+    // The paper's form: refused.
+    let mut bad: Value = serde_json::from_str(&std::fs::read_to_string(&scene).unwrap()).unwrap();
+    bad["materials"]["rock"]["intra"] = serde_json::json!({"E": 30e9, "beta": 1.001});
+    let bad_scene = dir.join("paper.json");
+    std::fs::write(&bad_scene, bad.to_string()).unwrap();
+    let x = dir.join("x.json");
+    let r = std::process::Command::new(bin("lab-fragmentation")).arg(&bad_scene).arg("-o").arg(&x).output().unwrap();
+    assert_eq!(r.status.code(), Some(2), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("softening form"), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(!x.exists() && !x.with_extension("png").exists());
+}

@@ -6,6 +6,7 @@ pub mod calibrate;
 pub mod laws;
 pub mod model;
 pub mod remove;
+pub mod scatter;
 pub mod stress;
 
 pub use laws::{Bilinear, BondLaw, BondPotential, BondState, Elastobrittle, Exponential, History};

@@ -12,8 +12,9 @@
 
 use clap::Parser;
 use serde_json::{Value, json};
+use stage::run_stage;
 use std::path::{Path, PathBuf};
-use std::process::{Command, ExitCode};
+use std::process::ExitCode;
 
 /// Calibrate the softening law against target laboratory values.
 #[derive(Parser)]
@@ -41,19 +42,6 @@ struct Args {
 /// Within this relative error of every target the calibration stops.
 const TOLERANCE: f64 = 0.01;
 const ROUNDS: usize = 5;
-
-fn run_stage(bins: &Path, stage: &str, args: &[&Path]) -> Result<(), String> {
-    let out = Command::new(bins.join(stage))
-        .args(args)
-        .arg("--quiet")
-        .output()
-        .map_err(|e| format!("{stage}: cannot run: {e}"))?;
-    if out.status.success() {
-        Ok(())
-    } else {
-        Err(format!("{stage} failed: {}", String::from_utf8_lossy(&out.stderr).trim()))
-    }
-}
 
 /// Runs the lab scene `name` with the rock `material` at `mesh_size` in `dir`; returns lab.json.
 fn lab_run(
@@ -111,13 +99,7 @@ fn run(args: Args) -> Result<(), stage::StageError> {
     let (e_t, s_t, g_t) = (target("E")?, target("tensile_strength")?, target("fracture_energy")?);
     let density = if targets.get("density").is_some() { target("density")? } else { 2650.0 };
     let mesh_size = if targets.get("mesh_size").is_some() { Some(target("mesh_size")?) } else { None };
-    let bins = match &args.bins {
-        Some(b) => b.clone(),
-        None => std::env::current_exe()
-            .ok()
-            .and_then(|p| p.parent().map(Path::to_path_buf))
-            .ok_or_else(|| stage::StageError::run("cannot find the stage binaries: give --bins"))?,
-    };
+    let bins = stage::bins_dir(args.bins.as_deref())?;
     let work = args.work.clone().unwrap_or_else(|| args.output.with_file_name("runs"));
     let (mut e, mut s, mut g) = (e_t, s_t, g_t);
     let mut rounds = Vec::new();

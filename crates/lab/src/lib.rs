@@ -9,6 +9,8 @@
 //!   5 % of its peak).
 //! - Brazilian disc: the indirect tensile strength `2 P / (pi D t)` from the peak platen force
 //!   `P` (Hondros' elastic solution at the disc's centre, as ISRM's suggested method uses it).
+//! - Bar fragmentation: the mean fragment length `L / N` of a bar of length `L` stretched
+//!   uniformly into `N` fragments, against Grady's energy-balance size [`grady_length`].
 
 /// What the tests need of one history record.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -223,5 +225,26 @@ mod tests {
         let b = brazilian(&records, [1.0, 0.0], 0.05, 0.025).unwrap();
         assert_eq!(b.peak_force, 2e4);
         assert!((b.tensile_strength - 4e4 / (std::f64::consts::PI * 0.05 * 0.025)).abs() < 1e-6);
+    }
+}
+
+/// Grady's energy-balance fragment size (m) of a brittle material stretched uniformly at
+/// `rate` (1/s): `(24 G_c / (rho rate^2))^(1/3)` (Grady 1988: the local kinetic energy of the
+/// expansion about a fragment's centre, less its strain energy, equals the energy of the crack
+/// area it needs, `(sqrt(24) K_c / (rho c rate))^(2/3)` with `K_c^2 = E G_c`, `c^2 = E / rho`).
+pub fn grady_length(fracture_energy: f64, density: f64, rate: f64) -> f64 {
+    (24.0 * fracture_energy / (density * rate * rate)).cbrt()
+}
+
+#[cfg(test)]
+mod grady_tests {
+    /// The lab rock (G_c = 100 J/m^2, rho = 2650 kg/m^3): 9.72 mm at 1000 /s, and the size
+    /// falls as rate^(-2/3).
+    #[test]
+    fn grady_size_of_the_lab_rock() {
+        let s = super::grady_length(100.0, 2650.0, 1000.0);
+        assert!((s - 9.675e-3).abs() < 1e-5, "{s}");
+        let ratio = super::grady_length(100.0, 2650.0, 8000.0) / s;
+        assert!((ratio - 0.25).abs() < 1e-12, "{ratio}");
     }
 }

@@ -26,7 +26,7 @@ mod velocity;
 pub use bodies::{Blocks, Body, Zone};
 pub use boundary::{Axis, Boundary, Condition, Side};
 pub use error::ScenarioError;
-pub use materials::{Inter, InterBlockRule, Intra, Material, Plane};
+pub use materials::{Inter, InterBlockRule, Intra, Material, Plane, Softening, StrengthScatter};
 pub use mesh_size::{Feature, MeshSize, SizeField};
 pub use scene::Scenario;
 pub use schema::json_schema;

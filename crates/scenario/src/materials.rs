@@ -82,12 +82,35 @@ pub struct Intra {
     /// The softening form: fracture energy G_c (J/m^2), > 0; with `tensile_strength`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fracture_energy: Option<f64>,
+    /// The softening form only: bond strengths spread about `tensile_strength` (docs/physics.md,
+    /// section 9.5), each bond's fracture energy kept; default none (every bond as strong).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub strength_scatter: Option<StrengthScatter>,
+}
+
+/// A Weibull spread of the bonds' tensile strengths (docs/physics.md, section 9.5).
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, JsonSchema, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct StrengthScatter {
+    /// The Weibull modulus m, >= 1: the larger, the narrower (m = 10 spreads the strengths by
+    /// about 12 %, rock is measured at 5 to 30).
+    pub weibull_modulus: f64,
+    /// Which bond gets which strength, >= 0 (default 0).
+    #[serde(default)]
+    pub seed: u64,
+}
+
+impl StrengthScatter {
+    /// The strength factors of its classes (mean 1, ascending).
+    pub fn factors(&self) -> [f64; dvib::scatter::STRENGTH_CLASSES] {
+        dvib::scatter::weibull_factors(self.weibull_modulus)
+    }
 }
 
 impl Intra {
     /// The paper's form with breaking stretch ratio `beta` (None: linear elastic).
     pub fn brittle(e: f64, beta: Option<f64>) -> Self {
-        Intra { e, beta: Some(beta), tensile_strength: None, fracture_energy: None }
+        Intra { e, beta: Some(beta), tensile_strength: None, fracture_energy: None, strength_scatter: None }
     }
 
     /// The breaking stretch ratio of the paper's form (None: linear elastic, or the softening
@@ -218,7 +241,12 @@ impl Material {
     /// The cohesive lengths (m) of the material's softening laws, with the law's key
     /// (`intra`, `inter`): the longest bond that can still soften (docs/physics.md, section 9).
     pub fn cohesive_lengths(&self, lambda: f64) -> Vec<(&'static str, f64)> {
-        let intra = self.intra.softening().map(|f| ("intra", f.law(self.intra.e, lambda, dvib::BondState::Broken)));
+        // With a strength scatter, the strongest class's law: its cohesive length is the shortest.
+        let strongest = self.intra.strength_scatter.map_or(1.0, |sc| sc.factors()[dvib::scatter::STRENGTH_CLASSES - 1]);
+        let intra = self.intra.softening().map(|f| {
+            let f = Softening { tensile_strength: strongest * f.tensile_strength, ..f };
+            ("intra", f.law(self.intra.e, lambda, dvib::BondState::Broken))
+        });
         let inter =
             self.inter.as_ref().and_then(|i| Some(("inter", i.softening()?.law(i.e, lambda, dvib::BondState::Failed))));
         intra.into_iter().chain(inter).map(|(key, law)| (key, law.cohesive_length())).collect()
@@ -269,6 +297,22 @@ pub(crate) fn validate_materials(materials: &BTreeMap<String, Material>) -> Resu
             m.intra.tensile_strength,
             m.intra.fracture_energy,
         )?;
+        if let Some(sc) = m.intra.strength_scatter {
+            let key = format!("{k}.intra.strength_scatter");
+            if !forms {
+                return Err(err(key, "needs the softening form (tensile_strength and fracture_energy), not beta"));
+            }
+            finite(&format!("{key}.weibull_modulus"), sc.weibull_modulus)?;
+            if sc.weibull_modulus < 1.0 {
+                return Err(err(
+                    format!("{key}.weibull_modulus"),
+                    format!(
+                        "must be >= 1 (below, the weakest bonds have almost no strength), found {}",
+                        sc.weibull_modulus
+                    ),
+                ));
+            }
+        }
         if let (false, Some(beta)) = (forms, m.intra.beta()) {
             finite(&format!("{k}.intra.beta"), beta)?;
             if beta < 1.0 {

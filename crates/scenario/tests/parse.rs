@@ -261,3 +261,34 @@ fn rolling_resistance_is_validated() {
         assert!(e.message.contains(message), "{contact}: {e}");
     }
 }
+
+#[test]
+fn strength_scatter_is_validated() {
+    let soft = serde_json::json!({"E": 6e10, "tensile_strength": 9e7, "fracture_energy": 917.0});
+    let with_scatter = |intra: serde_json::Value, scatter: serde_json::Value| {
+        with(|v| {
+            v["materials"]["rock"]["intra"] = intra;
+            v["materials"]["rock"]["intra"]["strength_scatter"] = scatter;
+        })
+    };
+    let ok = with_scatter(soft.clone(), serde_json::json!({"weibull_modulus": 10.0})).unwrap();
+    let sc = ok.materials["rock"].intra.strength_scatter.unwrap();
+    assert_eq!((sc.weibull_modulus, sc.seed), (10.0, 0));
+    for (intra, scatter, message) in [
+        (soft.clone(), serde_json::json!({"weibull_modulus": 0.5}), "must be >= 1"),
+        (serde_json::json!({"E": 6e10, "beta": 1.002}), serde_json::json!({"weibull_modulus": 10.0}), "softening form"),
+    ] {
+        let e = with_scatter(intra, scatter).unwrap_err();
+        assert!(e.key.starts_with("materials.rock.intra.strength_scatter"), "{e}");
+        assert!(e.message.contains(message), "{e}");
+    }
+    let e = with_scatter(soft, serde_json::json!({"weibull": 10.0})).unwrap_err();
+    assert!(e.to_string().contains("weibull"), "{e}");
+    // The strongest bonds' cohesive length is the one checked: the impact's 4 mm mesh is within
+    // that of 120 MPa and 917 J/m^2 without the spread, beyond it with m = 10 (1.21 times the
+    // mean strength: 1 / 1.21^2 of the length).
+    let strong = serde_json::json!({"E": 6e10, "tensile_strength": 1.2e8, "fracture_energy": 917.0});
+    assert!(with(|v| v["materials"]["rock"]["intra"] = strong.clone()).is_ok());
+    let e = with_scatter(strong, serde_json::json!({"weibull_modulus": 10.0})).unwrap_err();
+    assert!(e.key == "bodies[0].mesh_size" && e.message.contains("cohesive length"), "{e}");
+}

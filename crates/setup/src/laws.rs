@@ -54,6 +54,33 @@ pub fn laws(s: &Scenario) -> Vec<BondLaw> {
     laws
 }
 
+/// The laws of the scenario's materials as the solvers take them, with the bond strengths of
+/// each material that has a `strength_scatter` spread over its classes (docs/physics.md,
+/// section 9.5): each class's law is one more slot, after the materials' own, and the
+/// material's intra-block bonds of `model` are pointed at their classes' slots (their
+/// `material` index becomes the class's, `law_slot` its law). Without scatter, [`laws`].
+/// Called on the model a stage runs (after any excavation, which reads the materials'
+/// own indices).
+pub fn bond_laws(s: &Scenario, model: &mut Model) -> Vec<BondLaw> {
+    let mut laws = laws(s);
+    let lambda = s.plane.lambda();
+    for (mi, m) in s.materials.values().enumerate() {
+        let (Some(sc), Some(f)) = (m.intra.strength_scatter, m.intra.softening()) else { continue };
+        // The classes' slots: materials past the scenario's, intra slot even as law_slot has it.
+        let first = laws.len() / 2;
+        for factor in sc.factors() {
+            let class = scenario::Softening { tensile_strength: factor * f.tensile_strength, ..f };
+            laws.push(class.law(m.intra.e, lambda, BondState::Broken).into());
+            laws.push(laws[law_slot(mi, BondKind::Inter)]);
+        }
+        for b in model.bonds.iter_mut().filter(|b| b.material == mi && b.kind == BondKind::Intra) {
+            let (ta, tb) = (model.node_tags[b.nodes[0]], model.node_tags[b.nodes[1]]);
+            b.material = first + dvib::scatter::strength_class(sc.seed, ta, tb);
+        }
+    }
+    laws
+}
+
 /// Index of `v` in `list`, appending it when new.
 fn key_of(list: &mut Vec<BondLaw>, v: BondLaw) -> u64 {
     match list.iter().position(|x| *x == v) {

@@ -15,6 +15,6 @@ pub mod supports;
 pub use contact::{check_start_gaps, contact_params};
 pub use dynamic::{dashpots, explained_speed, speed_limit, wave_speeds};
 pub use excavation::excavate;
-pub use laws::{check_model, laws, material_constants, rule};
+pub use laws::{bond_laws, check_model, laws, material_constants, rule};
 pub use solvers::{explicit_options, static_options, time_step};
 pub use supports::{Loads, Rule, boundary_edges, boundary_nodes, loads, region_nodes, side_nodes};

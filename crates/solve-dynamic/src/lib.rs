@@ -138,10 +138,12 @@ pub fn start(
         cells: model.cells.clone(),
         bonds: Vec::new(),
     };
+    let mut model = model;
+    let laws = setup::bond_laws(s, &mut model);
     let built = match resume {
-        Some(r) => ExplicitSolver::resume(model, setup::laws(s), options, &r.file.state)
+        Some(r) => ExplicitSolver::resume(model, laws, options, &r.file.state)
             .map_err(|e| StageError::input(restart::path_beside(r.path), e)),
-        None => ExplicitSolver::new(model, setup::laws(s), options).map_err(|e| match e {
+        None => ExplicitSolver::new(model, laws, options).map_err(|e| match e {
             SolveError::DtAboveBound { .. } | SolveError::NoStableBound { .. } => {
                 StageError::input(files.scenario, format!("dynamic.dt: {e}"))
             }

@@ -44,7 +44,9 @@ pub fn solve(
     let options = setup::static_options(s)
         .ok_or_else(|| StageError::input(scenario, "static: this stage needs a `static` section"))?;
     let loads = setup::loads(s, &model);
-    let mut solver = StaticSolver::new(model, setup::laws(s), &loads.fixed, loads.load.clone()).map_err(|e| match e {
+    let mut model = model;
+    let laws = setup::bond_laws(s, &mut model);
+    let mut solver = StaticSolver::new(model, laws, &loads.fixed, loads.load.clone()).map_err(|e| match e {
         StaticError::Mechanism { body, nodes, free, fixed } => StageError::input(
             scenario,
             format!(

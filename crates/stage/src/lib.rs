@@ -162,6 +162,32 @@ pub fn beside(path: &Path, extension: &str) -> PathBuf {
     path.with_extension(extension)
 }
 
+/// The folder of the stage binaries: `given`, or the folder of the running binary (the stages
+/// are built side by side).
+pub fn bins_dir(given: Option<&Path>) -> Result<PathBuf, StageError> {
+    match given {
+        Some(b) => Ok(b.to_path_buf()),
+        None => std::env::current_exe()
+            .ok()
+            .and_then(|p| p.parent().map(Path::to_path_buf))
+            .ok_or_else(|| StageError::run("cannot find the stage binaries: give --bins")),
+    }
+}
+
+/// Runs the stage binary `name` of `bins` quietly with `args`; its error output on failure.
+pub fn run_stage(bins: &Path, name: &str, args: &[&Path]) -> Result<(), String> {
+    let out = std::process::Command::new(bins.join(name))
+        .args(args)
+        .arg("--quiet")
+        .output()
+        .map_err(|e| format!("{name}: cannot run: {e}"))?;
+    if out.status.success() {
+        Ok(())
+    } else {
+        Err(format!("{name} failed: {}", String::from_utf8_lossy(&out.stderr).trim()))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
