@@ -53,6 +53,11 @@ pub(crate) struct ContactStage {
     /// While the model is one piece: the nodes a wall pushed at the last evaluation (their
     /// external force holds the push until the next).
     pub wall_pushed: Vec<usize>,
+    /// Whether the next evaluation clears and rewrites every node's contact and external
+    /// force (after a new partition, a restart, or with walls, which push any node), or only
+    /// the surface nodes', the only ones a contact pass writes (the others' contact force is
+    /// zero since the last full evaluation, their external force their load).
+    pub full_rewrite: bool,
     /// A smaller automatic dt asked for by the last rebuild of the candidate list, to take
     /// effect once the step in progress is complete (its drift used the old dt, so its
     /// closing half kick must too).
@@ -85,6 +90,7 @@ impl ContactStage {
             pending_dt: None,
             walls: Vec::new(),
             wall_pushed: Vec::new(),
+            full_rewrite: true,
             above_bound: 0,
             lowest_bound: f64::INFINITY,
         })
@@ -101,6 +107,8 @@ impl ContactStage {
         let intact = self.bonds.iter().zip(states).filter(|(_, s)| s.is_intact()).map(|(b, _)| *b);
         let pieces = contact::pieces(n, intact)?;
         self.active = pieces.iter().any(|&p| p != pieces[0]);
+        // The surface changes with the partition: nodes that leave it keep stale forces.
+        self.full_rewrite = true;
         // Labels are 0, 1, 2, ... (contact::pieces).
         let mut size = vec![0u32; n];
         for &p in &pieces {
@@ -253,8 +261,13 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         }
         // Contact's forces replace every node's external force, the walls' pushes with them.
         stage.wall_pushed.clear();
-        for f in stage.fc.iter_mut() {
-            *f = math::Vector::zeros();
+        let full = stage.full_rewrite || !stage.walls.is_empty();
+        if full {
+            stage.fc.fill(math::Vector::zeros());
+        } else {
+            for &i in stage.contact.surface_nodes() {
+                stage.fc[i as usize] = math::Vector::zeros();
+            }
         }
         let n = &mut self.nodes;
         let evaluated = if n.w.is_empty() {
@@ -278,8 +291,16 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         stage.deepest = stage.deepest.max(step.deepest_penetration);
         stage.cut += step.cut as u64;
         let n = &mut self.nodes;
-        for ((fe, fl), fc) in n.fext.iter_mut().zip(&n.fload).zip(&stage.fc) {
-            *fe = fl + fc;
+        if full {
+            for ((fe, fl), fc) in n.fext.iter_mut().zip(&n.fload).zip(&stage.fc) {
+                *fe = fl + fc;
+            }
+            stage.full_rewrite = false;
+        } else {
+            for &i in stage.contact.surface_nodes() {
+                let i = i as usize;
+                n.fext[i] = n.fload[i] + stage.fc[i];
+            }
         }
         if step.rebuilt {
             let mut k = vec![0.0; n.x.len()];

@@ -400,6 +400,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         for f in stage.fc.iter_mut() {
             *f = Vector::zeros();
         }
+        stage.full_rewrite = true;
         Ok(())
     }
 
