@@ -216,4 +216,14 @@ fn a_bar_stretched_faster_breaks_into_shorter_fragments_below_gradys_size() {
     assert_eq!(r.status.code(), Some(2), "{}", String::from_utf8_lossy(&r.stderr));
     assert!(String::from_utf8_lossy(&r.stderr).contains("softening form"), "{}", String::from_utf8_lossy(&r.stderr));
     assert!(!x.exists() && !x.with_extension("png").exists());
+    // A rate that is not positive: refused the same way.
+    let r = std::process::Command::new(bin("lab-fragmentation"))
+        .arg(&scene)
+        .args(["--rates", "300,-5", "-o"])
+        .arg(&x)
+        .output()
+        .unwrap();
+    assert_eq!(r.status.code(), Some(2), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("--rates"), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(!x.exists());
 }

@@ -149,11 +149,12 @@ fn run_rate(bins: &Path, base: &Value, bar: &Bar, rate: f64, strain: f64, dir: &
 
 fn run(args: Args) -> Result<(), StageError> {
     let bad = |m: String| StageError::input(&args.scene, m);
+    // Bad options are bad input (exit status 2), as a bad file is.
     if args.rates.is_empty() || args.rates.iter().any(|r| !(r.is_finite() && *r > 0.0)) {
-        return Err(StageError::run(format!("--rates: positive numbers, found {:?}", args.rates)));
+        return Err(StageError::input("--rates", format!("positive numbers (1/s), found {:?}", args.rates)));
     }
     if !(args.strain.is_finite() && args.strain > 0.0) {
-        return Err(StageError::run(format!("--strain: a positive number, found {}", args.strain)));
+        return Err(StageError::input("--strain", format!("a positive number, found {}", args.strain)));
     }
     let bar = bar_of(&args.scene)?;
     let base: Value = serde_json::from_str(&stage::read_text(&args.scene)?).map_err(|e| bad(e.to_string()))?;
