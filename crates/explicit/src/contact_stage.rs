@@ -137,17 +137,19 @@ impl ContactStage {
     }
 }
 
-/// The walls' penalty on every free component beyond them, added to the contact forces;
-/// returns the walls' penalty energy (J).
+/// The walls' penalty on every free component beyond them, added to the contact forces, the
+/// nodes pushed listed in `wall_pushed` (a node at a corner twice); returns the walls'
+/// penalty energy (J).
 fn walls_push(stage: &mut ContactStage, nodes: &crate::solver::Nodes) -> f64 {
     let kp = kp_of(&stage.contact);
     let mut energy = 0.0;
     for w in &stage.walls {
-        for ((f, x), mi) in stage.fc.iter_mut().zip(&nodes.x).zip(&nodes.minv) {
+        for (i, ((f, x), mi)) in stage.fc.iter_mut().zip(&nodes.x).zip(&nodes.minv).enumerate() {
             let depth = w.inward * (w.position - x[w.axis]);
             if depth > 0.0 && mi[w.axis] > 0.0 {
                 f[w.axis] += w.inward * kp * depth;
                 energy += 0.5 * kp * depth * depth;
+                stage.wall_pushed.push(i);
             }
         }
     }
@@ -170,29 +172,19 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             n.fext[i] = n.fload[i];
         }
         stage.wall_pushed.clear();
+        stage.energy = walls_push(stage, n);
         let kp = kp_of(&stage.contact);
-        let (mut energy, mut stiffer) = (0.0, false);
-        for w in &stage.walls {
-            for (i, (x, mi)) in n.x.iter().zip(&n.minv).enumerate() {
-                let depth = w.inward * (w.position - x[w.axis]);
-                if depth > 0.0 && mi[w.axis] > 0.0 {
-                    stage.fc[i][w.axis] += w.inward * kp * depth;
-                    energy += 0.5 * kp * depth * depth;
-                    stage.wall_pushed.push(i);
-                    if n.extra.is_empty() {
-                        n.extra = vec![0.0; n.x.len()];
-                    }
-                    if n.extra[i] < kp {
-                        n.extra[i] += kp;
-                        stiffer = true;
-                    }
-                }
-            }
-        }
+        let mut stiffer = false;
         for &i in &stage.wall_pushed {
             n.fext[i] = n.fload[i] + stage.fc[i];
+            if n.extra.is_empty() {
+                n.extra = vec![0.0; n.x.len()];
+            }
+            if n.extra[i] < kp {
+                n.extra[i] += kp;
+                stiffer = true;
+            }
         }
-        stage.energy = energy;
         if stiffer {
             self.bound = self.compute_bound();
             if let (Some(fraction), Some(bound)) = (self.auto_fraction, self.bound.dt())
