@@ -48,6 +48,7 @@ fn crushed_state(
         displacement: &zeros,
         velocity: &zeros,
         history: &history,
+        with_history_values: false,
         force: &vec![0.0; m.bonds.len()],
         stress: &vec![Matrix::zeros(); layout.cell_tags.len()],
     };

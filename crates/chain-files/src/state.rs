@@ -8,7 +8,9 @@
 //! - node data [`DISPLACEMENT`] (m) and [`VELOCITY`] (m/s), 3 components (z = 0 in 2D);
 //! - element data on every element in file order (meshio assigns element data by position):
 //!   [`STATE`] (bonds 0 intact, 1 broken, 2 failed; cells -1), [`FORCE`] (bonds, N, tension
-//!   positive; cells 0) and [`STRESS`] (cells, 9 components, Pa; bonds 0).
+//!   positive; cells 0) and [`STRESS`] (cells, 9 components, Pa; bonds 0); static.msh also
+//!   [`HISTORY`] (bonds, the law's own history value; cells 0), so that the dynamic stage
+//!   started from it goes on from each softening bond's largest strain.
 
 use std::collections::HashSet;
 use std::io::{self, Write};
@@ -27,6 +29,9 @@ pub const STATE: &str = "state";
 pub const FORCE: &str = "force";
 /// Element field: cell stress (Pa, 9 components, tension positive; 0 on bonds).
 pub const STRESS: &str = "stress";
+/// Element field: the bond law's own history value ([`History::value`]; 0 on cells), in
+/// static.msh only: a dynamic run keeps it in its restart file, not in every frame.
+pub const HISTORY: &str = "history";
 
 /// Which of a model file's nodes and elements a state holds, in model order: node tags per
 /// model node, element tags per model cell and per model bond.
@@ -98,6 +103,8 @@ pub struct FrameFields<'a> {
     pub velocity: &'a [Vector],
     /// Per bond.
     pub history: &'a [History],
+    /// Whether the frame also holds the history values ([`HISTORY`]), not only the states.
+    pub with_history_values: bool,
     /// Per bond (N).
     pub force: &'a [f64],
     /// Per cell (Pa).
@@ -120,6 +127,10 @@ pub fn write_frame(mut w: impl Write, layout: &StateLayout, f: &FrameFields, for
     let on_cells = |value: f64| cells.iter().map(move |&tag| (tag, [value]));
     let states = bonds.iter().zip(f.history).map(|(&tag, h)| (tag, [h.state.code() as f64]));
     msh::write_data_with(&mut w, DataSection::Element, &head(STATE), count, on_cells(-1.0).chain(states), format)?;
+    if f.with_history_values {
+        let values = bonds.iter().zip(f.history).map(|(&tag, h)| (tag, [h.value]));
+        msh::write_data_with(&mut w, DataSection::Element, &head(HISTORY), count, on_cells(0.0).chain(values), format)?;
+    }
     let forces = bonds.iter().zip(f.force).map(|(&tag, &fb)| (tag, [fb]));
     msh::write_data_with(&mut w, DataSection::Element, &head(FORCE), count, on_cells(0.0).chain(forces), format)?;
     let stresses = cells
@@ -212,12 +223,18 @@ impl<'a> StateReader<'a> {
         let s = block(&self.state.element_data, STATE, index, "ElementData")?;
         let u = block(&self.state.node_data, DISPLACEMENT, index, "NodeData")?;
         let v = block(&self.state.node_data, VELOCITY, index, "NodeData")?;
+        let mut history: Vec<History> = self.bond_states(s, index)?.into_iter().map(History::from).collect();
+        if let Ok(values) = block(&self.state.element_data, HISTORY, index, "ElementData") {
+            for (h, value) in history.iter_mut().zip(self.bond_values(values, index)?) {
+                h.value = value;
+            }
+        }
         Ok(StateFrame {
             index,
             time: s.time,
             displacement: self.node_vectors(u, index)?,
             velocity: self.node_vectors(v, index)?,
-            history: self.bond_states(s, index)?.into_iter().map(History::from).collect(),
+            history,
         })
     }
 
@@ -284,6 +301,29 @@ impl<'a> StateReader<'a> {
         }
         Ok(out.into_iter().flatten().collect())
     }
+
+    /// A bond field of one component ([`HISTORY`]), in bond order; every bond needs a finite
+    /// value.
+    fn bond_values(&self, b: &DataBlock, index: i64) -> Result<Vec<f64>, String> {
+        if b.components != 1 {
+            return Err(format!("\"{}\" at frame {index} has {} components, expected 1", b.name, b.components));
+        }
+        let mut out = vec![f64::NAN; self.layout.bond_tags.len()];
+        for (tag, v) in b.iter() {
+            let e = self.element_index.get(tag).ok_or_else(|| {
+                format!("\"{}\" at frame {index} names element {tag}, which the model does not have", b.name)
+            })?;
+            match self.bond_of_element[e] {
+                usize::MAX => {}
+                bond if v[0].is_finite() => out[bond] = v[0],
+                _ => return Err(format!("\"{}\" at frame {index} is not finite on bond {tag}", b.name)),
+            }
+        }
+        if let Some(k) = out.iter().position(|x| x.is_nan()) {
+            return Err(format!("\"{}\" at frame {index} has no value for bond {}", b.name, self.layout.bond_tags[k]));
+        }
+        Ok(out)
+    }
 }
 
 fn block<'a>(blocks: &'a [DataBlock], name: &str, index: i64, section: &str) -> Result<&'a DataBlock, String> {
@@ -306,4 +346,48 @@ pub fn frame_list(state: &Mesh) -> Result<Vec<(i64, f64)>, String> {
     frames.sort_by_key(|f| f.0);
     frames.dedup_by_key(|f| f.0);
     Ok(frames)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use dvib::BondState;
+
+    /// A unit square: 4 nodes, 2 triangles and the bond 1-3, its frame written with `values`
+    /// (or without), read back.
+    fn round_trip(values: bool, format: Format) -> StateFrame {
+        let mut t = String::from("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n");
+        t += "$Nodes\n1 4 1 4\n2 1 0 4\n1\n2\n3\n4\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n$EndNodes\n";
+        t += "$Elements\n2 3 1 3\n2 1 2 2\n1 1 2 3\n2 1 3 4\n1 1 1 1\n3 1 3\n$EndElements\n";
+        let mesh = msh::read(&t).unwrap();
+        let layout = StateLayout::of_model_file(&mesh);
+        let u = vec![Vector::new(1e-6, -2e-6); 4];
+        let history = [History { state: BondState::Intact, value: 1.25e-4 }];
+        let frame = FrameFields {
+            time: 1.0,
+            index: 3,
+            displacement: &u,
+            velocity: &u,
+            history: &history,
+            with_history_values: values,
+            force: &[10.0],
+            stress: &[Matrix::zeros(); 2],
+        };
+        let mut bytes = Vec::new();
+        msh::write_with(&layout.mesh(&mesh), &mut bytes, format).unwrap();
+        write_frame(&mut bytes, &layout, &frame, format).unwrap();
+        let state = msh::read_bytes(&bytes).unwrap();
+        StateReader::new(&layout, &mesh, &state).unwrap().last_frame().unwrap()
+    }
+
+    #[test]
+    fn a_static_frame_keeps_each_bond_history_value() {
+        for format in [Format::Ascii, Format::Binary] {
+            let back = round_trip(true, format);
+            assert_eq!(back.history, vec![History { state: BondState::Intact, value: 1.25e-4 }], "{format:?}");
+            assert_eq!(back.displacement[2], Vector::new(1e-6, -2e-6));
+            // A frame without the field (a dynamic frame) gives the states with value 0.
+            assert_eq!(round_trip(false, format).history[0].value, 0.0, "{format:?}");
+        }
+    }
 }

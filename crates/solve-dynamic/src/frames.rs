@@ -85,6 +85,7 @@ impl FrameWriter {
             displacement: &frame.displacement,
             velocity: &frame.velocity,
             history: &frame.history,
+            with_history_values: false,
             force: &force,
             stress: &stress,
         };

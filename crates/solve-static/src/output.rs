@@ -55,6 +55,7 @@ pub fn write_msh(
         displacement: &f.displacement,
         velocity: &velocity,
         history: &f.history,
+        with_history_values: true,
         force: &f.forces,
         stress: &f.stress,
     };
