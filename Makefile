@@ -50,8 +50,9 @@ bench-stage: deps $(addprefix $(BIN)/,$(STAGES)) $(BIN)/bench-kernel
 bench-static: deps
 	$(CARGO) run --release -p statics --example factor_bench
 
-## Our kernel against LAMMPS peri/pmb on the same bond count (installs Debian's lammps).
-bench-peer: deps $(BIN)/bench-kernel
+## Our kernel and our whole dynamic stage against LAMMPS peri/pmb on the same bond count, 1000
+## steps (STEPS=N to change; installs Debian's lammps).
+bench-peer: deps $(addprefix $(BIN)/,$(STAGES)) $(BIN)/bench-kernel
 	scripts/bench_peer.sh
 
 ## Speed against accuracy (issue 6): sweeps of mesh size, dt, compression cap, inter-block rule,

@@ -39,7 +39,10 @@ def scene(h, blocks, duration):
              "material": "flyer", "mesh_size": h, "initial_velocity": [0.0, -100.0]},
         ],
         "contact": {"friction": 0.0},
-        "dynamic": {"dt": "auto", "duration": duration, "output_interval": duration},
+        # The default speed limit (3 times the flyer's 100 m/s) stops some meshes: at about 1e6
+        # bonds a node or two come loose from the impact face at 300 to 450 m/s a few microseconds
+        # after the impact, with the energy balanced. A benchmark measures speed, so it allows them.
+        "dynamic": {"dt": "auto", "duration": duration, "output_interval": duration, "watchdog": {"speed": 1000.0}},
     }
 
 
@@ -53,12 +56,39 @@ def kernel_rate(bonds):
     return json.loads(out.strip().splitlines()[-1])["bond_updates_per_second"]
 
 
+def tunnel_row():
+    """The paper's tunnel (pipelines/tunnel/tunnel.json after its static stage) for STEPS steps from
+    the excavation, beside the kernel at its bond count."""
+    run(["make", "--no-print-directory", "-s", "-C", ROOT, "build/tunnel/static.msh"])
+    base = os.path.join(ROOT, "build", "tunnel")
+    d = os.path.join(OUT, "tunnel")
+    os.makedirs(d, exist_ok=True)
+    scene = json.load(open(os.path.join(ROOT, "pipelines", "tunnel", "tunnel.json")))
+
+    def solve(duration):
+        scene["dynamic"]["duration"] = scene["dynamic"]["output_interval"] = duration
+        with open(f"{d}/scene.json", "w") as f:
+            json.dump(scene, f)
+        run([f"{BIN}/solve-dynamic", f"{d}/scene.json", f"{base}/model.msh", "--initial", f"{base}/static.msh",
+             "-o", f"{d}/dynamic.msh", "--threads", THREADS, "--quiet"])
+        return json.load(open(f"{d}/dynamic.json"))
+
+    dt = solve(1e-9)["dt"]  # a one-step run for the automatic step
+    summary = solve(STEPS * dt)
+    bonds, rate = summary["bonds"], summary["bond_updates_per_second"]
+    kernel = kernel_rate(bonds)
+    print(f"tunnel: {bonds} bonds, {summary['steps']} steps from the excavation: stage {rate:.3e} bond updates/s, "
+          f"{summary['seconds_outside_loop']:.2f} s outside the loop; kernel {kernel:.3e}; stage/kernel "
+          f"{rate / kernel:.2f}")
+
+
 def main():
     sizes = [float(s) for s in os.environ.get("SIZES", "1e4,1e5,1e6,4e6").split(",")]
     formats = os.environ.get("FORMATS", "ascii").split(",")
     os.makedirs(OUT, exist_ok=True)
     print(f"{'bonds':>9} {'format':>6} {'steps':>6} {'stage upd/s':>12} {'outside s':>9} {'wall s':>7} {'model MB':>8} "
           f"{'dynamic MB':>10} {'B/bond':>7} {'kernel upd/s':>13} {'stage/kernel':>12}")
+    rows = []
     for target in sizes:
         # Bonds of a Frontal-Delaunay triangle mesh: about 3.5 per h^2 per unit area (0.0108 m^2).
         h = round((3.5 * 0.0108 / target) ** 0.5, 7)
@@ -89,6 +119,14 @@ def main():
             mb = lambda path: os.path.getsize(path) / 1e6
             print(f"{bonds:>9} {fmt:>6} {steps:>6} {rate:>12.3e} {outside:>9.2f} {float(wall):>7.2f} {mb(model):>8.1f} "
                   f"{mb(dynamic):>10.1f} {int(kib) * 1024 / bonds:>7.0f} {kernel:>13.3e} {rate / kernel:>12.2f}")
+            rows.append({"bonds": bonds, "format": fmt, "steps": steps, "stage_bond_updates_per_second": rate,
+                         "seconds_outside_loop": outside, "wall_seconds": float(wall),
+                         "peak_bytes_per_bond": int(kib) * 1024 / bonds, "kernel_bond_updates_per_second": kernel})
+    if os.environ.get("TUNNEL", "1") != "0":
+        tunnel_row()
+    if os.environ.get("ROWS_JSON"):
+        with open(os.environ["ROWS_JSON"], "w") as f:
+            json.dump(rows, f)
 
 
 if __name__ == "__main__":
