@@ -334,10 +334,14 @@ fn at_100_m_s_a_fine_mesh_keeps_its_energy() {
 }
 
 #[test]
-fn at_100_m_s_passes_that_appear_too_deep_are_cut() {
-    // Seed 4 still ran away with the signed-distance gap alone, at 0.47 ms: a pass whose
-    // in/out sign flipped in the crushed zone appeared 2 d_c deep (4.5e4 J in one step).
-    // With the cut it runs (measured: 7 passes cut over the millisecond, 0.22 %).
+fn at_100_m_s_a_crushed_zone_no_longer_flips_a_pass() {
+    // Seed 4 ran away with the signed-distance gap alone, at 0.47 ms: a pass whose in/out
+    // sign flipped in the crushed zone, where a torn cell had turned inside out, appeared
+    // 2 d_c deep (4.5e4 J in one step). Cutting passes that appear too deep saved it (7 cut
+    // over the millisecond, balance 0.22 %; the cut itself is tested in the contact crate,
+    // tests/behind.rs). Torn cells now keep their orientation (docs/physics.md section 8.10),
+    // so the sign no longer flips: no pass needs cutting, and the balance holds (fast_fine).
     let s = fast_fine(4);
-    assert!(s["contact"]["passes_cut"].as_u64().unwrap() > 0, "no pass was cut: {}", s["contact"]);
+    println!("seed 4: balance {:.3e}, contact {}", balance(&s), s["contact"]);
+    assert_eq!(s["contact"]["passes_cut"], 0, "{}", s["contact"]);
 }

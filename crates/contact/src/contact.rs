@@ -10,6 +10,7 @@ use crate::candidates::Candidates;
 use crate::friction::{AppliedFriction, Friction, Spin};
 use crate::guard::Guard;
 use crate::narrow::{grain_diameter, loose_pair, nearest};
+use crate::orientation::CellGuard;
 use crate::penalty::Penalty;
 use crate::topology::{Bonded, Surface, Topology};
 use crate::{ContactError, ContactParams};
@@ -90,6 +91,9 @@ pub struct ContactState {
     /// count).
     #[serde(default)]
     pub friction_last: Vec<AppliedFriction>,
+    /// The torn cells guarded against inversion ([`Contact::set_torn`]), ascending.
+    #[serde(default)]
+    pub guarded_cells: Vec<u32>,
 }
 
 /// A surface edge of the current partition, for inspection.
@@ -129,6 +133,8 @@ pub struct Contact {
     friction: Friction,
     /// Every node's reach and last penetration (no energy from nothing).
     guard: Guard,
+    /// The torn cells of each piece, kept from turning inside out.
+    cells_guarded: CellGuard,
 }
 
 impl Contact {
@@ -189,6 +195,7 @@ impl Contact {
             stats,
             friction: Friction::new(n),
             guard: Guard::new(n, distance),
+            cells_guarded: CellGuard::default(),
         })
     }
 
@@ -274,6 +281,64 @@ impl Contact {
         Ok(())
     }
 
+    /// Guards the torn cells of the current partition against turning inside out
+    /// ([`crate::orientation`]): the cells that have an edge between the node pairs of
+    /// `broken` (the bonds broken or failed, any order) and whose nodes are all in one piece.
+    /// Call it after [`Contact::set_pieces`], each time bonds have broken: a crack inside a
+    /// piece changes no partition.
+    pub fn set_torn(&mut self, broken: impl IntoIterator<Item = [usize; 2]>) -> Result<(), ContactError> {
+        let n = self.n_nodes();
+        let same = |c: usize| {
+            let nodes = self.topo.cell(c);
+            self.piece.is_empty() || nodes.iter().all(|&i| self.piece[i as usize] == self.piece[nodes[0] as usize])
+        };
+        let mut cells = Vec::new();
+        for [a, b] in broken {
+            if a >= n || b >= n {
+                return Err(ContactError::Value {
+                    what: "broken (a node of a bond)",
+                    index: 0,
+                    value: a.max(b) as f64,
+                    expected: "nodes of this model",
+                });
+            }
+            let key = [a.min(b) as u32, a.max(b) as u32];
+            if let Ok(e) = self.topo.edges.binary_search(&key) {
+                let uses = self.topo.uses(e);
+                cells
+                    .extend(uses.iter().map(|u| u.cell).filter(|&c| self.topo.cell_ok[c as usize] && same(c as usize)));
+            }
+        }
+        cells.sort_unstable();
+        cells.dedup();
+        self.guard_cells(cells);
+        Ok(())
+    }
+
+    fn guard_cells(&mut self, cells: Vec<u32>) {
+        let topo = &self.topo;
+        self.cells_guarded.set(cells, |c| topo.cell(c), &self.reference, self.params.stiffness);
+    }
+
+    /// The nodes of the guarded cells ([`Contact::set_torn`]), ascending: the only nodes
+    /// [`Contact::guard_forces`] writes.
+    pub fn guarded_nodes(&self) -> Vec<u32> {
+        self.cells_guarded.node_list()
+    }
+
+    /// The guarded cells ([`Contact::set_torn`]), ascending.
+    pub fn guarded_cells(&self) -> &[u32] {
+        &self.cells_guarded.cells
+    }
+
+    /// **Adds** the guarded cells' area penalty at positions `x` to `forces_out`; returns its
+    /// energy (J), a part of the `contact` term of the balance. Works with one piece too.
+    pub fn guard_forces(&self, x: &[Point], forces_out: &mut [Vector]) -> Result<f64, ContactError> {
+        self.check_len("positions", x.len())?;
+        self.check_len("forces", forces_out.len())?;
+        Ok(self.cells_guarded.forces(x, forces_out))
+    }
+
     /// The state a restart needs; see [`ContactState`].
     pub fn state(&self) -> ContactState {
         ContactState {
@@ -281,6 +346,7 @@ impl Contact {
             x_build: self.cand.built_at().iter().zip(&self.surf.nodes).map(|(p, &i)| (i, [p.x, p.y])).collect(),
             guard: self.guard.state(),
             friction_last: self.friction.last.clone(),
+            guarded_cells: self.cells_guarded.cells.clone(),
         }
     }
 
@@ -319,6 +385,15 @@ impl Contact {
             });
         }
         self.friction.last = s.friction_last.clone();
+        if let Some(&c) = s.guarded_cells.iter().find(|&&c| c as usize >= self.topo.n_cells()) {
+            return Err(ContactError::Value {
+                what: "guarded_cells (a cell)",
+                index: 0,
+                value: c as f64,
+                expected: "cells of this model",
+            });
+        }
+        self.guard_cells(s.guarded_cells.clone());
         self.guard.restore(&s.guard).map_err(|what| ContactError::Value {
             what,
             index: 0,
@@ -426,13 +501,16 @@ impl Contact {
     /// contact tangent, of relative size (d_c - s) / g (g the distance to a vertex) or
     /// (d_c - s) / (edge length), is not counted: it stays below about a third while
     /// penetrations stay below d_c / 4. Re-read after every call whose
-    /// [`ContactStep::rebuilt`] is true. All zeros with one piece or before the first build.
+    /// [`ContactStep::rebuilt`] is true, and after [`Contact::set_torn`]. The guarded cells'
+    /// penalty is counted too ([`crate::orientation`]); without them, all zeros with one piece
+    /// or before the first build.
     pub fn node_stiffness(&self, out: &mut [f64]) -> Result<(), ContactError> {
         self.check_len("node_stiffness", out.len())?;
         out.fill(0.0);
         if self.multi {
             self.cand.node_stiffness(&self.surf, self.params.stiffness, out);
         }
+        self.cells_guarded.node_stiffness(&self.reference, out);
         Ok(())
     }
 

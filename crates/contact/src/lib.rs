@@ -48,8 +48,10 @@
 //! full cell, e.g. a node whose bonds all broke) are both the contacting nodes and the
 //! vertices of the surfaces. Restricting edges to these (rather than every edge of the
 //! piece) keeps the edges that run into a piece from its surface out of the contact, which
-//! would double the force at every surface node. Self-contact within one piece (the faces of
-//! a crack whose tip still holds) is not treated.
+//! would double the force at every surface node. Within one piece, a torn cell (one with a
+//! broken or failed bond on its edges, all its nodes in the piece) is kept from turning inside
+//! out by an area penalty instead ([`orientation`], [`Contact::set_torn`]): a node of a piece
+//! never crosses the opposite edge of such a cell.
 //!
 //! # Law
 //! One *pass* for each surface node p and each other piece B within reach: the gap s is the
@@ -202,6 +204,7 @@ mod friction;
 mod grid;
 mod guard;
 mod narrow;
+pub mod orientation;
 mod params;
 mod penalty;
 mod pieces;

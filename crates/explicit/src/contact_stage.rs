@@ -62,6 +62,12 @@ pub(crate) struct ContactStage {
     /// effect once the step in progress is complete (its drift used the old dt, so its
     /// closing half kick must too).
     pub pending_dt: Option<f64>,
+    /// The nodes of the torn cells guarded against inversion (internal order, ascending):
+    /// with the surface nodes, the only ones whose contact force an evaluation writes.
+    pub guard_nodes: Vec<usize>,
+    /// The guarded cells changed at the last recomputation of the pieces: their stiffness
+    /// is due in the bound.
+    pub guard_changed: bool,
 }
 
 impl ContactStage {
@@ -91,6 +97,8 @@ impl ContactStage {
             walls: Vec::new(),
             wall_pushed: Vec::new(),
             full_rewrite: true,
+            guard_nodes: Vec::new(),
+            guard_changed: false,
             above_bound: 0,
             lowest_bound: f64::INFINITY,
         })
@@ -116,6 +124,13 @@ impl ContactStage {
         }
         self.loose = pieces.iter().map(|&p| size[p as usize] == 1).collect();
         self.contact.set_pieces(&pieces)?;
+        let torn = self.bonds.iter().zip(states).filter(|(_, s)| !s.is_intact()).map(|(b, _)| *b);
+        let before = self.contact.guarded_cells().to_vec();
+        self.contact.set_torn(torn)?;
+        self.guard_changed = self.contact.guarded_cells() != before;
+        if self.guard_changed {
+            self.guard_nodes = self.contact.guarded_nodes().into_iter().map(|i| i as usize).collect();
+        }
         if self.broken_seen == u64::MAX {
             for &i in self.contact.surface_nodes() {
                 self.apriori[i as usize] = A_PRIORI_CONTACTS * kp_of(&self.contact);
@@ -126,9 +141,24 @@ impl ContactStage {
         Ok(())
     }
 
-    /// The a-priori stiffness where it is set, else nothing (an empty vector).
+    /// The a-priori stiffness plus the guarded cells' where either is set, else nothing (an
+    /// empty vector).
     pub fn apriori_extra(&self) -> Vec<f64> {
-        if self.apriori.iter().any(|k| *k > 0.0) { self.apriori.clone() } else { Vec::new() }
+        let mut k = vec![0.0; self.apriori.len()];
+        // Before the candidate list is built this is the guarded cells' stiffness alone.
+        if self.contact.node_stiffness(&mut k).is_err() {
+            k.fill(0.0);
+        }
+        for (k, a) in k.iter_mut().zip(&self.apriori) {
+            *k += a;
+        }
+        if k.iter().any(|k| *k > 0.0) { k } else { Vec::new() }
+    }
+
+    /// Whether the contact forces `fc` are part of the external forces now: with several
+    /// pieces, or with one where a wall pushes or a torn cell is guarded.
+    pub fn fc_in_use(&self) -> bool {
+        self.active || !self.wall_pushed.is_empty() || !self.guard_nodes.is_empty()
     }
 
     /// Whether the pieces are due for recomputation.
@@ -157,32 +187,55 @@ fn walls_push(stage: &mut ContactStage, nodes: &crate::solver::Nodes) -> f64 {
 }
 
 impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
-    /// The walls while the model is one piece (no contact pass runs): a node that reached a
-    /// wall is pushed back with the contact penalty, as contact would push it. The pushes are
-    /// kept in the contact forces (zero elsewhere while the model is one piece), and only the
-    /// nodes pushed now or at the last evaluation have their external force rewritten (a
-    /// gradual excavation's relaxed force is added after, as with contact). A node's first
-    /// push adds the penalty to its stiffness in the stable bound, which an automatic dt
-    /// follows from the next step (the contact list's rebuilds count the walls' reach
-    /// instead, once there are pieces).
-    fn walls_alone(&mut self, stage: &mut ContactStage) {
+    /// The walls and the guarded torn cells while the model is one piece (no contact pass
+    /// runs): a node that reached a wall is pushed back with the contact penalty, as contact
+    /// would push it, and a torn cell turning inside out is pushed back by its area penalty.
+    /// The forces are kept in the contact forces (zero elsewhere while the model is one
+    /// piece), and only the nodes pushed now or at the last evaluation, and the guarded
+    /// cells' nodes, have their external force rewritten (all of them after a new partition;
+    /// a gradual excavation's relaxed force is added after, as with contact). A node's first
+    /// push adds the penalty to its stiffness in the stable bound, as do newly guarded cells,
+    /// which an automatic dt follows from the next step (the contact list's rebuilds count
+    /// the walls' reach instead, once there are pieces).
+    fn one_piece(&mut self, stage: &mut ContactStage) -> Result<(), SolveError> {
         let n = &mut self.nodes;
-        for &i in &stage.wall_pushed {
-            stage.fc[i] = math::Vector::zeros();
-            n.fext[i] = n.fload[i];
+        if stage.full_rewrite {
+            stage.fc.fill(math::Vector::zeros());
+            n.fext.clone_from(&n.fload);
+            stage.full_rewrite = false;
+        } else {
+            for &i in stage.wall_pushed.iter().chain(&stage.guard_nodes) {
+                stage.fc[i] = math::Vector::zeros();
+                n.fext[i] = n.fload[i];
+            }
         }
         stage.wall_pushed.clear();
-        stage.energy = walls_push(stage, n);
+        let guard = stage.contact.guard_forces(&n.x, &mut stage.fc).map_err(|e| opt_err("contact", e.to_string()))?;
+        stage.energy = walls_push(stage, n) + guard;
+        for &i in stage.wall_pushed.iter().chain(&stage.guard_nodes) {
+            n.fext[i] = n.fload[i] + stage.fc[i];
+        }
+        if n.extra.is_empty() && (!stage.wall_pushed.is_empty() || stage.guard_changed) {
+            n.extra = vec![0.0; n.x.len()];
+        }
         let kp = kp_of(&stage.contact);
         let mut stiffer = false;
         for &i in &stage.wall_pushed {
-            n.fext[i] = n.fload[i] + stage.fc[i];
-            if n.extra.is_empty() {
-                n.extra = vec![0.0; n.x.len()];
-            }
             if n.extra[i] < kp {
                 n.extra[i] += kp;
                 stiffer = true;
+            }
+        }
+        if std::mem::take(&mut stage.guard_changed) {
+            // Stiffness only grows here: a cell that left the guard keeps its share until
+            // the next rebuild, which errs on the safe side.
+            let mut k = vec![0.0; n.x.len()];
+            stage.contact.node_stiffness(&mut k).map_err(|e| opt_err("contact", e.to_string()))?;
+            for &i in &stage.guard_nodes {
+                if n.extra[i] < k[i] {
+                    n.extra[i] = k[i];
+                    stiffer = true;
+                }
             }
         }
         if stiffer {
@@ -193,6 +246,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
                 stage.pending_dt = Some(fraction * bound);
             }
         }
+        Ok(())
     }
 }
 
@@ -246,8 +300,8 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             came_loose = self.update_loose(&stage.loose);
         }
         if !stage.active {
-            if !stage.walls.is_empty() {
-                self.walls_alone(stage);
+            if !stage.walls.is_empty() || !stage.guard_nodes.is_empty() || stage.full_rewrite {
+                self.one_piece(stage)?;
             }
             return Ok(());
         }
@@ -259,6 +313,9 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         } else {
             for &i in stage.contact.surface_nodes() {
                 stage.fc[i as usize] = math::Vector::zeros();
+            }
+            for &i in &stage.guard_nodes {
+                stage.fc[i] = math::Vector::zeros();
             }
         }
         let n = &mut self.nodes;
@@ -277,7 +334,9 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             cause: self.likely_cause(None),
             last_good_step: self.last_good_step(),
         })?;
-        stage.energy = step.energy + walls_push(stage, &self.nodes);
+        let guard =
+            stage.contact.guard_forces(&self.nodes.x, &mut stage.fc).map_err(|e| opt_err("contact", e.to_string()))?;
+        stage.energy = step.energy + walls_push(stage, &self.nodes) + guard;
         stage.friction += step.friction_work;
         self.accounts.friction += step.friction_work;
         stage.deepest = stage.deepest.max(step.deepest_penetration);
@@ -293,8 +352,12 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
                 let i = i as usize;
                 n.fext[i] = n.fload[i] + stage.fc[i];
             }
+            for &i in &stage.guard_nodes {
+                n.fext[i] = n.fload[i] + stage.fc[i];
+            }
         }
-        if step.rebuilt {
+        let stiffness_due = step.rebuilt || std::mem::take(&mut stage.guard_changed);
+        if stiffness_due {
             let mut k = vec![0.0; n.x.len()];
             stage.contact.node_stiffness(&mut k).map_err(|e| opt_err("contact", e.to_string()))?;
             for (k, a) in k.iter_mut().zip(&stage.apriori) {
@@ -311,7 +374,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             }
             n.extra = k;
         }
-        if step.rebuilt || came_loose {
+        if stiffness_due || came_loose {
             self.bound = self.compute_bound();
             stage.pending_dt = None;
             let dt = self.clock.dt;

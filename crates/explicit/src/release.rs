@@ -76,7 +76,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         let Some(r) = self.release.as_mut() else { return };
         let t = self.clock.time() + self.clock.dt;
         let s = r.factor(t);
-        let fc = self.contact.as_ref().filter(|c| c.active || !c.wall_pushed.is_empty()).map(|c| &c.fc);
+        let fc = self.contact.as_ref().filter(|c| c.fc_in_use()).map(|c| &c.fc);
         let dt = self.clock.dt;
         for (k, &i) in r.nodes.iter().enumerate() {
             let i = i as usize;
@@ -92,7 +92,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
     pub(crate) fn restore_release(&mut self) {
         let Some(r) = self.release.as_mut() else { return };
         let s = r.factor(self.clock.time());
-        let fc = self.contact.as_ref().filter(|c| c.active || !c.wall_pushed.is_empty()).map(|c| &c.fc);
+        let fc = self.contact.as_ref().filter(|c| c.fc_in_use()).map(|c| &c.fc);
         for (k, &i) in r.nodes.iter().enumerate() {
             let i = i as usize;
             r.current[k] = s * r.amplitude[k];

@@ -383,6 +383,8 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         // The contact crate keeps its surface nodes in ascending (internal) order.
         s.x_build.sort_unstable_by_key(|e| e.0);
         stage.contact.restore(&s).map_err(|e| bad(format!("contact: {e}")))?;
+        stage.guard_nodes = stage.contact.guarded_nodes().into_iter().map(|i| i as usize).collect();
+        stage.guard_changed = false;
         stage.apriori.fill(0.0);
         for &(i, a) in &cs.apriori {
             stage.apriori[at(i)? as usize] = a;

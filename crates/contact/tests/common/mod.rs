@@ -200,6 +200,8 @@ pub struct Sim {
     pub time: f64,
     pub f: Vec<Vector>,
     pub strain: f64,
+    /// The guarded torn cells' penalty energy at the last evaluation (J).
+    pub guard: f64,
     pub last: ContactStep,
     pub friction_work: f64,
     /// Smallest (stable bound at a rebuild) / dt seen.
@@ -230,6 +232,7 @@ impl Sim {
             time: 0.0,
             f: vec![Vector::zeros(); n],
             strain: 0.0,
+            guard: 0.0,
             last: ContactStep::default(),
             friction_work: 0.0,
             min_bound_ratio: f64::INFINITY,
@@ -248,6 +251,7 @@ impl Sim {
         }
         self.strain = self.scene.spring_forces(&mut self.f);
         self.last = self.contact.forces(&self.scene.x, &self.scene.v, self.dt, &mut self.f).unwrap();
+        self.guard = self.contact.guard_forces(&self.scene.x, &mut self.f).unwrap();
         self.friction_work += self.last.friction_work;
         if self.last.rebuilt {
             self.rebuilds += 1;
@@ -303,9 +307,9 @@ impl Sim {
             .sum()
     }
 
-    /// Kinetic + strain + penalty + gravity (J).
+    /// Kinetic + strain + penalty (contact and guarded cells) + gravity (J).
     pub fn mechanical_energy(&self) -> f64 {
-        self.scene.kinetic() + self.strain + self.last.energy + self.gravity_energy()
+        self.scene.kinetic() + self.strain + self.last.energy + self.guard + self.gravity_energy()
     }
 }
 

@@ -1,0 +1,221 @@
+//! Self-contact within a piece (docs/physics.md, section 8.10): a node must not cross the
+//! opposite edge of a torn cell of its own piece. Contact acts between pieces only, and a
+//! pair-bond lattice cannot tell a cell from its mirror image, so a cell whose bonds have
+//! partly broken can be turned inside out by its own piece (the faces of a crack whose tip
+//! holds sliding into each other). Such a cell, while all its nodes stay in one piece, gets
+//! an area penalty: with `A` its signed area and `A_t = ALPHA A_0` (its reference area
+//! `A_0`),
+//!
+//! `W = kappa (A_t - A)^2 / 2` for `A < A_t`, else 0,
+//!
+//! whose forces `F_k = kappa (A_t - A) dA/dx_k` push the cell's nodes back along the area's
+//! gradient. `kappa = k_p / max_k |dA/dx_k|^2` at the reference shape, so that the stiffness
+//! the penalty adds to a node along the gradient is the contact penalty `k_p` (what a contact
+//! against a face adds), and the stable bound counts it ([`CellGuard::node_stiffness`]). Intact cells are left to their bonds: their
+//! inversion needs the collinear state's strain in every bond, which the guarded cells lack.
+
+use math::{Point, Vector};
+
+/// The fraction of its reference area below which a guarded cell is pushed back: far below
+/// what compression does to a cell (a 10 % strain takes its area to 0.8), so that the
+/// penalty acts only where a node is well on its way through the opposite edge.
+pub const ALPHA: f64 = 0.25;
+
+/// The signed area of the polygon `p` (counter-clockwise positive) and its gradient, one
+/// vector per vertex: `dA/dx_k = (y_{k+1} - y_{k-1}, x_{k-1} - x_{k+1}) / 2`.
+pub fn signed_area_gradient(p: &[Point], grad: &mut [Vector]) -> f64 {
+    let n = p.len();
+    let mut twice = 0.0;
+    for k in 0..n {
+        let (prev, next) = (p[(k + n - 1) % n], p[(k + 1) % n]);
+        twice += p[k].x * next.y - next.x * p[k].y;
+        grad[k] = Vector::new(0.5 * (next.y - prev.y), 0.5 * (prev.x - next.x));
+    }
+    0.5 * twice
+}
+
+/// The penalty of one cell at vertex positions `p` with threshold `area_t` (m^2) and
+/// stiffness `kappa` (N/m^3): **adds** the forces to `forces` (one per vertex) and returns
+/// the energy (J).
+pub fn area_penalty(p: &[Point], area_t: f64, kappa: f64, grad: &mut [Vector], forces: &mut [Vector]) -> f64 {
+    let a = signed_area_gradient(p, grad);
+    if a >= area_t {
+        return 0.0;
+    }
+    let lack = area_t - a;
+    for (f, g) in forces.iter_mut().zip(grad.iter()) {
+        *f += kappa * lack * g;
+    }
+    0.5 * kappa * lack * lack
+}
+
+/// The guarded cells of the current partition: each cell's nodes (CSR), threshold area and
+/// stiffness.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct CellGuard {
+    /// Guarded cells (indices into the model's cells), ascending.
+    pub cells: Vec<u32>,
+    start: Vec<u32>,
+    nodes: Vec<u32>,
+    area_t: Vec<f64>,
+    kappa: Vec<f64>,
+}
+
+/// Reused buffers of one polygon: positions, area gradient, forces.
+#[derive(Default)]
+struct Scratch {
+    p: Vec<Point>,
+    grad: Vec<Vector>,
+    f: Vec<Vector>,
+}
+
+impl Scratch {
+    fn load(&mut self, nodes: &[u32], x: &[Point]) {
+        self.p.clear();
+        self.p.extend(nodes.iter().map(|&i| x[i as usize]));
+        self.grad.resize(nodes.len(), Vector::zeros());
+        self.f.clear();
+        self.f.resize(nodes.len(), Vector::zeros());
+    }
+}
+
+impl CellGuard {
+    /// Guards `cells` (ascending; `nodes_of` gives each one's nodes counter-clockwise) at their
+    /// reference positions `x0`, with the contact penalty `kp` (N/m).
+    pub fn set<'a>(&mut self, cells: Vec<u32>, nodes_of: impl Fn(usize) -> &'a [u32], x0: &[Point], kp: f64) {
+        *self = CellGuard::default();
+        self.start.push(0);
+        let mut s = Scratch::default();
+        for &c in &cells {
+            let nodes = nodes_of(c as usize);
+            s.load(nodes, x0);
+            let a0 = signed_area_gradient(&s.p, &mut s.grad);
+            let g2 = s.grad.iter().map(|g| g.norm_squared()).fold(0.0, f64::max);
+            self.nodes.extend_from_slice(nodes);
+            self.start.push(self.nodes.len() as u32);
+            self.area_t.push(ALPHA * a0);
+            self.kappa.push(kp / g2);
+        }
+        self.cells = cells;
+    }
+
+    fn nodes(&self, k: usize) -> &[u32] {
+        &self.nodes[self.start[k] as usize..self.start[k + 1] as usize]
+    }
+
+    /// The nodes of the guarded cells, ascending, each once.
+    pub fn node_list(&self) -> Vec<u32> {
+        let mut v = self.nodes.clone();
+        v.sort_unstable();
+        v.dedup();
+        v
+    }
+
+    /// **Adds** the penalty forces at positions `x` to `forces`; returns the energy (J).
+    pub fn forces(&self, x: &[Point], forces: &mut [Vector]) -> f64 {
+        let (mut energy, mut s) = (0.0, Scratch::default());
+        for k in 0..self.cells.len() {
+            let nodes = self.nodes(k);
+            s.load(nodes, x);
+            let e = area_penalty(&s.p, self.area_t[k], self.kappa[k], &mut s.grad, &mut s.f);
+            if e > 0.0 {
+                energy += e;
+                for (&i, fi) in nodes.iter().zip(&s.f) {
+                    forces[i as usize] += fi;
+                }
+            }
+        }
+        energy
+    }
+
+    /// **Adds** each guarded cell's stiffness at its reference shape `x0` to its nodes (N/m),
+    /// in the solver's convention (its bound takes twice the sum at a node as the Gershgorin
+    /// row sum): half the row sum of the penalty's Hessian `kappa g g^T`, that is
+    /// `kappa |g_i| (sum_j |g_j|) / 2` at node i (at most 1.5 `k_p` for a triangle). The
+    /// Hessian's other part, `kappa (A_t - A)` times the area's second derivative, is not
+    /// counted, as contact leaves out its geometric part: it is small while `A` stays near
+    /// `A_t`.
+    pub fn node_stiffness(&self, x0: &[Point], out: &mut [f64]) {
+        let mut s = Scratch::default();
+        for k in 0..self.cells.len() {
+            let nodes = self.nodes(k);
+            s.load(nodes, x0);
+            signed_area_gradient(&s.p, &mut s.grad);
+            let sum: f64 = s.grad.iter().map(|g| g.norm()).sum();
+            for (&i, g) in nodes.iter().zip(&s.grad) {
+                out[i as usize] += 0.5 * self.kappa[k] * g.norm() * sum;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tri(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> Vec<Point> {
+        math::points(&[a, b, c])
+    }
+
+    #[test]
+    fn the_area_gradient_is_the_derivative_of_the_shoelace_area() {
+        let p = math::points(&[[0.0, 0.0], [1.0, 0.1], [1.2, 0.9], [-0.1, 0.7]]);
+        let mut g = vec![Vector::zeros(); 4];
+        let a = signed_area_gradient(&p, &mut g);
+        let h = 1e-6;
+        for k in 0..4 {
+            for d in 0..2 {
+                let mut q = p.clone();
+                q[k][d] += h;
+                let ap = signed_area_gradient(&q, &mut [Vector::zeros(); 4]);
+                q[k][d] -= 2.0 * h;
+                let am = signed_area_gradient(&q, &mut [Vector::zeros(); 4]);
+                // Central differences of a quadratic are exact up to rounding.
+                assert!(((ap - am) / (2.0 * h) - g[k][d]).abs() < 1e-9, "vertex {k}, component {d}");
+            }
+        }
+        assert!(a > 0.0, "counter-clockwise is positive");
+    }
+
+    #[test]
+    fn no_force_above_the_threshold() {
+        let p = tri([0.0, 0.0], [1.0, 0.0], [0.5, 0.3]);
+        let (mut g, mut f) = (vec![Vector::zeros(); 3], vec![Vector::zeros(); 3]);
+        assert_eq!(area_penalty(&p, 0.25 * 0.5, 1e9, &mut g, &mut f), 0.0);
+        assert!(f.iter().all(|f| *f == Vector::zeros()));
+    }
+
+    /// An inverted triangle: the forces are minus the energy's gradient (central differences),
+    /// sum to zero and exert no torque (translation and rotation leave the area unchanged),
+    /// and push the apex back across its base.
+    #[test]
+    fn an_inverted_cell_is_pushed_back_by_the_gradient_of_its_energy() {
+        let p = tri([0.0, 0.0], [1.0, 0.0], [0.4, -0.1]);
+        let (area_t, kappa) = (0.25 * 0.5 * 0.866, 3e9);
+        let energy = |q: &[Point]| area_penalty(q, area_t, kappa, &mut [Vector::zeros(); 3], &mut [Vector::zeros(); 3]);
+        let mut f = vec![Vector::zeros(); 3];
+        let e = area_penalty(&p, area_t, kappa, &mut [Vector::zeros(); 3], &mut f);
+        assert!(e > 0.0);
+        let h = 1e-7;
+        for k in 0..3 {
+            for d in 0..2 {
+                let mut q = p.clone();
+                q[k][d] += h;
+                let ep = energy(&q);
+                q[k][d] -= 2.0 * h;
+                let em = energy(&q);
+                let fd = -(ep - em) / (2.0 * h);
+                assert!(
+                    (fd - f[k][d]).abs() <= 1e-6 * f[k].norm(),
+                    "vertex {k}, component {d}: {fd} against {}",
+                    f[k][d]
+                );
+            }
+        }
+        let sum: Vector = f.iter().sum();
+        let torque: f64 = p.iter().zip(&f).map(|(x, f)| x.x * f.y - x.y * f.x).sum();
+        let scale = f.iter().map(|f| f.norm()).sum::<f64>();
+        assert!(sum.norm() < 1e-12 * scale && torque.abs() < 1e-12 * scale, "{sum:?}, {torque}");
+        assert!(f[2].y > 0.0, "the apex is pushed up, back over its base");
+    }
+}
