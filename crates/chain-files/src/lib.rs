@@ -6,5 +6,5 @@
 mod model_file;
 pub mod state;
 
-pub use model_file::{ModelFileError, field, from_msh, to_msh};
+pub use model_file::{ModelFileError, field, from_msh, from_msh_taking, to_msh};
 pub use state::{FrameFields, StateFrame, StateLayout, StateReader, write_frame};

@@ -4,6 +4,8 @@
 //! cells), `l0` (m), `stiffness` (N/m), `cell` (owning cell tag), `material` (index into the
 //! scenario's sorted material names).
 
+use std::borrow::Cow;
+
 use dvib::{Bond, BondKind, Cell, Model};
 use math::Point;
 use msh::{DataBlock, DataSection, Element, Entity, Mesh, PhysicalName};
@@ -111,7 +113,8 @@ fn by_tag(block: &DataBlock, index: &msh::TagIndex, tags: &[usize], what: &str) 
             block.values.len()
         )));
     }
-    let mut out = vec![None; tags.len()];
+    // NaN marks a missing value: a value read is finite (checked), so it cannot be NaN.
+    let mut out = vec![f64::NAN; tags.len()];
     for (&t, &v) in block.tags.iter().zip(&block.values) {
         if let Some(i) = index.get(t) {
             if !v.is_finite() {
@@ -120,12 +123,12 @@ fn by_tag(block: &DataBlock, index: &msh::TagIndex, tags: &[usize], what: &str) 
                     block.name
                 )));
             }
-            out[i] = Some(v);
+            out[i] = v;
         }
     }
-    match out.iter().position(Option::is_none) {
+    match out.iter().position(|v| v.is_nan()) {
         Some(i) => Err(bad(format!("field \"{}\" has no value for {what} {}", block.name, tags[i]))),
-        None => Ok(out.into_iter().flatten().collect()),
+        None => Ok(out),
     }
 }
 
@@ -145,6 +148,53 @@ fn as_index(v: f64, what: &str) -> Result<usize, ModelFileError> {
 /// Read a model back from model.msh. Cell bodies come from the `body` node data of their first
 /// node, cell materials from the `material` element data, volumes from area * `thickness`.
 pub fn from_msh(mesh: &Mesh, thickness: f64) -> Result<Model, ModelFileError> {
+    build(mesh, thickness, |section, name| field(mesh, section, name).map(Cow::Borrowed))
+}
+
+/// [`from_msh`], taking the mesh's data blocks out of it: each field is dropped once read,
+/// and the others at once, so that the model is built beside the mesh's nodes and elements
+/// and one field at a time rather than beside every field (a stage's peak memory). The mesh
+/// keeps its nodes and elements, without data, as [`crate::StateLayout::into_mesh`] wants it.
+pub fn from_msh_taking(mesh: &mut Mesh, thickness: f64) -> Result<Model, ModelFileError> {
+    let mut kept: Vec<(DataSection, DataBlock)> = Vec::with_capacity(FIELDS.len());
+    for (section, blocks) in [
+        (DataSection::Node, std::mem::take(&mut mesh.node_data)),
+        (DataSection::Element, std::mem::take(&mut mesh.element_data)),
+    ] {
+        for b in blocks {
+            // The first block of each name, as `field` finds it; the rest dropped here.
+            if FIELDS.contains(&(section, b.name.as_str()))
+                && !kept.iter().any(|(s, k)| *s == section && k.name == b.name)
+            {
+                kept.push((section, b));
+            }
+        }
+    }
+    let mesh = &*mesh;
+    build(mesh, thickness, move |section, name| match kept.iter().position(|(s, b)| *s == section && b.name == name) {
+        Some(k) => Ok(Cow::Owned(kept.swap_remove(k).1)),
+        None => Err(bad(format!("no ${} field named \"{name}\"", section.name()))),
+    })
+}
+
+/// The fields of model.msh that [`from_msh`] reads.
+const FIELDS: [(DataSection, &str); 8] = [
+    (DataSection::Node, "mass"),
+    (DataSection::Node, "body"),
+    (DataSection::Node, "block"),
+    (DataSection::Element, "kind"),
+    (DataSection::Element, "l0"),
+    (DataSection::Element, "stiffness"),
+    (DataSection::Element, "cell"),
+    (DataSection::Element, "material"),
+];
+
+/// The model of `mesh`, its fields from `take` (each asked for once).
+fn build<'a>(
+    mesh: &Mesh,
+    thickness: f64,
+    mut take: impl FnMut(DataSection, &str) -> Result<Cow<'a, DataBlock>, ModelFileError>,
+) -> Result<Model, ModelFileError> {
     let node_index = mesh.node_index();
     let element_index = mesh.element_index();
     let node_tags: Vec<usize> = mesh.nodes.iter().map(|x| x.tag).collect();
@@ -155,12 +205,12 @@ pub fn from_msh(mesh: &Mesh, thickness: f64) -> Result<Model, ModelFileError> {
     if let Some(t) = shared_tag(&element_tags, &element_index) {
         return Err(bad(format!("two elements share the tag {t}")));
     }
-    let node_field = |name| by_tag(field(mesh, DataSection::Node, name)?, &node_index, &node_tags, "node");
-    let element_field =
-        |name| by_tag(field(mesh, DataSection::Element, name)?, &element_index, &element_tags, "element");
+    let mut node_field = |name| by_tag(&*take(DataSection::Node, name)?, &node_index, &node_tags, "node");
     let mass = node_field("mass")?;
     let body = node_field("body")?;
     let block = node_field("block")?;
+    let mut element_field =
+        |name| by_tag(&*take(DataSection::Element, name)?, &element_index, &element_tags, "element");
     let kind = element_field("kind")?;
     let l0 = element_field("l0")?;
     let stiffness = element_field("stiffness")?;
@@ -266,7 +316,18 @@ mod tests {
         let file = to_msh(&mesh, &model);
         let mut bytes = Vec::new();
         msh::write(&file, &mut bytes).unwrap();
-        let back = from_msh(&msh::read(std::str::from_utf8(&bytes).unwrap()).unwrap(), 1.0).unwrap();
+        let mut read = msh::read(std::str::from_utf8(&bytes).unwrap()).unwrap();
+        let back = from_msh(&read, 1.0).unwrap();
+        // Taking the fields out of the mesh builds the same model and leaves the mesh bare.
+        let (nodes, elements) = (read.nodes.clone(), read.elements.clone());
+        let taken = from_msh_taking(&mut read, 1.0).unwrap();
+        assert_eq!(
+            (taken.nodes.clone(), taken.mass.clone(), taken.bonds.clone()),
+            (back.nodes.clone(), back.mass.clone(), back.bonds.clone())
+        );
+        assert_eq!(taken.cells.len(), back.cells.len());
+        assert!(read.node_data.is_empty() && read.element_data.is_empty());
+        assert_eq!((read.nodes, read.elements), (nodes, elements));
         assert_eq!(back.nodes, model.nodes);
         assert_eq!(back.mass, model.mass);
         assert_eq!(back.block, model.block);

@@ -72,17 +72,15 @@ fn run(args: Args) -> Result<(), StageError> {
         .clone()
         .ok_or_else(|| StageError::input(&args.scenario, "dynamic: this stage needs a `dynamic` section"))?;
     let mut mesh = stage::read_msh(&args.model)?;
-    let model_print = restart::fingerprint(
-        &std::fs::read(&args.model).map_err(|e| StageError::input(&args.model, format!("cannot read: {e}")))?,
-    );
+    let model_print = std::fs::File::open(&args.model)
+        .and_then(restart::fingerprint_of)
+        .map_err(|e| StageError::input(&args.model, format!("cannot read: {e}")))?;
     let restart_file = restart_in.as_deref().map(restart::read).transpose()?;
     if let (Some(file), Some(path)) = (&restart_file, &args.restart) {
         restart::check_model(file, &model_print, path, &args.model)?;
     }
-    let model = chain_files::from_msh(&mesh, s.thickness).map_err(|e| StageError::input(&args.model, e))?;
-    // The model's fields are in `model` now: only the mesh's nodes and elements are needed on.
-    mesh.node_data = Vec::new();
-    mesh.element_data = Vec::new();
+    // The model's fields move into `model`: only the mesh's nodes and elements are needed on.
+    let model = chain_files::from_msh_taking(&mut mesh, s.thickness).map_err(|e| StageError::input(&args.model, e))?;
     setup::check_model(&s, &model).map_err(|e| StageError::input(&args.model, e))?;
     let initial = args.initial.as_deref().map(stage::read_msh).transpose()?;
     let scenario_value =

@@ -50,8 +50,25 @@ pub fn path_beside(state: &Path) -> std::path::PathBuf {
 /// A fingerprint of a file's bytes (64-bit FNV-1a, hex): a restart of another model is
 /// refused even where its mesh is the same (other blocks, other bond kinds).
 pub fn fingerprint(bytes: &[u8]) -> String {
-    let h = bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3));
-    format!("{h:016x}")
+    format!("{:016x}", fnv1a(FNV_START, bytes))
+}
+
+/// [`fingerprint`] of what `reader` holds, read a buffer at a time (the file is not held
+/// beside the mesh read from it).
+pub fn fingerprint_of(mut reader: impl std::io::Read) -> std::io::Result<String> {
+    let (mut h, mut buf) = (FNV_START, vec![0u8; 1 << 16]);
+    loop {
+        match reader.read(&mut buf)? {
+            0 => return Ok(format!("{h:016x}")),
+            n => h = fnv1a(h, &buf[..n]),
+        }
+    }
+}
+
+const FNV_START: u64 = 0xcbf2_9ce4_8422_2325;
+
+fn fnv1a(h: u64, bytes: &[u8]) -> u64 {
+    bytes.iter().fold(h, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))
 }
 
 /// Reads a restart file; errors name the file (exit status 2).
@@ -175,6 +192,14 @@ pub fn check_frame(file: &RestartFile, frame: &StateFrame, reference: &[math::Po
 mod tests {
     use super::*;
     use serde_json::json;
+
+    #[test]
+    fn the_fingerprint_of_a_reader_is_that_of_its_bytes() {
+        let bytes: Vec<u8> = (0..200_000u32).map(|i| (i * 7919 % 251) as u8).collect();
+        assert_eq!(fingerprint_of(&bytes[..]).unwrap(), fingerprint(&bytes));
+        // FNV-1a's published value for the empty input.
+        assert_eq!(fingerprint(b""), "cbf29ce484222325");
+    }
 
     #[test]
     fn the_first_differing_key_is_named_and_the_duration_is_free() {

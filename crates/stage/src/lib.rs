@@ -67,10 +67,11 @@ pub fn read_msh(path: &Path) -> Result<msh::Mesh, StageError> {
 }
 
 /// Read an MSH 4.1 file as [`read_msh`] does, keeping only the data blocks `options` asks for
-/// (e.g. the fields of a state file that a stage uses).
+/// (e.g. the fields of a state file that a stage uses). An ASCII file is read a section at a
+/// time ([`msh::read_from_with`]): the whole text is never held beside the mesh parsed from it.
 pub fn read_msh_with(path: &Path, options: &msh::ReadOptions) -> Result<msh::Mesh, StageError> {
-    let bytes = fs::read(path).map_err(|e| StageError::input(path, format!("cannot read: {e}")))?;
-    msh::read_bytes_with(&bytes, options).map_err(|e| StageError::input(path, e))
+    let file = fs::File::open(path).map_err(|e| StageError::input(path, format!("cannot read: {e}")))?;
+    msh::read_from_with(file, options).map_err(|e| StageError::input(path, e))
 }
 
 /// The MSH format a stage writes its output in (`--format ascii|binary`): every reader of the

@@ -54,11 +54,66 @@ pub fn read_from<R: Read>(reader: R) -> Result<Mesh, MshError> {
 }
 
 /// Reads a whole MSH 4.1 file from a reader, keeping the data blocks that `options` asks for;
-/// see [`read_bytes_with`].
-pub fn read_from_with<R: Read>(mut reader: R, options: &ReadOptions) -> Result<Mesh, MshError> {
-    let mut bytes = Vec::new();
-    reader.read_to_end(&mut bytes)?;
-    read_bytes_with(&bytes, options)
+/// see [`read_bytes_with`]. An ASCII file is read one section at a time (from its header line
+/// to its `$End` line), so that the text held at once is its largest section, not the whole
+/// file; the mesh, and every error with the line it names, are those of [`read_bytes_with`]
+/// on the same bytes. A binary file is read whole, then parsed.
+pub fn read_from_with<R: Read>(reader: R, options: &ReadOptions) -> Result<Mesh, MshError> {
+    let mut r = std::io::BufReader::new(reader);
+    let mut chunk = Vec::new();
+    let mut before = read_section(&mut r, &mut chunk)?;
+    let header = header(&chunk)?;
+    if header.binary {
+        r.read_to_end(&mut chunk)?;
+        return read_bytes_with(&chunk, options);
+    }
+    let plan = Plan { mesh: true, data: options.data };
+    let mut out = Parsed::default();
+    let text = utf8(&chunk, (0, 0))?;
+    let mut lines = Lines { rest: &text[header.end..], line: header.line };
+    expect_end(&mut lines, "$MeshFormat")?;
+    read_sections(&mut lines, plan, &mut out)?;
+    let mut bytes_before = chunk.len();
+    loop {
+        chunk.clear();
+        let n = read_section(&mut r, &mut chunk)?;
+        if n == 0 {
+            return Ok(out.mesh);
+        }
+        let mut lines = Lines { rest: utf8(&chunk, (before, bytes_before))?, line: before };
+        read_sections(&mut lines, plan, &mut out)?;
+        before += n;
+        bytes_before += chunk.len();
+    }
+}
+
+/// Appends to `buf` the lines of `r` up to and including the next one that starts with `$End`
+/// (or to the end of the input); returns how many lines it read.
+fn read_section<R: std::io::BufRead>(r: &mut R, buf: &mut Vec<u8>) -> Result<usize, MshError> {
+    let mut n = 0;
+    loop {
+        let start = buf.len();
+        if r.read_until(b'\n', buf)? == 0 {
+            return Ok(n);
+        }
+        n += 1;
+        if buf[start..].trim_ascii_start().starts_with(b"$End") {
+            return Ok(n);
+        }
+    }
+}
+
+/// `bytes` as text, or the error naming the line and the byte that are not UTF-8, as an ASCII
+/// MSH file must be; `bytes` comes after `before` (lines, bytes) of the file.
+fn utf8(bytes: &[u8], before: (usize, usize)) -> Result<&str, MshError> {
+    std::str::from_utf8(bytes).map_err(|e| {
+        let at = e.valid_up_to();
+        let line = before.0 + 1 + bytes[..at].iter().filter(|&&b| b == b'\n').count();
+        MshError::Io(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("line {line} is not UTF-8 text (byte {}), which an ASCII MSH file must be", before.1 + at),
+        ))
+    })
 }
 
 /// Parses an MSH 4.1 file held in memory, ASCII (`4.1 0 8`) or binary (`4.1 1 8`), as
@@ -180,14 +235,7 @@ fn parse(bytes: &[u8], text: Option<&str>, plan: Plan) -> Result<Parsed, MshErro
     }
     let text = match text {
         Some(text) => text,
-        None => std::str::from_utf8(bytes).map_err(|e| {
-            let at = e.valid_up_to();
-            let line = 1 + bytes[..at].iter().filter(|&&b| b == b'\n').count();
-            MshError::Io(std::io::Error::new(
-                std::io::ErrorKind::InvalidData,
-                format!("line {line} is not UTF-8 text (byte {at}), which an ASCII MSH file must be"),
-            ))
-        })?,
+        None => utf8(bytes, (0, 0))?,
     };
     read_ascii(text, &header, plan)
 }
@@ -196,27 +244,33 @@ fn read_ascii(text: &str, header: &Header, plan: Plan) -> Result<Parsed, MshErro
     let mut lines = Lines { rest: &text[header.end..], line: header.line };
     let mut out = Parsed::default();
     expect_end(&mut lines, "$MeshFormat")?;
+    read_sections(&mut lines, plan, &mut out)?;
+    Ok(out)
+}
+
+/// The sections of `lines`, each read into `out`.
+fn read_sections(lines: &mut Lines, plan: Plan, out: &mut Parsed) -> Result<(), MshError> {
     while let Some(header) = lines.next() {
         match header {
-            "$MeshFormat" => read_format(&mut lines)?,
-            "$PhysicalNames" => read_physical_names(&mut lines, &mut out.mesh.physical_names)?,
-            "$Entities" => read_entities(&mut lines, &mut out.mesh.entities)?,
-            "$Nodes" | "$Elements" if !plan.mesh => skip_records(&mut lines, header)?,
-            "$Nodes" => read_nodes(&mut lines, &mut out.mesh.nodes)?,
-            "$Elements" => read_elements(&mut lines, &mut out.mesh.elements)?,
+            "$MeshFormat" => read_format(lines)?,
+            "$PhysicalNames" => read_physical_names(lines, &mut out.mesh.physical_names)?,
+            "$Entities" => read_entities(lines, &mut out.mesh.entities)?,
+            "$Nodes" | "$Elements" if !plan.mesh => skip_records(lines, header)?,
+            "$Nodes" => read_nodes(lines, &mut out.mesh.nodes)?,
+            "$Elements" => read_elements(lines, &mut out.mesh.elements)?,
             "$NodeData" => {
-                let (info, block) = read_data(&mut lines, DataSection::Node, plan.data)?;
+                let (info, block) = read_data(lines, DataSection::Node, plan.data)?;
                 out.add(info, block);
             }
             "$ElementData" => {
-                let (info, block) = read_data(&mut lines, DataSection::Element, plan.data)?;
+                let (info, block) = read_data(lines, DataSection::Element, plan.data)?;
                 out.add(info, block);
             }
-            _ if header.starts_with('$') && !header.starts_with("$End") => skip_section(&mut lines, header)?,
+            _ if header.starts_with('$') && !header.starts_with("$End") => skip_section(lines, header)?,
             _ => {
                 return Err(syntax(lines.line, "a section header such as $Nodes", quote(header)));
             }
         }
     }
-    Ok(out)
+    Ok(())
 }
