@@ -11,6 +11,8 @@ use crate::friction::{AppliedFriction, Friction, Spin};
 use crate::guard::Guard;
 use crate::narrow::{grain_diameter, loose_pair, nearest};
 use crate::orientation::CellGuard;
+
+mod torn;
 use crate::penalty::Penalty;
 use crate::topology::{Bonded, Surface, Topology};
 use crate::{ContactError, ContactParams};
@@ -279,64 +281,6 @@ impl Contact {
         self.cand.invalidate();
         self.stats.surface_builds += 1;
         Ok(())
-    }
-
-    /// Guards the torn cells of the current partition against turning inside out
-    /// ([`crate::orientation`]): the cells that have an edge between the node pairs of
-    /// `broken` (the bonds broken or failed, any order) and whose nodes are all in one piece.
-    /// Call it after [`Contact::set_pieces`], each time bonds have broken: a crack inside a
-    /// piece changes no partition.
-    pub fn set_torn(&mut self, broken: impl IntoIterator<Item = [usize; 2]>) -> Result<(), ContactError> {
-        let n = self.n_nodes();
-        let same = |c: usize| {
-            let nodes = self.topo.cell(c);
-            self.piece.is_empty() || nodes.iter().all(|&i| self.piece[i as usize] == self.piece[nodes[0] as usize])
-        };
-        let mut cells = Vec::new();
-        for [a, b] in broken {
-            if a >= n || b >= n {
-                return Err(ContactError::Value {
-                    what: "broken (a node of a bond)",
-                    index: 0,
-                    value: a.max(b) as f64,
-                    expected: "nodes of this model",
-                });
-            }
-            let key = [a.min(b) as u32, a.max(b) as u32];
-            if let Ok(e) = self.topo.edges.binary_search(&key) {
-                let uses = self.topo.uses(e);
-                cells
-                    .extend(uses.iter().map(|u| u.cell).filter(|&c| self.topo.cell_ok[c as usize] && same(c as usize)));
-            }
-        }
-        cells.sort_unstable();
-        cells.dedup();
-        self.guard_cells(cells);
-        Ok(())
-    }
-
-    fn guard_cells(&mut self, cells: Vec<u32>) {
-        let topo = &self.topo;
-        self.cells_guarded.set(cells, |c| topo.cell(c), &self.reference, self.params.stiffness);
-    }
-
-    /// The nodes of the guarded cells ([`Contact::set_torn`]), ascending: the only nodes
-    /// [`Contact::guard_forces`] writes.
-    pub fn guarded_nodes(&self) -> Vec<u32> {
-        self.cells_guarded.node_list()
-    }
-
-    /// The guarded cells ([`Contact::set_torn`]), ascending.
-    pub fn guarded_cells(&self) -> &[u32] {
-        &self.cells_guarded.cells
-    }
-
-    /// **Adds** the guarded cells' area penalty at positions `x` to `forces_out`; returns its
-    /// energy (J), a part of the `contact` term of the balance. Works with one piece too.
-    pub fn guard_forces(&self, x: &[Point], forces_out: &mut [Vector]) -> Result<f64, ContactError> {
-        self.check_len("positions", x.len())?;
-        self.check_len("forces", forces_out.len())?;
-        Ok(self.cells_guarded.forces(x, forces_out))
     }
 
     /// The state a restart needs; see [`ContactState`].
