@@ -16,11 +16,14 @@ use math::{Matrix, Vector};
 
 use crate::model::Model;
 
-/// The shares and volumes the virial needs, built once per model.
+/// The shares and volumes the virial needs, built once per model. The shares are kept flat
+/// (bond b's are entries `start[b]..start[b + 1]`), not as a vector per bond: a frame writer
+/// holds them through the whole run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CellStress {
-    /// Per bond, its (cell index, weight) pairs.
-    pub shares: Vec<Vec<(usize, f64)>>,
+    start: Vec<u32>,
+    cell: Vec<u32>,
+    weight: Vec<f64>,
     /// Per cell, its volume V_c (m^3).
     pub volumes: Vec<f64>,
 }
@@ -28,7 +31,24 @@ pub struct CellStress {
 impl CellStress {
     /// The shares of every bond of `model` in its cells.
     pub fn new(model: &Model) -> Self {
-        CellStress { shares: stress_shares(model), volumes: model.cells.iter().map(|c| c.volume).collect() }
+        let mut s = CellStress {
+            start: Vec::with_capacity(model.bonds.len() + 1),
+            // About two shares per bond (a merged bond's two cells); the slack is given back.
+            cell: Vec::with_capacity(2 * model.bonds.len()),
+            weight: Vec::with_capacity(2 * model.bonds.len()),
+            volumes: model.cells.iter().map(|c| c.volume).collect(),
+        };
+        s.start.push(0);
+        stress_shares(model, &mut s);
+        s.cell.shrink_to_fit();
+        s.weight.shrink_to_fit();
+        s
+    }
+
+    /// Bond b's (cell index, weight) pairs.
+    pub fn shares(&self, b: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
+        let r = self.start[b] as usize..self.start[b + 1] as usize;
+        self.cell[r.clone()].iter().zip(&self.weight[r]).map(|(&c, &w)| (c as usize, w))
     }
 
     /// The stress of every cell (Pa), the symmetric matrix `[[sxx, sxy], [syx, syy]]`, tension
@@ -37,13 +57,13 @@ impl CellStress {
     /// (m) and force `f` (N); a bond of zero length adds nothing.
     pub fn compute(&self, mut bond: impl FnMut(usize) -> (Vector, f64, f64)) -> Vec<Matrix> {
         let mut out = vec![Matrix::zeros(); self.volumes.len()];
-        for (b, w) in self.shares.iter().enumerate() {
+        for b in 0..self.start.len() - 1 {
             let (d, l, f) = bond(b);
             if !(l > 0.0) {
                 continue;
             }
             let g = f / l;
-            for &(c, weight) in w {
+            for (c, weight) in self.shares(b) {
                 let s = &mut out[c];
                 s[(0, 0)] += weight * g * d.x * d.x;
                 s[(0, 1)] += weight * g * d.x * d.y;
@@ -61,44 +81,45 @@ impl CellStress {
     }
 }
 
-/// How each bond's virial enters the cell stress: per bond, the (cell index, weight)
-/// pairs. A merged bond (the only bond of its node pair, held by several cells) is shared
-/// by those cells in proportion to their stiffness shares V_c / N_c (exact where they
-/// have one modulus): the stress of the unmerged model. Any other bond counts in its
-/// owning cell (`cell`) with weight 1.
-fn stress_shares(model: &Model) -> Vec<Vec<(usize, f64)>> {
-    let mut holders: Vec<([usize; 2], usize, f64)> = Vec::new();
+/// How each bond's virial enters the cell stress: per bond in order, its (cell index, weight)
+/// pairs appended to `out`. A merged bond (the only bond of
+/// its node pair, held by several cells) is shared by those cells in proportion to their
+/// stiffness shares V_c / N_c (exact where they have one modulus): the stress of the unmerged
+/// model. Any other bond counts in its owning cell (`cell`) with weight 1.
+fn stress_shares(model: &Model, out: &mut CellStress) {
+    // Indices as u32 and in-place sorts: this runs beside the whole model at a stage's start.
+    let mut holders: Vec<([u32; 2], u32, f64)> = Vec::with_capacity(3 * model.cells.len());
     for (ci, c) in model.cells.iter().enumerate() {
         let n = c.nodes.len();
         for a in 0..n {
             for b in a + 1..n {
                 let (i, j) = (c.nodes[a].min(c.nodes[b]), c.nodes[a].max(c.nodes[b]));
-                holders.push(([i, j], ci, c.volume / (n * (n - 1) / 2) as f64));
+                holders.push(([i as u32, j as u32], ci as u32, c.volume / (n * (n - 1) / 2) as f64));
             }
         }
     }
-    holders.sort_by(|x, y| x.0.cmp(&y.0).then(x.1.cmp(&y.1)));
-    let mut per_pair: std::collections::HashMap<[usize; 2], usize> = std::collections::HashMap::new();
-    for b in &model.bonds {
-        *per_pair.entry(b.nodes).or_default() += 1;
-    }
-    let index: std::collections::HashMap<usize, usize> =
-        model.cells.iter().enumerate().map(|(i, c)| (c.tag, i)).collect();
-    model
-        .bonds
-        .iter()
-        .map(|bond| {
-            let start = holders.partition_point(|x| x.0 < bond.nodes);
-            let end = holders.partition_point(|x| x.0 <= bond.nodes);
-            let h = &holders[start..end];
-            if per_pair[&bond.nodes] == 1 && h.len() > 1 {
-                let total: f64 = h.iter().map(|x| x.2).sum();
-                h.iter().map(|x| (x.1, x.2 / total)).collect()
-            } else {
-                index.get(&bond.cell).map(|&c| vec![(c, 1.0)]).unwrap_or_default()
+    // Entries of one (pair, cell) have one weight, so the order among them does not matter.
+    holders.sort_unstable_by(|x, y| x.0.cmp(&y.0).then(x.1.cmp(&y.1)));
+    let mut pairs: Vec<[u32; 2]> = model.bonds.iter().map(|b| [b.nodes[0] as u32, b.nodes[1] as u32]).collect();
+    pairs.sort_unstable();
+    let mut index: Vec<(usize, u32)> = model.cells.iter().enumerate().map(|(i, c)| (c.tag, i as u32)).collect();
+    index.sort_unstable();
+    for bond in &model.bonds {
+        let key = [bond.nodes[0] as u32, bond.nodes[1] as u32];
+        let h = &holders[holders.partition_point(|x| x.0 < key)..holders.partition_point(|x| x.0 <= key)];
+        let bonds_of_pair = pairs.partition_point(|p| *p <= key) - pairs.partition_point(|p| *p < key);
+        if bonds_of_pair == 1 && h.len() > 1 {
+            let total: f64 = h.iter().map(|x| x.2).sum();
+            for x in h {
+                out.cell.push(x.1);
+                out.weight.push(x.2 / total);
             }
-        })
-        .collect()
+        } else if let Ok(k) = index.binary_search_by_key(&bond.cell, |e| e.0) {
+            out.cell.push(index[k].1);
+            out.weight.push(1.0);
+        }
+        out.start.push(out.cell.len() as u32);
+    }
 }
 
 #[cfg(test)]
@@ -116,9 +137,10 @@ mod tests {
             bonds: vec![bond([0, 1], 1), bond([0, 2], 1), bond([1, 2], 1), bond([2, 3], 2), bond([0, 3], 2)],
             ..Model::default()
         };
-        let s = CellStress::new(&m).shares;
-        assert_eq!(s[0], vec![(0, 1.0)]);
-        assert_eq!(s[1], vec![(0, 1.0 / 3.0), (1, 2.0 / 3.0)]);
-        assert_eq!(s[3], vec![(1, 1.0)]);
+        let s = CellStress::new(&m);
+        let shares = |b| s.shares(b).collect::<Vec<_>>();
+        assert_eq!(shares(0), vec![(0, 1.0)]);
+        assert_eq!(shares(1), vec![(0, 1.0 / 3.0), (1, 2.0 / 3.0)]);
+        assert_eq!(shares(3), vec![(1, 1.0)]);
     }
 }

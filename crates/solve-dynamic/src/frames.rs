@@ -14,19 +14,21 @@ use std::path::{Path, PathBuf};
 /// What the frames need to compute the cell stress: the model's shares and bond nodes.
 pub struct StressOfFrames {
     stress: CellStress,
-    bond_nodes: Vec<[usize; 2]>,
+    /// Per bond its two nodes (u32: held through the run).
+    bond_nodes: Vec<[u32; 2]>,
 }
 
 impl StressOfFrames {
     pub fn new(model: &Model) -> Self {
-        StressOfFrames { stress: CellStress::new(model), bond_nodes: model.bonds.iter().map(|b| b.nodes).collect() }
+        let bond_nodes = model.bonds.iter().map(|b| [b.nodes[0] as u32, b.nodes[1] as u32]).collect();
+        StressOfFrames { stress: CellStress::new(model), bond_nodes }
     }
 
     /// The virial cell stress (Pa) at positions `x` (m) with bond forces `force` (N).
     fn compute(&self, x: &[Point], force: &[f64]) -> Vec<Matrix> {
         self.stress.compute(|b| {
             let [i, j] = self.bond_nodes[b];
-            let d = x[j] - x[i];
+            let d = x[j as usize] - x[i as usize];
             (d, d.x.hypot(d.y), force[b])
         })
     }
@@ -111,23 +113,43 @@ impl Drop for FrameWriter {
     }
 }
 
-/// The cells turned inside out (negative signed area) at `positions`: a measure of nodes
-/// that crossed the edges of their own cells.
-pub fn inverted_cells(cells: &[dvib::Cell], positions: &[math::Point]) -> usize {
-    cells
-        .iter()
-        .map(|c| &c.nodes)
-        .filter(|c| {
-            let n = c.len();
-            let twice: f64 = (0..n)
-                .map(|a| {
-                    let (p, q) = (positions[c[a]], positions[c[(a + 1) % n]]);
-                    p.x * q.y - q.x * p.y
-                })
-                .sum();
-            twice < 0.0
-        })
-        .count()
+/// The cells' nodes (counter-clockwise at the start), kept compact through the run to count
+/// the cells turned inside out at its end.
+pub struct CellNodes {
+    start: Vec<u32>,
+    nodes: Vec<u32>,
+}
+
+impl CellNodes {
+    pub fn of(cells: &[dvib::Cell]) -> Self {
+        let mut start = Vec::with_capacity(cells.len() + 1);
+        start.push(0);
+        let mut nodes = Vec::with_capacity(3 * cells.len());
+        for c in cells {
+            nodes.extend(c.nodes.iter().map(|&i| i as u32));
+            start.push(nodes.len() as u32);
+        }
+        CellNodes { start, nodes }
+    }
+
+    /// The cells turned inside out (negative signed area) at `positions`: a measure of nodes
+    /// that crossed the edges of their own cells.
+    pub fn inverted(&self, positions: &[Point]) -> usize {
+        self.start
+            .windows(2)
+            .filter(|w| {
+                let c = &self.nodes[w[0] as usize..w[1] as usize];
+                let n = c.len();
+                let twice: f64 = (0..n)
+                    .map(|a| {
+                        let (p, q) = (positions[c[a] as usize], positions[c[(a + 1) % n] as usize]);
+                        p.x * q.y - q.x * p.y
+                    })
+                    .sum();
+                twice < 0.0
+            })
+            .count()
+    }
 }
 
 /// Each history record of `summary` gets `reactions` {name: [fx, fy]} (N) and

@@ -36,9 +36,10 @@ pub struct Started {
     /// Nodes and bonds at the start (after the excavation).
     pub nodes: usize,
     pub bonds: usize,
-    /// The model the solver runs (after the excavation), without its bonds; its cells'
-    /// nodes are counter-clockwise at the start, to count those turned inside out.
-    pub model: Model,
+    /// The named boundaries of the model the solver runs (after the excavation).
+    pub named: Vec<boundaries::Named>,
+    /// That model's cells, to count those turned inside out at the end.
+    pub cells: frames::CellNodes,
 }
 
 /// The files `start` reads, for the messages of input errors.
@@ -128,16 +129,8 @@ pub fn start(
     }
     options.contact = Some(params);
     let (nodes, bonds) = (model.nodes.len(), model.bonds.len());
-    // Without its bonds (not cloned: the solver takes them).
-    let kept = Model {
-        node_tags: model.node_tags.clone(),
-        nodes: model.nodes.clone(),
-        mass: model.mass.clone(),
-        body: model.body.clone(),
-        block: model.block.clone(),
-        cells: model.cells.clone(),
-        bonds: Vec::new(),
-    };
+    // What the run needs of the model once the solver has taken it: no copy of it is kept.
+    let (named, cells) = (boundaries::named(s, &model), frames::CellNodes::of(&model.cells));
     let mut model = model;
     let laws = setup::bond_laws(s, &mut model);
     let built = match resume {
@@ -158,7 +151,7 @@ pub fn start(
             .relax_unbalanced_forces(&touched, ex.release_time)
             .map_err(|e| StageError::input(files.scenario, format!("excavation.release_time: {e}")))?;
     }
-    Ok(Started { solver, removed, nodes, bonds, model: kept })
+    Ok(Started { solver, removed, nodes, bonds, named, cells })
 }
 
 /// How a run ended: complete, or stopped by the watchdog (the solver then stands at its last

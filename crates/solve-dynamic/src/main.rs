@@ -103,7 +103,7 @@ fn run(args: Args) -> Result<(), StageError> {
     let stress = solve_dynamic::frames::StressOfFrames::new(&prepared.model);
     let format = args.format.into();
     let mut writer = FrameWriter::create(&args.output, mesh, prepared.layout.clone(), stress, format)?;
-    let Started { mut solver, removed, nodes, bonds, model: started_model } =
+    let Started { mut solver, removed, nodes, bonds, named, cells } =
         solve_dynamic::start(&s, prepared, resume.as_ref(), &files, args.allow_unstable, args.threads)?;
     // dynamic.json reports the first run's start.
     let (dt, bound) = match &resume {
@@ -147,7 +147,6 @@ fn run(args: Args) -> Result<(), StageError> {
     // A restarted run's state file is not needed past this point.
     let continued = resume.as_ref().map(|r| (r.file.frame, r.file.dt_start, r.file.balance));
     drop(resumed);
-    let named = solve_dynamic::boundaries::named(&s, &started_model);
     let outcome = solve_dynamic::run(
         &mut solver,
         &mut writer,
@@ -167,7 +166,7 @@ fn run(args: Args) -> Result<(), StageError> {
     let earlier = continued.map(|(_, _, balance)| balance);
     let mut summary =
         frames::summary(&solver, dt, bound, nodes, bonds, outcome.wall_seconds, outcome.failure.as_ref(), earlier);
-    summary["inverted_cells"] = frames::inverted_cells(&started_model.cells, &solver.positions()).into();
+    summary["inverted_cells"] = cells.inverted(&solver.positions()).into();
     frames::add_boundary_records(&mut summary, &outcome.boundary_records);
     if !named.is_empty() {
         summary["boundaries"] = solve_dynamic::boundaries::describe(&named);
