@@ -50,8 +50,8 @@ def run(cmd):
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
 
 
-def kernel_rate(bonds):
-    out = subprocess.run([f"{BIN}/bench-kernel", "--sizes", str(bonds), "--threads", THREADS, "--steps", "100",
+def kernel_rate(bonds, steps=100):
+    out = subprocess.run([f"{BIN}/bench-kernel", "--sizes", str(bonds), "--threads", THREADS, "--steps", str(steps),
                           "--json"], check=True, capture_output=True, text=True).stdout
     return json.loads(out.strip().splitlines()[-1])["bond_updates_per_second"]
 
@@ -76,7 +76,9 @@ def tunnel_row():
     dt = solve(1e-9)["dt"]  # a one-step run for the automatic step
     summary = solve(STEPS * dt)
     bonds, rate = summary["bonds"], summary["bond_updates_per_second"]
-    kernel = kernel_rate(bonds)
+    # As many kernel steps as the stage's: 100 steps of 3e4 bonds take a few milliseconds,
+    # too short to time.
+    kernel = kernel_rate(bonds, STEPS)
     print(f"tunnel: {bonds} bonds, {summary['steps']} steps from the excavation: stage {rate:.3e} bond updates/s, "
           f"{summary['seconds_outside_loop']:.2f} s outside the loop; kernel {kernel:.3e}; stage/kernel "
           f"{rate / kernel:.2f}")
