@@ -2,15 +2,8 @@
 
 mod common;
 
-use common::{sample_mesh, to_text};
+use common::{sample_mesh, small_file, to_text};
 use msh::{DataFilter, MshError, ReadOptions};
-
-/// A small, complete file with a section of every kind the reader handles.
-fn small_file() -> String {
-    let mut text = to_text(&sample_mesh());
-    text.push_str("$Comments\nskipped, with $Nodes inside\n$EndComments\n");
-    text
-}
 
 #[test]
 fn every_line_prefix_is_an_error_unless_it_is_itself_a_complete_file() {

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{assert_bit_equal, sample_mesh, to_binary, to_text};
+use common::{assert_bit_equal, sample_mesh, small_file, to_binary};
 use msh::{DataFilter, ReadOptions};
 
 /// Both readers on `bytes` with `options`: the same mesh, bit for bit, or the same error.
@@ -17,10 +17,9 @@ fn same(bytes: &[u8], options: &ReadOptions, what: &str) {
     }
 }
 
+/// [`small_file`] ending with blank lines, which the line counts must pass over alike.
 fn with_sections() -> String {
-    let mut text = to_text(&sample_mesh());
-    text.push_str("$Comments\nskipped, with $Nodes inside\n$EndComments\n\n  \n");
-    text
+    small_file() + "\n  \n"
 }
 
 #[test]

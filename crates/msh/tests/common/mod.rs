@@ -113,6 +113,14 @@ pub fn assert_bit_equal(a: &Mesh, b: &Mesh) {
     }
 }
 
+/// A small, complete ASCII file with a section of every kind the reader handles: the
+/// [`sample_mesh`], then a section it skips.
+pub fn small_file() -> String {
+    let mut text = to_text(&sample_mesh());
+    text.push_str("$Comments\nskipped, with $Nodes inside\n$EndComments\n");
+    text
+}
+
 /// `mesh` as MSH text.
 pub fn to_text(mesh: &Mesh) -> String {
     let mut bytes = Vec::new();
