@@ -56,7 +56,7 @@ fn json_without(path: &Path, keys: &[&str]) -> Value {
     v
 }
 
-const TIMINGS: &[&str] = &["wall_seconds", "bond_updates_per_second", "threads", "seconds_outside_loop"];
+use chain_tests::DYNAMIC_TIMINGS as TIMINGS;
 
 fn same_bytes(a: &Path, b: &Path) {
     assert!(std::fs::read(a).unwrap() == std::fs::read(b).unwrap(), "{} and {} differ", a.display(), b.display());

@@ -55,8 +55,8 @@ fn solve_dynamic_matches_its_golden() {
     // dynamic.json holds wall time and speed: compare everything else.
     let mut summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.with_extension("json")).unwrap()).unwrap();
-    for k in ["wall_seconds", "bond_updates_per_second", "threads", "seconds_outside_loop"] {
-        summary.as_object_mut().unwrap().remove(k);
+    for k in chain_tests::DYNAMIC_TIMINGS {
+        summary.as_object_mut().unwrap().remove(*k);
     }
     let stable = dir.join("dynamic-stable.json");
     std::fs::write(&stable, serde_json::to_string_pretty(&summary).unwrap() + "\n").unwrap();

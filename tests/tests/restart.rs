@@ -133,8 +133,8 @@ fn split_run(name: &str, scene: Value, t: f64, from_static: bool, format: &str) 
     assert!(hb.len() >= 3, "records after the restart");
     assert_same_bits(&Value::from(ha[first..].to_vec()), &Value::from(hb), "history");
     for s in [&mut sa, &mut sb] {
-        for k in ["wall_seconds", "bond_updates_per_second", "threads", "seconds_outside_loop", "history"] {
-            s.as_object_mut().unwrap().remove(k);
+        for k in chain_tests::DYNAMIC_TIMINGS.iter().chain(&["history"]) {
+            s.as_object_mut().unwrap().remove(*k);
         }
     }
     assert_same_bits(&sa, &sb, "dynamic.json");

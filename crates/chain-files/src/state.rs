@@ -35,7 +35,7 @@ pub const HISTORY: &str = "history";
 
 /// Which of a model file's nodes and elements a state holds, in model order: node tags per
 /// model node, element tags per model cell and per model bond.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct StateLayout {
     pub node_tags: Vec<usize>,
     pub cell_tags: Vec<usize>,

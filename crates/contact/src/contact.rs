@@ -152,6 +152,17 @@ impl Contact {
         mass: &[f64],
         params: ContactParams,
     ) -> Result<Self, ContactError> {
+        Self::from_cells(reference, cells.iter().map(|c| c.as_ref().iter().copied()), mass, params)
+    }
+
+    /// [`Contact::new`] from the cells as they come (each its node indices), so that a caller
+    /// holding them in another form or node order needs no copy of them all.
+    pub fn from_cells<C: IntoIterator<Item = usize>>(
+        reference: &[Point],
+        cells: impl Iterator<Item = C>,
+        mass: &[f64],
+        params: ContactParams,
+    ) -> Result<Self, ContactError> {
         params.validate()?;
         let n = reference.len();
         if n >= u32::MAX as usize {
@@ -177,10 +188,7 @@ impl Contact {
                 expected: "must be finite (m)",
             });
         }
-        if cells.len() >= u32::MAX as usize {
-            return Err(ContactError::Length { what: "cells", len: cells.len(), expected: u32::MAX as usize - 1 });
-        }
-        let topo = Topology::new(reference, cells)?;
+        let topo = Topology::from_cells(reference, cells)?;
         let stats = ContactStats { degenerate_cells: topo.degenerate_cells, ..Default::default() };
         let distance = params.distance;
         Ok(Contact {
@@ -214,6 +222,12 @@ impl Contact {
     /// Whether there are two or more pieces (otherwise every call returns at once).
     pub fn is_active(&self) -> bool {
         self.multi
+    }
+
+    /// The piece of every node, as last set ([`Contact::set_pieces`] or a restore; empty
+    /// before either).
+    pub fn pieces(&self) -> &[u32] {
+        &self.piece
     }
 
     /// Counters (grid builds, surface builds, evaluations).

@@ -44,18 +44,32 @@ pub(crate) struct Topology {
 }
 
 impl Topology {
-    pub fn new<C: AsRef<[usize]>>(reference: &[Point], cells: &[C]) -> Result<Self, ContactError> {
+    /// The topology of the cells as they come (each its node indices), so that a caller
+    /// holding them in another form or order needs no copy of them all.
+    pub fn from_cells<C: IntoIterator<Item = usize>>(
+        reference: &[Point],
+        cells: impl Iterator<Item = C>,
+    ) -> Result<Self, ContactError> {
         let n = reference.len();
         let mut t = Topology { n_nodes: n, ..Default::default() };
+        // Room for triangles at least, so that the arrays are not grown (and left) at twice.
+        let (cells_hint, _) = cells.size_hint();
+        t.cell_start.reserve_exact(cells_hint + 1);
+        t.cell_ok.reserve_exact(cells_hint);
+        t.cell_nodes.reserve_exact(3 * cells_hint);
         t.cell_start.push(0);
-        let mut tmp: Vec<u32> = Vec::new();
-        for (c, cell) in cells.iter().enumerate() {
-            let nodes = cell.as_ref();
+        let (mut nodes, mut tmp): (Vec<usize>, Vec<u32>) = (Vec::new(), Vec::new());
+        for (c, cell) in cells.enumerate() {
+            if c >= u32::MAX as usize - 1 {
+                return Err(ContactError::Length { what: "cells", len: c + 1, expected: u32::MAX as usize - 1 });
+            }
+            nodes.clear();
+            nodes.extend(cell);
             if nodes.len() < 3 {
                 return Err(ContactError::CellSize { cell: c, len: nodes.len() });
             }
             tmp.clear();
-            for &i in nodes {
+            for &i in &nodes {
                 if i >= n {
                     return Err(ContactError::NodeIndex { cell: c, node: i, n_nodes: n });
                 }
@@ -80,8 +94,9 @@ impl Topology {
             t.cell_start.push(t.cell_nodes.len() as u32);
         }
         // Unique edges: (min, max, cell, forward), sorted.
+        let n_cells = t.cell_ok.len();
         let mut uses: Vec<(u32, u32, u32, bool)> = Vec::with_capacity(t.cell_nodes.len());
-        for c in 0..cells.len() {
+        for c in 0..n_cells {
             let nodes = t.cell(c);
             for k in 0..nodes.len() {
                 let (a, b) = (nodes[k], nodes[(k + 1) % nodes.len()]);
@@ -93,6 +108,10 @@ impl Topology {
         }
         uses.sort_unstable();
         uses.dedup_by(|x, y| (x.0, x.1, x.2) == (y.0, y.1, y.2));
+        let unique = uses.chunk_by(|x, y| (x.0, x.1) == (y.0, y.1)).count();
+        t.edges.reserve_exact(unique);
+        t.edge_use_start.reserve_exact(unique + 1);
+        t.edge_uses.reserve_exact(uses.len());
         t.edge_use_start.push(0);
         for (k, u) in uses.iter().enumerate() {
             if k == 0 || (uses[k - 1].0, uses[k - 1].1) != (u.0, u.1) {
@@ -106,9 +125,10 @@ impl Topology {
         if !t.edges.is_empty() {
             t.edge_use_start.push(t.edge_uses.len() as u32);
         }
+        drop(uses);
         // Corners per node (counting sort by node; cells in index order).
         let mut count = vec![0u32; n + 1];
-        for c in 0..cells.len() {
+        for c in 0..n_cells {
             if t.cell_ok[c] {
                 for &i in t.cell(c) {
                     count[i as usize + 1] += 1;
@@ -120,7 +140,7 @@ impl Topology {
         }
         t.corner_start = count.clone();
         t.corners = vec![Corner { cell: 0, prev: 0, next: 0 }; count[n] as usize];
-        for c in 0..cells.len() {
+        for c in 0..n_cells {
             if !t.cell_ok[c] {
                 continue;
             }

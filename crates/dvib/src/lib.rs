@@ -10,5 +10,5 @@ pub mod scatter;
 pub mod stress;
 
 pub use laws::{Bilinear, BondLaw, BondPotential, BondState, Elastobrittle, Exponential, History};
-pub use model::{Bond, BondKind, Cell, FixedDof, Model, law_slot};
+pub use model::{Bond, BondKind, Cell, CellNodes, FixedDof, Model, law_slot};
 pub use stress::CellStress;

@@ -44,6 +44,59 @@ pub struct Cell {
     pub volume: f64,
 }
 
+/// The cells' nodes in a flat, compact form (u32 indices, one offset per cell): what a stage
+/// keeps of the cells once the model itself has gone (contact's topology, the count of cells
+/// turned inside out at the end of a run).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CellNodes {
+    start: Vec<u32>,
+    nodes: Vec<u32>,
+}
+
+impl CellNodes {
+    pub fn of(cells: &[Cell]) -> Self {
+        let mut start = Vec::with_capacity(cells.len() + 1);
+        start.push(0);
+        let mut nodes = Vec::with_capacity(3 * cells.len());
+        for c in cells {
+            nodes.extend(c.nodes.iter().map(|&i| i as u32));
+            start.push(nodes.len() as u32);
+        }
+        CellNodes { start, nodes }
+    }
+
+    /// The number of cells.
+    pub fn len(&self) -> usize {
+        self.start.len().saturating_sub(1)
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Each cell's nodes, in order.
+    pub fn iter(&self) -> impl ExactSizeIterator<Item = &[u32]> + '_ {
+        self.start.windows(2).map(|w| &self.nodes[w[0] as usize..w[1] as usize])
+    }
+
+    /// The cells turned inside out (negative signed area) at `positions`: a measure of nodes
+    /// that crossed the edges of their own cells.
+    pub fn inverted(&self, positions: &[Point]) -> usize {
+        self.iter()
+            .filter(|c| {
+                let n = c.len();
+                let twice: f64 = (0..n)
+                    .map(|a| {
+                        let (p, q) = (positions[c[a] as usize], positions[c[(a + 1) % n] as usize]);
+                        p.x * q.y - q.x * p.y
+                    })
+                    .sum();
+                twice < 0.0
+            })
+            .count()
+    }
+}
+
 /// One bond: a node pair with its calibrated stiffness.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Bond {

@@ -323,6 +323,39 @@ fn linear_intact_limit_is_kept() {
     }
 }
 
+/// The steady limit's promise: up to it an intact bond's step leaves the history alone and
+/// returns the force factor bit for bit (the solvers then call the force alone); for the
+/// exponential law the limit is the peak dc, past which D_max moves.
+#[test]
+fn steady_intact_limit_is_kept() {
+    let dc = 0.02;
+    let laws = [
+        BondLaw::Elastobrittle(Elastobrittle { beta: Some(1.01) }),
+        exp_law(dc, Some(1.0), 10.0),
+        exp_law(dc, None, 1.5),
+        exp_law(dc, Some(0.0), 10.0),
+    ];
+    for law in laws {
+        let t = law.steady_intact_limit().expect("every law here has one");
+        if let BondLaw::Exponential(_) = law {
+            assert_eq!(t, dc);
+        } else {
+            assert_eq!(Some(t), law.linear_intact_limit());
+        }
+        for i in 0..=2000 {
+            // From deep compression (past any cap) to the limit itself.
+            let d = (-0.2 + i as f64 * (t + 0.2) / 2000.0).min(t);
+            let mut s = History::default();
+            let g = law.step(d, L0, &mut s);
+            assert_eq!(s, History::default(), "{law:?} at {d}");
+            assert_eq!(g.to_bits(), law.force_factor(d, L0, History::default()).to_bits(), "{law:?} at {d}");
+        }
+        let mut s = History::default();
+        law.step(t * (1.0 + 1e-9), L0, &mut s);
+        assert_ne!(s, History::default(), "{law:?}: just past the limit the history moves");
+    }
+}
+
 /// docs/physics.md, section 8: past its peak the exponential law does not heal. A joint opened
 /// to D_max = 5 dc and closed to 2 dc carries the secant g(D_max) D / D_max, not g(2 dc); the
 /// secant's energy and force agree (finite differences, as above) and it is continuous with the

@@ -41,9 +41,10 @@ pub(crate) struct Snapshot {
     /// Grains' angular velocities and inverse moments of inertia (empty without rotation).
     pub w: Vec<f64>,
     pub iinv: Vec<f64>,
-    /// Incidence history bytes and values.
+    /// Incidence history bytes, and the values of those whose byte says they have one
+    /// (incidence, value bits; ascending): the others' values are never read.
     pub state: Vec<u8>,
-    pub value: Vec<u64>,
+    pub value: Vec<(u32, u64)>,
     pub accounts: Accounts,
     pub reactions: Vec<f64>,
 }
@@ -197,7 +198,8 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         snap.state.clear();
         snap.state.extend(self.inc.state.iter().map(|s| s.load(Relaxed)));
         snap.value.clear();
-        snap.value.extend(self.inc.value.iter().map(|s| s.load(Relaxed)));
+        let valued = snap.state.iter().enumerate().filter(|(_, c)| **c & kernel::VALUE_BIT != 0);
+        snap.value.extend(valued.map(|(p, _)| (p as u32, self.inc.value[p].load(Relaxed))));
         snap.accounts = self.accounts;
         snap.reactions = self.moving.iter().map(|m| m.reaction).collect();
     }
@@ -351,8 +353,8 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         for (s, &c) in self.inc.state.iter().zip(&snap.state) {
             s.store(c, Relaxed);
         }
-        for (s, &c) in self.inc.value.iter().zip(&snap.value) {
-            s.store(c, Relaxed);
+        for &(p, bits) in &snap.value {
+            self.inc.value[p as usize].store(bits, Relaxed);
         }
         for (m, &r) in self.moving.iter_mut().zip(&snap.reactions) {
             m.reaction = r;

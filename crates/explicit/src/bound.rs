@@ -3,46 +3,80 @@
 //! can reach and `extra` what else stiffens a node (contact), and the changes of dt it allows.
 
 use dvib::BondPotential;
+use rayon::prelude::*;
 
 use crate::error::SolveError;
+use crate::huge;
+use crate::layout::Incidences;
 use crate::options::{StableDt, opt_err};
-use crate::solver::ExplicitSolver;
+use crate::solver::{ExplicitSolver, NODE_CHUNK};
 
 impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
-    /// The bound from the current extra stiffness.
+    /// Per internal node, the sum of its bonds' largest tangents (N/m; from 0, in CSR order),
+    /// which no state changes; empty when a law's tangent is unbounded.
+    pub(crate) fn bond_stiffness(laws: &[L], inc: &Incidences) -> Vec<f64> {
+        let factor: Vec<Option<f64>> = laws.iter().map(|l| l.max_tangent_factor()).collect();
+        if inc.law.iter().any(|&s| factor[s as usize].is_none()) {
+            return Vec::new();
+        }
+        let k = |p: usize| inc.kl0[p] * inc.l0inv[p] * factor[inc.law[p] as usize].unwrap_or(0.0);
+        let nodes = inc.adj_off.len().saturating_sub(1);
+        huge::collect((0..nodes).map(|i| {
+            let mut sum = 0.0;
+            for p in inc.adj_off[i] as usize..inc.adj_off[i + 1] as usize {
+                sum += k(p);
+            }
+            sum
+        }))
+    }
+
+    /// The bound from the current extra stiffness. A node without extra stiffness takes its
+    /// bonds' sum from [`ExplicitSolver::bond_stiffness`] (the same bits as summing them
+    /// again from 0); the nodes go in parallel chunks, and the node named is the lowest
+    /// internal index among those at the largest `omega^2`, as a sequential scan finds it.
     pub(crate) fn compute_bound(&self) -> StableDt {
         let (nodes, inc) = (&self.nodes, &self.inc);
-        let mut w2 = 0.0f64;
-        let mut node = 0usize;
-        for i in 0..nodes.x.len() {
-            let mut k = nodes.extra.get(i).copied().unwrap_or(0.0) + self.spin_stiffness(i);
-            for p in inc.adj_off[i] as usize..inc.adj_off[i + 1] as usize {
-                match self.laws[inc.law[p] as usize].max_tangent(inc.kl0[p] * inc.l0inv[p]) {
-                    Some(t) => k += t,
-                    None => {
-                        let o = inc.other[p] as usize;
-                        let (a, b) = (nodes.node_of[i], nodes.node_of[o]);
-                        return StableDt::Unbounded {
-                            bond: self.bond_between(i, p),
-                            reason: format!(
-                                "the bond between nodes {} and {} has a law whose tangent is \
-                                 unbounded (an exponential bond without compression_cap stiffens \
-                                 without limit in compression)",
-                                a.min(b),
-                                a.max(b)
-                            ),
-                        };
-                    }
-                }
-            }
-            let w = 2.0 * k / nodes.mass[i];
-            if w > w2 {
-                w2 = w;
-                node = nodes.node_of[i] as usize;
-            }
+        let factor: Vec<Option<f64>> = self.laws.iter().map(|l| l.max_tangent_factor()).collect();
+        if self.bond_stiffness.len() != nodes.x.len()
+            && let Some(p) = inc.law.iter().position(|&s| factor[s as usize].is_none())
+        {
+            let i = inc.adj_off.partition_point(|&o| o as usize <= p) - 1;
+            let (a, b) = (nodes.node_of[i], nodes.node_of[inc.other[p] as usize]);
+            return StableDt::Unbounded {
+                bond: self.bond_between(i, p),
+                reason: format!(
+                    "the bond between nodes {} and {} has a law whose tangent is unbounded (an \
+                     exponential bond without compression_cap stiffens without limit in compression)",
+                    a.min(b),
+                    a.max(b)
+                ),
+            };
         }
+        let omega2 = |i: usize| {
+            let extra = nodes.extra.get(i).copied().unwrap_or(0.0) + self.spin_stiffness(i);
+            let k = if extra == 0.0 {
+                self.bond_stiffness[i]
+            } else {
+                let mut k = extra;
+                for p in inc.adj_off[i] as usize..inc.adj_off[i + 1] as usize {
+                    // `max_tangent(k) = k * max_tangent_factor()`, the same bits.
+                    k += inc.kl0[p] * inc.l0inv[p] * factor[inc.law[p] as usize].unwrap_or(0.0);
+                }
+                k
+            };
+            2.0 * k / nodes.mass[i]
+        };
+        let first_largest = |a: (f64, usize), b: (f64, usize)| if b.0 > a.0 { b } else { a };
+        let (w2, i) = self.pool.install(|| {
+            (0..nodes.x.len())
+                .into_par_iter()
+                .with_min_len(NODE_CHUNK)
+                .map(|i| (omega2(i), i))
+                .fold(|| (0.0, 0), first_largest)
+                .reduce(|| (0.0, 0), first_largest)
+        });
         let dt = if w2 > 0.0 { 2.0 / w2.sqrt() } else { f64::INFINITY };
-        StableDt::Bounded { dt, node }
+        StableDt::Bounded { dt, node: if w2 > 0.0 { nodes.node_of[i] as usize } else { 0 } }
     }
 
     /// The model bond of incidence `p` at internal node `i` (slow; for messages).

@@ -4,11 +4,12 @@
 //! stable bound after every rebuild of the candidate list. With one piece nothing is done.
 
 use contact::{Contact, ContactParams};
-use dvib::{BondPotential, BondState};
+use dvib::BondPotential;
 
 use crate::error::SolveError;
 use crate::options::opt_err;
 use crate::solver::ExplicitSolver;
+use crate::split::{IntactGraph, split_pieces};
 
 /// Steps between two recomputations of the pieces while bonds keep breaking: a new piece
 /// only needs contact once it comes back towards its neighbours, so a short delay is harmless.
@@ -25,8 +26,6 @@ pub(crate) struct ContactStage {
     /// the initial surface nodes, so that the bound printed at the start already counts
     /// contact; the bound after a rebuild counts the larger of this and the candidates'.
     pub apriori: Vec<f64>,
-    /// Internal node indices of every bond, model order.
-    pub bonds: Vec<[usize; 2]>,
     /// Contact forces of the last evaluation (N), internal order.
     pub fc: Vec<math::Vector>,
     /// Penalty energy at the last evaluation (J).
@@ -39,6 +38,10 @@ pub(crate) struct ContactStage {
     pub cut: u64,
     /// Broken + failed bonds when the pieces were last computed.
     pub broken_seen: u64,
+    /// The bonds (by their lower end's incidence, ascending) not intact when the pieces were
+    /// last computed;
+    /// `None` before the first computation and after a restore.
+    pub torn_seen: Option<Vec<u32>>,
     /// Step of the last piece computation.
     pub pieces_step: u64,
     /// Whether more than one piece exists.
@@ -71,25 +74,25 @@ pub(crate) struct ContactStage {
 }
 
 impl ContactStage {
-    pub fn new(
+    pub fn new<C: IntoIterator<Item = usize>>(
         reference: &[math::Point],
-        cells: &[Vec<usize>],
+        cells: impl Iterator<Item = C>,
         mass: &[f64],
-        bonds: Vec<[usize; 2]>,
+        bonds: impl IntoIterator<Item = [usize; 2]>,
         params: ContactParams,
     ) -> Result<Self, contact::ContactError> {
-        let mut contact = Contact::new(reference, cells, mass, params)?;
-        contact.set_bonds(bonds.iter().copied())?;
+        let mut contact = Contact::from_cells(reference, cells, mass, params)?;
+        contact.set_bonds(bonds)?;
         Ok(ContactStage {
             apriori: vec![0.0; reference.len()],
             contact,
-            bonds,
             fc: vec![math::Vector::zeros(); reference.len()],
             energy: 0.0,
             friction: 0.0,
             deepest: 0.0,
             cut: 0,
             broken_seen: u64::MAX,
+            torn_seen: None,
             pieces_step: 0,
             active: false,
             loose: Vec::new(),
@@ -104,16 +107,37 @@ impl ContactStage {
         })
     }
 
-    /// Recompute the pieces from the bonds' states (model order).
-    pub fn set_pieces(
-        &mut self,
-        states: &[BondState],
-        n: usize,
-        broken: u64,
-        step: u64,
-    ) -> Result<(), contact::ContactError> {
-        let intact = self.bonds.iter().zip(states).filter(|(_, s)| s.is_intact()).map(|(b, _)| *b);
-        let pieces = contact::pieces(n, intact)?;
+    /// Recompute the pieces from the bonds' states in the kernel's incidences: from the last
+    /// partition and the bonds torn since ([`crate::split`]) where there is one, else from
+    /// every bond.
+    pub fn set_pieces(&mut self, graph: &IntactGraph<'_>, broken: u64, step: u64) -> Result<(), contact::ContactError> {
+        let n = graph.adj_off.len() - 1;
+        // A bond by its incidence at its lower end, ascending.
+        let torn = graph.torn();
+        let pair = |p: u32| graph.bond(p as usize);
+        let mut pieces = Vec::new();
+        if let Some(seen) = self.torn_seen.as_ref().filter(|_| self.contact.pieces().len() == n) {
+            // Bonds never heal, so the newly torn are those of `torn` not in `seen` (both ascending).
+            let mut seen = seen.iter().peekable();
+            let cut: Vec<[usize; 2]> = torn
+                .iter()
+                .filter(|&&b| {
+                    while seen.next_if(|&&s| s < b).is_some() {}
+                    seen.next_if_eq(&&b).is_none()
+                })
+                .map(|&b| pair(b))
+                .collect();
+            pieces.extend_from_slice(self.contact.pieces());
+            // An even split visits about every incidence once; past twice that, start over.
+            if !split_pieces(&mut pieces, &cut, graph, 2 * graph.other.len()) {
+                pieces.clear();
+            }
+        }
+        if pieces.is_empty() {
+            pieces = contact::pieces(n, graph.intact_bonds())?;
+        } else {
+            debug_assert_eq!(pieces, contact::pieces(n, graph.intact_bonds())?, "the pieces carried over");
+        }
         self.active = pieces.iter().any(|&p| p != pieces[0]);
         // The surface changes with the partition: nodes that leave it keep stale forces.
         self.full_rewrite = true;
@@ -124,9 +148,9 @@ impl ContactStage {
         }
         self.loose = pieces.iter().map(|&p| size[p as usize] == 1).collect();
         self.contact.set_pieces(&pieces)?;
-        let torn = self.bonds.iter().zip(states).filter(|(_, s)| !s.is_intact()).map(|(b, _)| *b);
         let before = self.contact.guarded_cells().to_vec();
-        self.contact.set_torn(torn)?;
+        self.contact.set_torn(torn.iter().map(|&b| pair(b)))?;
+        self.torn_seen = Some(torn);
         self.guard_changed = self.contact.guarded_cells() != before;
         if self.guard_changed {
             self.guard_nodes = self.contact.guarded_nodes().into_iter().map(|i| i as usize).collect();
@@ -239,7 +263,9 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             }
         }
         if stiffer {
+            let t = std::time::Instant::now();
             self.bound = self.compute_bound();
+            self.times.bound += t.elapsed().as_secs_f64();
             if let (Some(fraction), Some(bound)) = (self.auto_fraction, self.bound.dt())
                 && self.clock.dt > bound
             {
@@ -247,6 +273,13 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             }
         }
         Ok(())
+    }
+}
+
+impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
+    /// The kernel's incidences as the graph of intact bonds.
+    pub(crate) fn intact_graph(&self) -> IntactGraph<'_> {
+        IntactGraph { adj_off: &self.inc.adj_off, other: &self.inc.other, state: &self.inc.state }
     }
 }
 
@@ -293,11 +326,10 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         let steps = self.clock.steps;
         let mut came_loose = false;
         if stage.pieces_due(broken, steps) {
-            let states = self.bond_states();
-            stage
-                .set_pieces(&states, self.nodes.x.len(), broken, steps)
-                .map_err(|e| opt_err("contact", e.to_string()))?;
+            let t = std::time::Instant::now();
+            stage.set_pieces(&self.intact_graph(), broken, steps).map_err(|e| opt_err("contact", e.to_string()))?;
             came_loose = self.update_loose(&stage.loose);
+            self.times.pieces += t.elapsed().as_secs_f64();
         }
         if !stage.active {
             if !stage.walls.is_empty() || !stage.guard_nodes.is_empty() || stage.full_rewrite {
@@ -375,7 +407,9 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             n.extra = k;
         }
         if stiffness_due || came_loose {
+            let t = std::time::Instant::now();
             self.bound = self.compute_bound();
+            self.times.bound += t.elapsed().as_secs_f64();
             stage.pending_dt = None;
             let dt = self.clock.dt;
             match (self.auto_fraction, self.bound.dt()) {

@@ -14,6 +14,7 @@ use std::sync::atomic::{AtomicU8, AtomicU64, Ordering::Relaxed};
 
 use dvib::{BondPotential, BondState, History};
 use math::{DIM, Point, Vector};
+use wide::f64x2;
 
 /// The bit of an incidence's state byte that says its history value is not zero (the value
 /// is then in the `value` array). With it clear and the state intact the byte is 0, the only
@@ -157,6 +158,9 @@ pub(crate) struct ForceData<'a, L> {
     /// Per law slot: the intact branch is `g = D` with no state change for all
     /// `D <= linear_limit` (`-inf` where the law has no such branch).
     pub linear_limit: &'a [f64],
+    /// Per law slot: for an intact bond with no history at `D <= steady_limit` the law's
+    /// step is its force alone (`BondPotential::steady_intact_limit`; `-inf` where none).
+    pub steady_limit: &'a [f64],
     pub x: &'a [Point],
     /// `v_{n+1/2}` when `previous`: the positions of the step before are `x - dt v`.
     pub v: &'a [Vector],
@@ -326,9 +330,38 @@ fn slow_incidence<L: BondPotential>(
     (f, torque, roll)
 }
 
+/// An incidence off the linear fast path: an intact bond before any change of its history
+/// (the exponential cohesion before its peak) gets its law's force alone, the same bits as
+/// the law's step; anything else the slow path.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn other_incidence<L: BondPotential>(
+    data: &ForceData<'_, L>,
+    i: usize,
+    o: u32,
+    p: usize,
+    (li, kl, lw): (f64, f64, u16),
+    dx: Vector,
+    (l, d): (f64, f64),
+    st: &mut NodeStats,
+) -> (Vector, f64, f64) {
+    let code = data.state[p].load(Relaxed);
+    if code == 0 && d <= data.steady_limit[lw as usize] {
+        let g = data.laws[lw as usize].force_factor(d, 1.0 / li, decode(0, || 0));
+        ((kl * g / l) * dx, 0.0, 0.0)
+    } else {
+        slow_incidence(data, i, o, p, code, (li, kl, lw), (dx.x, dx.y, l, d), st)
+    }
+}
+
 /// The total force on internal node `i`: its external load plus `(f / l) (x_other - x_i)`
 /// over its incidences in CSR order, updating their states; the torque of its broken bonds'
 /// tangential forces and rolling resistance (N m), and the rolling resistance's part.
+///
+/// The incidences go two at a time: their square roots and divisions, the kernel's costly
+/// operations, as one packed square root and one packed division (SSE2 on x86-64, two lanes
+/// that round exactly as the scalar operations do), then the forces are added in CSR order,
+/// so the bits are those of one incidence at a time.
 #[inline(always)]
 fn node_force<L: BondPotential>(data: &ForceData<'_, L>, i: usize, st: &mut NodeStats) -> (Vector, f64, f64) {
     let x = data.x;
@@ -336,25 +369,46 @@ fn node_force<L: BondPotential>(data: &ForceData<'_, L>, i: usize, st: &mut Node
     let mut f = data.fext[i];
     let mut torque = if data.rotation { data.text[i] } else { 0.0 };
     let mut roll = 0.0;
-    let r = data.adj_off[i] as usize..data.adj_off[i + 1] as usize;
-    let incidences = data.other[r.clone()]
-        .iter()
-        .zip(&data.l0inv[r.clone()])
-        .zip(&data.kl0[r.clone()])
-        .zip(&data.law[r.clone()])
-        .zip(&data.state[r.clone()])
-        .zip(r);
-    for (((((&o, &li), &kl), &lw), state), p) in incidences {
-        let dx = x[o as usize] - xi;
+    let (start, end) = (data.adj_off[i] as usize, data.adj_off[i + 1] as usize);
+    let (other, l0inv, kl0) = (&data.other[start..end], &data.l0inv[start..end], &data.kl0[start..end]);
+    let (law, state) = (&data.law[start..end], &data.state[start..end]);
+    let fast = |q: usize, d: f64| state[q].load(Relaxed) == 0 && d <= data.linear_limit[law[q] as usize];
+    let pairs = other.len() / 2;
+    for k in 0..pairs {
+        let q = 2 * k;
+        let (a, b) = (x[other[q] as usize] - xi, x[other[q + 1] as usize] - xi);
         // Written out, not `norm()`: nalgebra's adds the sum to 0 first, which costs an add.
-        let l = (dx.x * dx.x + dx.y * dx.y).sqrt();
-        let d = l * li - 1.0;
-        let code = state.load(Relaxed);
-        if code == 0 && d <= data.linear_limit[lw as usize] {
-            let s = kl * d / l;
-            f += s * dx;
+        let l = f64x2::from_array([a.x * a.x + a.y * a.y, b.x * b.x + b.y * b.y]).sqrt();
+        let d = l * f64x2::from_array([l0inv[q], l0inv[q + 1]]) - f64x2::ONE;
+        let s = f64x2::from_array([kl0[q], kl0[q + 1]]) * d / l;
+        let (l, d, s) = (l.to_array(), d.to_array(), s.to_array());
+        if fast(q, d[0]) && fast(q + 1, d[1]) {
+            f += s[0] * a;
+            f += s[1] * b;
         } else {
-            let (fs, ts, rs) = slow_incidence(data, i, o, p, code, (li, kl, lw), (dx.x, dx.y, l, d), st);
+            for (r, dx) in [(0, a), (1, b)] {
+                if fast(q + r, d[r]) {
+                    f += s[r] * dx;
+                } else {
+                    let k = (l0inv[q + r], kl0[q + r], law[q + r]);
+                    let (fs, ts, rs) = other_incidence(data, i, other[q + r], start + q + r, k, dx, (l[r], d[r]), st);
+                    f += fs;
+                    torque += ts;
+                    roll += rs;
+                }
+            }
+        }
+    }
+    if other.len() % 2 == 1 {
+        let q = other.len() - 1;
+        let dx = x[other[q] as usize] - xi;
+        let l = (dx.x * dx.x + dx.y * dx.y).sqrt();
+        let d = l * l0inv[q] - 1.0;
+        if fast(q, d) {
+            f += (kl0[q] * d / l) * dx;
+        } else {
+            let k = (l0inv[q], kl0[q], law[q]);
+            let (fs, ts, rs) = other_incidence(data, i, other[q], start + q, k, dx, (l, d), st);
             f += fs;
             torque += ts;
             roll += rs;

@@ -78,6 +78,7 @@ mod release;
 mod restart;
 mod rotation;
 mod solver;
+mod split;
 mod step;
 
 pub use dvib::law_slot;
@@ -86,4 +87,4 @@ pub use error::SolveError;
 pub use options::{DEFAULT_DT_FRACTION, ExplicitOptions, FixedDof, StableDt, TimeStep, Wall};
 pub use output::Frame;
 pub use restart::{AccountsState, ContactStageState, ReleaseState, RestartState, WatchState};
-pub use solver::{ExplicitSolver, NODE_CHUNK};
+pub use solver::{ExplicitSolver, NODE_CHUNK, StepTimes};

@@ -54,7 +54,10 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         let snap = &self.watch.last_good;
         let clock = snap.clock.unwrap_or(self.clock);
         self.frame_of((clock.steps, clock.time()), &snap.x, &snap.v, |p| {
-            kernel::decode(snap.state[p], || snap.value[p])
+            kernel::decode(snap.state[p], || {
+                let k = snap.value.partition_point(|&(q, _)| (q as usize) < p);
+                snap.value[k].1
+            })
         })
     }
 

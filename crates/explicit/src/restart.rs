@@ -394,6 +394,8 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         stage.deepest = cs.deepest;
         stage.cut = cs.cut;
         stage.broken_seen = cs.broken_seen;
+        // The partition restored is the contact's; the torn bonds behind it are not kept.
+        stage.torn_seen = None;
         stage.pieces_step = cs.pieces_step;
         stage.active = cs.active;
         stage.above_bound = cs.above_bound;

@@ -97,6 +97,10 @@ pub struct ExplicitSolver<L = BondLaw> {
     pub(crate) laws: Vec<L>,
     /// Per law slot, [`BondPotential::linear_intact_limit`] or `-inf`.
     pub(crate) linear_limit: Vec<f64>,
+    /// Per law slot, [`BondPotential::steady_intact_limit`] or `-inf`.
+    pub(crate) steady_limit: Vec<f64>,
+    /// Per internal node, its bonds' largest tangents summed (see `bound`).
+    pub(crate) bond_stiffness: Vec<f64>,
     pub(crate) pool: Arc<rayon::ThreadPool>,
     pub(crate) nodes: Nodes,
     pub(crate) inc: Incidences,
@@ -120,6 +124,27 @@ pub struct ExplicitSolver<L = BondLaw> {
     pub(crate) rolling_resistance: f64,
     /// Forces relaxed to zero over a time (a gradual excavation), if any.
     pub(crate) release: Option<crate::release::Release>,
+    /// Where the stepping's time went so far.
+    pub(crate) times: StepTimes,
+}
+
+/// Wall time (s) of the parts of [`ExplicitSolver::run`], summed over the runs so far: what
+/// `solve-dynamic` reports as the stepping's shares. A timing, not state: a restart starts
+/// it again at zero.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct StepTimes {
+    /// The force passes and the kicks and drifts (the kernel).
+    pub forces: f64,
+    /// Contact: the penalty and friction forces, the walls, the torn cells' guard, the
+    /// candidate list's rebuilds, and a gradual excavation's relaxed forces (the pieces and
+    /// the bound not included).
+    pub contact: f64,
+    /// Recomputing the pieces after bonds broke.
+    pub pieces: f64,
+    /// Recomputing the stable bound after the contact list or the loose grains changed.
+    pub bound: f64,
+    /// The watchdog's checks (energies every `check_interval` steps).
+    pub checks: f64,
 }
 
 impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
@@ -144,8 +169,8 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             .build()
             .map_err(|e| SolveError::ThreadPool(e.to_string()))?;
 
-        let cells: Vec<Vec<usize>> =
-            if options.contact.is_some() { model.cells.iter().map(|c| c.nodes.clone()).collect() } else { Vec::new() };
+        // The cells, compact, for contact's topology: the model's own go with the layout.
+        let cells = if options.contact.is_some() { dvib::CellNodes::of(&model.cells) } else { Default::default() };
         let Layout { node_of, node_at, x0, mass, inc, bonds } = layout::build(model, laws.len())?;
         let nodes = Self::nodes(node_of, node_at, x0, mass, &options);
         let moving = options
@@ -197,8 +222,12 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             active: options.mass_damping > 0.0 || options.local_damping > 0.0 || !options.dashpots.is_empty(),
         };
         let linear_limit = laws.iter().map(|l| l.linear_intact_limit().unwrap_or(f64::NEG_INFINITY)).collect();
+        let steady_limit = laws.iter().map(|l| l.steady_intact_limit().unwrap_or(f64::NEG_INFINITY)).collect();
+        let bond_stiffness = Self::bond_stiffness(&laws, &inc);
         let mut solver = Self {
             linear_limit,
+            steady_limit,
+            bond_stiffness,
             laws,
             pool: Arc::new(pool),
             nodes,
@@ -220,6 +249,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             bond_friction: options.bond_friction,
             rolling_resistance: options.rolling_resistance.unwrap_or(0.0),
             release: None,
+            times: StepTimes::default(),
         };
         if options.rolling_resistance.is_some() && options.bond_friction > 0.0 && options.contact.is_some() {
             solver.start_rotation();
@@ -330,22 +360,19 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
 
     /// The contact stage over the model's cells (model node indices), its pieces from the
     /// initial bond states, and its a-priori stiffness in the bound.
-    fn start_contact(&mut self, cells: &[Vec<usize>], params: contact::ContactParams) -> Result<(), SolveError> {
+    fn start_contact(&mut self, cells: &dvib::CellNodes, params: contact::ContactParams) -> Result<(), SolveError> {
         let node_at = &self.nodes.node_at;
-        let cells: Vec<Vec<usize>> = cells.iter().map(|c| c.iter().map(|&i| node_at[i] as usize).collect()).collect();
-        let bonds: Vec<[usize; 2]> = self
+        let cells = cells.iter().map(|c| c.iter().map(|&i| node_at[i as usize] as usize));
+        let bonds = self
             .bonds
             .pos
             .iter()
             .zip(&self.bonds.node)
-            .map(|(&pos, &i)| [i as usize, self.inc.other[pos as usize] as usize])
-            .collect();
-        let mut stage = ContactStage::new(&self.nodes.x0, &cells, &self.nodes.mass, bonds, params)
+            .map(|(&pos, &i)| [i as usize, self.inc.other[pos as usize] as usize]);
+        let mut stage = ContactStage::new(&self.nodes.x0, cells, &self.nodes.mass, bonds, params)
             .map_err(|e| opt_err("contact", e.to_string()))?;
         let broken = self.accounts.broken_intra + self.accounts.failed_inter;
-        stage
-            .set_pieces(&self.bond_states(), self.nodes.x.len(), broken, 0)
-            .map_err(|e| opt_err("contact", e.to_string()))?;
+        stage.set_pieces(&self.intact_graph(), broken, 0).map_err(|e| opt_err("contact", e.to_string()))?;
         self.nodes.extra = stage.apriori_extra();
         self.update_loose(&stage.loose);
         self.contact = Some(stage);

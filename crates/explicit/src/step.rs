@@ -3,12 +3,18 @@
 use dvib::BondPotential;
 use rayon::iter::Either;
 use rayon::prelude::*;
+use std::time::Instant;
 
 use crate::error::SolveError;
 use crate::kernel::{self, ForceData};
 use crate::solver::{ExplicitSolver, NODE_CHUNK};
 
 impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
+    /// Where the stepping's time went so far (see [`crate::StepTimes`]).
+    pub fn step_times(&self) -> crate::StepTimes {
+        self.times
+    }
+
     /// Advances one step; see [`ExplicitSolver::run`].
     pub fn step(&mut self) -> Result<(), SolveError> {
         self.run(1)
@@ -26,11 +32,22 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             return Ok(());
         }
         let pool = self.pool.clone();
+        let clock = |t: &mut Instant| {
+            let now = Instant::now();
+            let s = (now - *t).as_secs_f64();
+            *t = now;
+            s
+        };
         pool.install(|| {
+            let mut t = Instant::now();
             self.kick_drift();
+            self.times.forces += clock(&mut t);
             for k in 1..=n {
+                let (pieces, bound) = (self.times.pieces, self.times.bound);
                 self.contact_forces()?;
                 self.release_forces();
+                // Contact's own share, less the pieces and the bound it timed itself.
+                self.times.contact += clock(&mut t) - (self.times.pieces - pieces) - (self.times.bound - bound);
                 // A smaller dt from a rebuild of the contact list: this step drifted with the
                 // old dt, so it ends with the old half kick (a full step), and the next step
                 // starts with the new dt.
@@ -46,9 +63,11 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
                     if let Some(dt) = new_dt {
                         self.change_dt(dt);
                     }
+                    self.times.forces += clock(&mut t);
                     if self.clock.steps.is_multiple_of(interval) {
                         self.check()?;
                     }
+                    self.times.checks += clock(&mut t);
                     if k < n {
                         self.kick_drift();
                     }
@@ -60,6 +79,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
                     self.update_reactions(true);
                     self.clock.steps += 1;
                 }
+                self.times.forces += clock(&mut t);
             }
             Ok(())
         })
@@ -96,6 +116,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         ForceData {
             laws: &self.laws,
             linear_limit: &self.linear_limit,
+            steady_limit: &self.steady_limit,
             x: &n.x,
             v: &n.v,
             dt: self.clock.dt,

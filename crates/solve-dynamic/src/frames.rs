@@ -113,45 +113,6 @@ impl Drop for FrameWriter {
     }
 }
 
-/// The cells' nodes (counter-clockwise at the start), kept compact through the run to count
-/// the cells turned inside out at its end.
-pub struct CellNodes {
-    start: Vec<u32>,
-    nodes: Vec<u32>,
-}
-
-impl CellNodes {
-    pub fn of(cells: &[dvib::Cell]) -> Self {
-        let mut start = Vec::with_capacity(cells.len() + 1);
-        start.push(0);
-        let mut nodes = Vec::with_capacity(3 * cells.len());
-        for c in cells {
-            nodes.extend(c.nodes.iter().map(|&i| i as u32));
-            start.push(nodes.len() as u32);
-        }
-        CellNodes { start, nodes }
-    }
-
-    /// The cells turned inside out (negative signed area) at `positions`: a measure of nodes
-    /// that crossed the edges of their own cells.
-    pub fn inverted(&self, positions: &[Point]) -> usize {
-        self.start
-            .windows(2)
-            .filter(|w| {
-                let c = &self.nodes[w[0] as usize..w[1] as usize];
-                let n = c.len();
-                let twice: f64 = (0..n)
-                    .map(|a| {
-                        let (p, q) = (positions[c[a] as usize], positions[c[(a + 1) % n] as usize]);
-                        p.x * q.y - q.x * p.y
-                    })
-                    .sum();
-                twice < 0.0
-            })
-            .count()
-    }
-}
-
 /// Each history record of `summary` gets `reactions` {name: [fx, fy]} (N) and
 /// `boundary_displacement` {name: [ux, uy]} (m) of the named boundaries, when there are any.
 pub fn add_boundary_records(summary: &mut serde_json::Value, records: &[crate::boundaries::Record]) {
@@ -180,7 +141,8 @@ pub fn balance_terms(history: &[explicit::HistoryRecord], earlier: Option<[f64; 
 }
 
 /// dynamic.json (docs/files.md), with the energy balance error and, after a failure, why;
-/// `earlier`: the balance terms of the run a restart continues.
+/// `wall`: the stepping's time (s), frames not included; `earlier`: the balance terms of the
+/// run a restart continues.
 #[allow(clippy::too_many_arguments)]
 pub fn summary(
     s: &ExplicitSolver,
@@ -212,6 +174,7 @@ pub fn summary(
         "nodes": nodes,
         "bonds": bonds,
         "wall_seconds": wall,
+        "step_times": s.step_times(),
         "bond_updates_per_second": if wall > 0.0 { updates / wall } else { 0.0 },
         "threads": s.threads(),
         "energy_balance_error": balance,

@@ -39,7 +39,7 @@ pub struct Started {
     /// The named boundaries of the model the solver runs (after the excavation).
     pub named: Vec<boundaries::Named>,
     /// That model's cells, to count those turned inside out at the end.
-    pub cells: frames::CellNodes,
+    pub cells: dvib::CellNodes,
 }
 
 /// The files `start` reads, for the messages of input errors.
@@ -130,7 +130,7 @@ pub fn start(
     options.contact = Some(params);
     let (nodes, bonds) = (model.nodes.len(), model.bonds.len());
     // What the run needs of the model once the solver has taken it: no copy of it is kept.
-    let (named, cells) = (boundaries::named(s, &model), frames::CellNodes::of(&model.cells));
+    let (named, cells) = (boundaries::named(s, &model), dvib::CellNodes::of(&model.cells));
     let mut model = model;
     let laws = setup::bond_laws(s, &mut model);
     let built = match resume {
@@ -158,8 +158,18 @@ pub fn start(
 /// good state); the named boundaries' record at the start and at every history record.
 pub struct Outcome {
     pub failure: Option<SolveError>,
+    /// The whole loop (s): stepping, records and frames.
     pub wall_seconds: f64,
+    /// Of it, writing the frames (s).
+    pub frame_seconds: f64,
     pub boundary_records: Vec<boundaries::Record>,
+}
+
+impl Outcome {
+    /// The stepping itself (s): the loop less the frames' writing.
+    pub fn stepping(&self) -> f64 {
+        (self.wall_seconds - self.frame_seconds).max(0.0)
+    }
 }
 
 /// Steps the solver to every frame time (0, interval, ..., the duration), writing a frame at
@@ -195,6 +205,7 @@ pub fn run(
         writer.frame(solver, k)?;
         frame += 1;
     }
+    let mut frame_seconds = 0.0;
     'records: for &target in &times {
         // Steps until the record's time (within half a step); dt may change on the way.
         loop {
@@ -218,7 +229,9 @@ pub fn run(
         }
         boundary_records.push(boundaries::record(named, solver));
         if frame < frame_times.len() && frame_times[frame] == target {
+            let writing = std::time::Instant::now();
             writer.frame(solver, frame as i64)?;
+            frame_seconds += writing.elapsed().as_secs_f64();
             frame += 1;
         }
     }
@@ -227,5 +240,5 @@ pub fn run(
         solver.restore_last_good();
         writer.frame(solver, frame_times.len() as i64)?;
     }
-    Ok(Outcome { failure, wall_seconds, boundary_records })
+    Ok(Outcome { failure, wall_seconds, frame_seconds, boundary_records })
 }

@@ -95,14 +95,16 @@ fn run(args: Args) -> Result<(), StageError> {
     let resume = resumed.as_ref().map(|(state, file, path)| solve_dynamic::Resume { file, state, path });
 
     let files = Inputs { scenario: &args.scenario, model: &args.model, initial: args.initial.as_deref() };
-    let prepared = solve_dynamic::prepare(&s, model, &mesh, initial.as_ref(), resume.as_ref(), &files)?;
+    let mut prepared = solve_dynamic::prepare(&s, model, &mesh, initial.as_ref(), resume.as_ref(), &files)?;
     let from_static = prepared.from_static;
     // The state file's mesh is written, and the input meshes freed, before the solver's
     // arrays exist: the stage's peak memory is the solver's, not the solver's and the files'.
     drop(initial);
     let stress = solve_dynamic::frames::StressOfFrames::new(&prepared.model);
     let format = args.format.into();
-    let mut writer = FrameWriter::create(&args.output, mesh, prepared.layout.clone(), stress, format)?;
+    // The writer takes the layout (no copy of its tags beside the solver).
+    let layout = std::mem::take(&mut prepared.layout);
+    let mut writer = FrameWriter::create(&args.output, mesh, layout, stress, format)?;
     let Started { mut solver, removed, nodes, bonds, named, cells } =
         solve_dynamic::start(&s, prepared, resume.as_ref(), &files, args.allow_unstable, args.threads)?;
     // dynamic.json reports the first run's start.
@@ -165,15 +167,18 @@ fn run(args: Args) -> Result<(), StageError> {
     bar.finish_and_clear();
     let earlier = continued.map(|(_, _, balance)| balance);
     let mut summary =
-        frames::summary(&solver, dt, bound, nodes, bonds, outcome.wall_seconds, outcome.failure.as_ref(), earlier);
+        frames::summary(&solver, dt, bound, nodes, bonds, outcome.stepping(), outcome.failure.as_ref(), earlier);
+    summary["frame_seconds"] = outcome.frame_seconds.into();
     summary["inverted_cells"] = cells.inverted(&solver.positions()).into();
     frames::add_boundary_records(&mut summary, &outcome.boundary_records);
     if !named.is_empty() {
         summary["boundaries"] = solve_dynamic::boundaries::describe(&named);
     }
-    // Reading, setup and the writing after the loop: what the stage costs beyond its steps.
+    // Reading, setup and writing (the frames on the way included): what the stage costs
+    // beyond its steps.
+    let stepping = outcome.stepping();
     let outside = |summary: &mut serde_json::Value| {
-        summary["seconds_outside_loop"] = (started.elapsed().as_secs_f64() - outcome.wall_seconds).max(0.0).into();
+        summary["seconds_outside_loop"] = (started.elapsed().as_secs_f64() - stepping).max(0.0).into();
     };
     if let Some(e) = outcome.failure {
         writer.finish_as(&kept)?;
@@ -207,7 +212,7 @@ fn run(args: Args) -> Result<(), StageError> {
         println!(
             "solve-dynamic: {} steps in {:.2} s ({:.3e} bond updates/s); broken intra {}, failed inter {}",
             solver.steps(),
-            outcome.wall_seconds,
+            stepping,
             summary["bond_updates_per_second"].as_f64().unwrap_or(0.0),
             last.map_or(0, |r| r.broken_intra),
             last.map_or(0, |r| r.failed_inter),

@@ -144,6 +144,12 @@ impl BondPotential for Exponential {
         self.cap.map(|m| m.exp() * (1.0 + m))
     }
 
+    /// Up to the peak `dc` an intact bond's history stays as it is (`D_max` starts past the
+    /// peak, failure at `n dc > dc`).
+    fn steady_intact_limit(&self) -> Option<f64> {
+        Some(self.dc)
+    }
+
     fn validate(&self) -> Result<(), String> {
         if !(self.dc.is_finite() && self.dc > 0.0) {
             return Err(format!("B - 1 (dc) must be a finite number > 0, got {}", self.dc));

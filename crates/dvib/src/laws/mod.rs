@@ -125,6 +125,15 @@ pub trait BondPotential {
         None
     }
 
+    /// A second fast-path promise, wider than [`BondPotential::linear_intact_limit`]:
+    /// `Some(t)` means that for an intact bond with no history at any strain `D <= t`,
+    /// [`BondPotential::step`] leaves the history as it is and returns exactly
+    /// `force_factor(D, l0, h)`, so a solver may call the force alone there (the exponential
+    /// cohesion before its peak). Default: the linear limit.
+    fn steady_intact_limit(&self) -> Option<f64> {
+        self.linear_intact_limit()
+    }
+
     /// Force `f = k l0 g(D)` (N, tension positive) for stiffness `k` (N/m), length `l0` (m).
     #[inline]
     fn force(&self, k: f64, l0: f64, d: f64, h: History) -> f64 {
@@ -213,6 +222,9 @@ macro_rules! registry {
             }
             fn linear_intact_limit(&self) -> Option<f64> {
                 match self { $(BondLaw::$law(law) => law.linear_intact_limit(),)+ }
+            }
+            fn steady_intact_limit(&self) -> Option<f64> {
+                match self { $(BondLaw::$law(law) => law.steady_intact_limit(),)+ }
             }
             #[inline]
             fn step(&self, d: f64, l0: f64, h: &mut History) -> f64 {
