@@ -67,8 +67,21 @@ pub(crate) struct Damping {
     pub mass: f64,
     /// `alpha dt / 2`.
     pub local: f64,
-    /// Whether either is on.
+    /// Whether any damping map acts: mass or local damping, or dashpots at some node.
     pub active: bool,
+    /// Whether mass or local damping is on: every node is damped; otherwise only the nodes
+    /// with dashpots are.
+    pub global: bool,
+}
+
+/// The damping of one node's half kicks: its dashpots' factors where it has any, and whether
+/// any map acts on it. Without mass or local damping, a node without dashpots is not damped
+/// at all: its maps are identities (`v * 1`, less `0 * |F|`), so skipping them gives the same
+/// bits for any finite state.
+#[inline(always)]
+fn damping_of(damp: Damping, quiet: Option<Vector>) -> (Damping, Option<Vector>) {
+    let q = quiet.filter(|q| q.x != 1.0 || q.y != 1.0);
+    (Damping { active: damp.active && (damp.global || q.is_some()), ..damp }, q)
 }
 
 /// The damping map of one free velocity component over a half step.
@@ -143,7 +156,8 @@ pub(crate) fn kick_drift_chunk(
     }
     let mut d = 0.0;
     for (k, ((((x, v), &f), &mi), &m)) in x.iter_mut().zip(v.iter_mut()).zip(f).zip(minv).zip(mass).enumerate() {
-        let removed = half_kick(v, f, mi, h, damp, quiet.get(k).copied());
+        let (damp, q) = damping_of(damp, quiet.get(k).copied());
+        let removed = half_kick(v, f, mi, h, damp, q);
         if damp.active {
             d += damping_work(removed, *v, m);
         }
@@ -462,7 +476,8 @@ pub(crate) fn force_chunk<L: BondPotential, const MODE: u8>(
                 f[k] = fi;
                 let w = data.v[i];
                 let mut v = w;
-                let removed = half_kick(&mut v, fi, data.minv[i], h, damp, data.quiet.get(i).copied());
+                let (damp, q) = damping_of(damp, data.quiet.get(i).copied());
+                let removed = half_kick(&mut v, fi, data.minv[i], h, damp, q);
                 if damp.active {
                     st.damping += damping_work(removed, w, data.mass[i]);
                 }
@@ -475,7 +490,7 @@ pub(crate) fn force_chunk<L: BondPotential, const MODE: u8>(
                 }
                 let w = data.v[i];
                 let mut v = w;
-                let q = data.quiet.get(i).copied();
+                let (damp, q) = damping_of(damp, data.quiet.get(i).copied());
                 let removed = half_kick(&mut v, fi, mi, h, damp, q);
                 let removed_next = half_kick(&mut v, fi, mi, h, damp, q);
                 if damp.active {

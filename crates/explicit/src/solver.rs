@@ -220,6 +220,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             mass: 1.0, // set once dt is known
             local: 0.0,
             active: options.mass_damping > 0.0 || options.local_damping > 0.0 || !options.dashpots.is_empty(),
+            global: options.mass_damping > 0.0 || options.local_damping > 0.0,
         };
         let linear_limit = laws.iter().map(|l| l.linear_intact_limit().unwrap_or(f64::NEG_INFINITY)).collect();
         let steady_limit = laws.iter().map(|l| l.steady_intact_limit().unwrap_or(f64::NEG_INFINITY)).collect();
