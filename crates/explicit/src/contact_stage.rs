@@ -39,8 +39,7 @@ pub(crate) struct ContactStage {
     /// Broken + failed bonds when the pieces were last computed.
     pub broken_seen: u64,
     /// The bonds (by their lower end's incidence, ascending) not intact when the pieces were
-    /// last computed;
-    /// `None` before the first computation and after a restore.
+    /// last computed; `None` before the first computation and after a restore.
     pub torn_seen: Option<Vec<u32>>,
     /// Step of the last piece computation.
     pub pieces_step: u64,
