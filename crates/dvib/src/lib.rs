@@ -9,6 +9,6 @@ pub mod remove;
 pub mod scatter;
 pub mod stress;
 
-pub use laws::{Bilinear, BondLaw, BondPotential, BondState, Elastobrittle, Exponential, History};
+pub use laws::{Bilinear, BondLaw, BondPotential, BondState, Elastobrittle, Exponential, History, IntactLine};
 pub use model::{Bond, BondKind, Cell, CellNodes, FixedDof, Model, law_slot};
 pub use stress::CellStress;

@@ -356,6 +356,34 @@ fn steady_intact_limit_is_kept() {
     }
 }
 
+/// The straight-branch promise: below `line.below` an intact bond's step leaves the history
+/// alone and returns `line.g(D)` bit for bit (the solver keeps the line's constants instead
+/// of evaluating `e^m` per bond); the branch is the cap's tangent line, and only the capped
+/// exponential law has one.
+#[test]
+fn intact_line_below_is_kept() {
+    let dc = 0.02;
+    for m in [0.0, 0.5, 1.0, 3.0] {
+        let law = exp_law(dc, Some(m), 10.0);
+        let line = law.intact_line_below().expect("a capped law has a straight branch");
+        assert_eq!(line.below, -m * dc);
+        // The tangent at the cap: e^m (1 + m), through g(-m dc) = -m dc e^m.
+        assert!((line.slope - m.exp() * (1.0 + m)).abs() <= 1e-15 * line.slope);
+        assert!((line.offset - line.below * m.exp()).abs() <= 1e-15 * line.offset.abs());
+        for i in 1..=2000 {
+            // From just below the cap to 50 dc beyond it.
+            let d = line.below - i as f64 * 50.0 * dc / 2000.0;
+            let mut s = History::default();
+            let g = law.step(d, L0, &mut s);
+            assert_eq!(s, History::default(), "cap {m} at {d}");
+            assert_eq!(g.to_bits(), line.g(d).to_bits(), "cap {m} at {d}");
+        }
+    }
+    for law in [exp_law(dc, None, 10.0), BondLaw::Elastobrittle(Elastobrittle { beta: Some(1.01) })] {
+        assert_eq!(law.intact_line_below(), None, "{law:?}");
+    }
+}
+
 /// docs/physics.md, section 8: past its peak the exponential law does not heal. A joint opened
 /// to D_max = 5 dc and closed to 2 dc carries the secant g(D_max) D / D_max, not g(2 dc); the
 /// secant's energy and force agree (finite differences, as above) and it is continuous with the

@@ -336,16 +336,18 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             }
             return Ok(());
         }
-        // Contact's forces replace every node's external force, the walls' pushes with them.
-        stage.wall_pushed.clear();
-        let full = stage.full_rewrite || !stage.walls.is_empty();
+        // Contact's forces replace the external force of every node they can touch: the
+        // surface, the guarded cells' nodes and the nodes a wall pushed at the last evaluation
+        // (every node after a new partition). Elsewhere the contact force stays zero.
+        let full = stage.full_rewrite;
+        let last_pushed = std::mem::take(&mut stage.wall_pushed);
         if full {
             stage.fc.fill(math::Vector::zeros());
         } else {
             for &i in stage.contact.surface_nodes() {
                 stage.fc[i as usize] = math::Vector::zeros();
             }
-            for &i in &stage.guard_nodes {
+            for &i in stage.guard_nodes.iter().chain(&last_pushed) {
                 stage.fc[i] = math::Vector::zeros();
             }
         }
@@ -383,7 +385,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
                 let i = i as usize;
                 n.fext[i] = n.fload[i] + stage.fc[i];
             }
-            for &i in &stage.guard_nodes {
+            for &i in stage.guard_nodes.iter().chain(&last_pushed).chain(&stage.wall_pushed) {
                 n.fext[i] = n.fload[i] + stage.fc[i];
             }
         }

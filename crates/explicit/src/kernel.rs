@@ -12,7 +12,7 @@
 
 use std::sync::atomic::{AtomicU8, AtomicU64, Ordering::Relaxed};
 
-use dvib::{BondPotential, BondState, History};
+use dvib::{BondPotential, BondState, History, IntactLine};
 use math::{DIM, Point, Vector};
 use wide::f64x2;
 
@@ -175,6 +175,9 @@ pub(crate) struct ForceData<'a, L> {
     /// Per law slot: for an intact bond with no history at `D <= steady_limit` the law's
     /// step is its force alone (`BondPotential::steady_intact_limit`; `-inf` where none).
     pub steady_limit: &'a [f64],
+    /// Per law slot: below `line.below` an intact bond with no history gets `line.g(D)`
+    /// (`BondPotential::intact_line_below`; `IntactLine::NONE` where none).
+    pub line: &'a [IntactLine],
     pub x: &'a [Point],
     /// `v_{n+1/2}` when `previous`: the positions of the step before are `x - dt v`.
     pub v: &'a [Vector],
@@ -345,8 +348,10 @@ fn slow_incidence<L: BondPotential>(
 }
 
 /// An incidence off the linear fast path: an intact bond before any change of its history
-/// (the exponential cohesion before its peak) gets its law's force alone, the same bits as
-/// the law's step; anything else the slow path.
+/// gets its law's force alone, the same bits as the law's step: from the law's kept straight
+/// branch where it is on one (the exponential cohesion's compression cap, whose `e^m` would
+/// otherwise be evaluated at every incidence of every step), else from the law (the
+/// exponential cohesion before its peak); anything else the slow path.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn other_incidence<L: BondPotential>(
@@ -360,7 +365,10 @@ fn other_incidence<L: BondPotential>(
     st: &mut NodeStats,
 ) -> (Vector, f64, f64) {
     let code = data.state[p].load(Relaxed);
-    if code == 0 && d <= data.steady_limit[lw as usize] {
+    let line = &data.line[lw as usize];
+    if code == 0 && d < line.below {
+        ((kl * line.g(d) / l) * dx, 0.0, 0.0)
+    } else if code == 0 && d <= data.steady_limit[lw as usize] {
         let g = data.laws[lw as usize].force_factor(d, 1.0 / li, decode(0, || 0));
         ((kl * g / l) * dx, 0.0, 0.0)
     } else {

@@ -99,6 +99,8 @@ pub struct ExplicitSolver<L = BondLaw> {
     pub(crate) linear_limit: Vec<f64>,
     /// Per law slot, [`BondPotential::steady_intact_limit`] or `-inf`.
     pub(crate) steady_limit: Vec<f64>,
+    /// Per law slot, [`BondPotential::intact_line_below`] or `IntactLine::NONE`.
+    pub(crate) intact_line: Vec<dvib::IntactLine>,
     /// Per internal node, its bonds' largest tangents summed (see `bound`).
     pub(crate) bond_stiffness: Vec<f64>,
     pub(crate) pool: Arc<rayon::ThreadPool>,
@@ -224,10 +226,12 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         };
         let linear_limit = laws.iter().map(|l| l.linear_intact_limit().unwrap_or(f64::NEG_INFINITY)).collect();
         let steady_limit = laws.iter().map(|l| l.steady_intact_limit().unwrap_or(f64::NEG_INFINITY)).collect();
+        let intact_line = laws.iter().map(|l| l.intact_line_below().unwrap_or(dvib::IntactLine::NONE)).collect();
         let bond_stiffness = Self::bond_stiffness(&laws, &inc);
         let mut solver = Self {
             linear_limit,
             steady_limit,
+            intact_line,
             bond_stiffness,
             laws,
             pool: Arc::new(pool),

@@ -117,6 +117,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             laws: &self.laws,
             linear_limit: &self.linear_limit,
             steady_limit: &self.steady_limit,
+            line: &self.intact_line,
             x: &n.x,
             v: &n.v,
             dt: self.clock.dt,

@@ -1,7 +1,7 @@
 //! The inter-block exponential cohesion (the paper's Eq. 6, from Zhang's VIB work; the cap and
 //! the failure strain are ours; docs/physics.md, section 3).
 
-use super::{BondPotential, BondState, History};
+use super::{BondPotential, BondState, History, IntactLine};
 
 /// `g = D exp(-D / dc)`: peak `dc / e` at `D = dc`, cohesive energy `dc^2` (normalised). Below
 /// `D = -m dc` the force continues linearly with its tangent there, `e^m (1 + m)` (C1);
@@ -23,30 +23,33 @@ pub struct Exponential {
 }
 
 impl Exponential {
+    /// The compression cap's straight branch: below `D = -m dc`, the tangent there.
+    #[inline]
+    fn cap_line(&self) -> Option<IntactLine> {
+        self.cap.map(|m| {
+            let (below, em) = (-m * self.dc, m.exp());
+            IntactLine { below, offset: below * em, slope: em * (1.0 + m) }
+        })
+    }
+
     /// Intact-branch normalised force.
     #[inline]
     fn g(&self, d: f64) -> f64 {
-        let dc = self.dc;
-        if let Some(m) = self.cap {
-            let dcap = -m * dc;
-            if d < dcap {
-                let em = m.exp();
-                return dcap * em + em * (1.0 + m) * (d - dcap);
-            }
+        match self.cap_line() {
+            Some(line) if d < line.below => line.g(d),
+            _ => d * (-d / self.dc).exp(),
         }
-        d * (-d / dc).exp()
     }
 
     #[inline]
     fn dg(&self, d: f64) -> f64 {
-        let dc = self.dc;
-        if let Some(m) = self.cap
-            && d < -m * dc
-        {
-            return m.exp() * (1.0 + m);
+        match self.cap_line() {
+            Some(line) if d < line.below => line.slope,
+            _ => {
+                let x = d / self.dc;
+                (-x).exp() * (1.0 - x)
+            }
         }
-        let x = d / dc;
-        (-x).exp() * (1.0 - x)
     }
 
     /// Pure exponential energy `dc^2 (1 - e^{-x} (1 + x))`, `x = D / dc`, without the
@@ -148,6 +151,10 @@ impl BondPotential for Exponential {
     /// peak, failure at `n dc > dc`).
     fn steady_intact_limit(&self) -> Option<f64> {
         Some(self.dc)
+    }
+
+    fn intact_line_below(&self) -> Option<IntactLine> {
+        self.cap_line()
     }
 
     fn validate(&self) -> Result<(), String> {

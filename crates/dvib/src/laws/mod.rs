@@ -86,6 +86,31 @@ impl From<BondState> for History {
     }
 }
 
+/// A straight branch of a law's intact curve below a strain: `g(D) = offset + slope (D -
+/// below)` for `D < below` ([`BondPotential::intact_line_below`]). The constants are the law's
+/// own products, so a solver that keeps them gets the law's bits without its transcendental
+/// functions.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IntactLine {
+    /// The strain below which the branch holds (-).
+    pub below: f64,
+    /// `g` at `below` (-).
+    pub offset: f64,
+    /// `dg/dD` on the branch (-).
+    pub slope: f64,
+}
+
+impl IntactLine {
+    /// No branch: `below` is `-inf`, so no strain is on it.
+    pub const NONE: IntactLine = IntactLine { below: f64::NEG_INFINITY, offset: 0.0, slope: 0.0 };
+
+    /// The normalised force on the branch.
+    #[inline]
+    pub fn g(&self, d: f64) -> f64 {
+        self.offset + self.slope * (d - self.below)
+    }
+}
+
 /// A bond force law in normalised form (see the module documentation).
 ///
 /// Contract, relied on by the solvers and checked by the tests:
@@ -132,6 +157,14 @@ pub trait BondPotential {
     /// cohesion before its peak). Default: the linear limit.
     fn steady_intact_limit(&self) -> Option<f64> {
         self.linear_intact_limit()
+    }
+
+    /// A third fast-path promise: `Some(line)` means that for an intact bond with no history
+    /// at any strain `D < line.below`, [`BondPotential::step`] leaves the history as it is and
+    /// returns exactly [`IntactLine::g`] of `D` (the exponential cohesion's compression cap),
+    /// whose constants a solver can keep instead of evaluating the law. Default `None`.
+    fn intact_line_below(&self) -> Option<IntactLine> {
+        None
     }
 
     /// Force `f = k l0 g(D)` (N, tension positive) for stiffness `k` (N/m), length `l0` (m).
@@ -225,6 +258,9 @@ macro_rules! registry {
             }
             fn steady_intact_limit(&self) -> Option<f64> {
                 match self { $(BondLaw::$law(law) => law.steady_intact_limit(),)+ }
+            }
+            fn intact_line_below(&self) -> Option<IntactLine> {
+                match self { $(BondLaw::$law(law) => law.intact_line_below(),)+ }
             }
             #[inline]
             fn step(&self, d: f64, l0: f64, h: &mut History) -> f64 {
