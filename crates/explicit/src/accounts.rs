@@ -356,6 +356,11 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         for &(p, bits) in &snap.value {
             self.inc.value[p as usize].store(bits, Relaxed);
         }
+        if let Some(stage) = self.contact.as_mut() {
+            // Bonds torn since the snapshot are intact again: the pieces are recomputed from
+            // every bond.
+            stage.torn_seen = None;
+        }
         for (m, &r) in self.moving.iter_mut().zip(&snap.reactions) {
             m.reaction = r;
         }

@@ -8,7 +8,7 @@ use dvib::BondPotential;
 
 use crate::error::SolveError;
 use crate::options::opt_err;
-use crate::solver::ExplicitSolver;
+use crate::solver::{ExplicitSolver, NODE_CHUNK};
 use crate::split::{IntactGraph, split_pieces};
 
 /// Steps between two recomputations of the pieces while bonds keep breaking: a new piece
@@ -108,11 +108,32 @@ impl ContactStage {
 
     /// Recompute the pieces from the bonds' states in the kernel's incidences: from the last
     /// partition and the bonds torn since ([`crate::split`]) where there is one, else from
-    /// every bond.
-    pub fn set_pieces(&mut self, graph: &IntactGraph<'_>, broken: u64, step: u64) -> Result<(), contact::ContactError> {
+    /// every bond. `torn_chunks`: per node chunk, whether a bond whose lower end is in it may
+    /// have left the intact state since the last call (the kernel's counts); only those
+    /// chunks are scanned for new torn bonds when the last call's are known.
+    pub fn set_pieces(
+        &mut self,
+        graph: &IntactGraph<'_>,
+        torn_chunks: &[bool],
+        broken: u64,
+        step: u64,
+    ) -> Result<(), contact::ContactError> {
         let n = graph.adj_off.len() - 1;
-        // A bond by its incidence at its lower end, ascending.
-        let torn = graph.torn();
+        // A bond by its incidence at its lower end, ascending. Bonds never heal, so the torn
+        // are the last call's and those found in the chunks where bonds tore since.
+        let torn = match self.torn_seen.as_ref() {
+            Some(seen) => {
+                let chunks = torn_chunks.iter().enumerate().filter(|(_, d)| **d);
+                let ranges = chunks.map(|(c, _)| c * NODE_CHUNK..((c + 1) * NODE_CHUNK).min(n));
+                let mut torn = graph.torn_in(ranges);
+                torn.extend_from_slice(seen);
+                torn.sort_unstable();
+                torn.dedup();
+                debug_assert_eq!(torn, graph.torn(), "the torn bonds carried over");
+                torn
+            }
+            None => graph.torn(),
+        };
         let pair = |p: u32| graph.bond(p as usize);
         let mut pieces = Vec::new();
         if let Some(seen) = self.torn_seen.as_ref().filter(|_| self.contact.pieces().len() == n) {
@@ -326,7 +347,11 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         let mut came_loose = false;
         if stage.pieces_due(broken, steps) {
             let t = std::time::Instant::now();
-            stage.set_pieces(&self.intact_graph(), broken, steps).map_err(|e| opt_err("contact", e.to_string()))?;
+            let graph = self.intact_graph();
+            stage
+                .set_pieces(&graph, &self.torn_chunks, broken, steps)
+                .map_err(|e| opt_err("contact", e.to_string()))?;
+            self.torn_chunks.fill(false);
             came_loose = self.update_loose(&stage.loose);
             self.times.pieces += t.elapsed().as_secs_f64();
         }
@@ -355,7 +380,14 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         let evaluated = if n.w.is_empty() {
             stage.contact.forces(&n.x, &n.v, self.clock.dt, &mut stage.fc)
         } else {
-            n.text.fill(0.0);
+            // As the contact forces: only the surface's torques change (all after a new partition).
+            if full {
+                n.text.fill(0.0);
+            } else {
+                for &i in stage.contact.surface_nodes() {
+                    n.text[i as usize] = 0.0;
+                }
+            }
             let spin =
                 contact::Spin { w: &n.w, iinv: &n.iinv, torque: &mut n.text, resistance: self.rolling_resistance };
             stage.contact.forces_with_spin(&n.x, &n.v, spin, self.clock.dt, &mut stage.fc)

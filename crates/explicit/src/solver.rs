@@ -117,6 +117,9 @@ pub struct ExplicitSolver<L = BondLaw> {
     pub(crate) moving: Vec<Moving>,
     /// Work array for per-chunk sums.
     pub(crate) stats: Vec<NodeStats>,
+    /// Per node chunk: a bond with its lower end there left the intact state since the pieces
+    /// were last computed (`contact_stage`; set by the force passes).
+    pub(crate) torn_chunks: Vec<bool>,
     pub(crate) accounts: Accounts,
     pub(crate) watch: Watch,
     pub(crate) contact: Option<ContactStage>,
@@ -247,6 +250,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
                 TimeStep::Fixed(_) => None,
             },
             stats: vec![NodeStats::default(); n.div_ceil(NODE_CHUNK)],
+            torn_chunks: vec![false; n.div_ceil(NODE_CHUNK)],
             moving,
             accounts,
             watch: Watch::new(&options, floor),
@@ -377,7 +381,9 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         let mut stage = ContactStage::new(&self.nodes.x0, cells, &self.nodes.mass, bonds, params)
             .map_err(|e| opt_err("contact", e.to_string()))?;
         let broken = self.accounts.broken_intra + self.accounts.failed_inter;
-        stage.set_pieces(&self.intact_graph(), broken, 0).map_err(|e| opt_err("contact", e.to_string()))?;
+        stage
+            .set_pieces(&self.intact_graph(), &self.torn_chunks, broken, 0)
+            .map_err(|e| opt_err("contact", e.to_string()))?;
         self.nodes.extra = stage.apriori_extra();
         self.update_loose(&stage.loose);
         self.contact = Some(stage);

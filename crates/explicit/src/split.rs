@@ -38,6 +38,13 @@ impl IntactGraph<'_> {
         (0..self.adj_off.len() - 1).flat_map(lower).filter(|&p| !self.intact(p)).map(|p| p as u32).collect()
     }
 
+    /// The bonds not intact whose lower end lies in one of the node ranges `ranges`
+    /// (ascending, disjoint), each by its incidence at its lower end, ascending.
+    pub fn torn_in(&self, ranges: impl Iterator<Item = std::ops::Range<usize>>) -> Vec<u32> {
+        let lower = |i: usize| self.incidences(i).filter(move |&p| i < self.other[p] as usize);
+        ranges.flatten().flat_map(lower).filter(|&p| !self.intact(p)).map(|p| p as u32).collect()
+    }
+
     /// The nodes of the bond of incidence `p`: its node, then the other.
     pub fn bond(&self, p: usize) -> [usize; 2] {
         let i = self.adj_off.partition_point(|&o| o as usize <= p) - 1;

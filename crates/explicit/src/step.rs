@@ -176,12 +176,13 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         self.stats = stats;
         // In chunk order, and the next step's first half kick after this step's second, as
         // single steps would add them: the accounts are bit-identical either way.
-        for st in &self.stats {
+        for (st, torn) in self.stats.iter().zip(&mut self.torn_chunks) {
             self.accounts.fracture += st.released;
             self.accounts.friction += st.slip;
             self.accounts.damping += st.damping;
             self.accounts.broken_intra += u64::from(st.broken_intra);
             self.accounts.failed_inter += u64::from(st.failed_inter);
+            *torn |= st.broken_intra + st.failed_inter > 0;
         }
         if MODE == kernel::FUSED {
             for st in &self.stats {
