@@ -13,6 +13,12 @@ and solve-dynamic of each size once per MSH format (`--format`), and prints per 
 stage's whole wall time and the sizes of model.msh and dynamic.msh beside the time outside the
 loop. Run through `make bench-stage` (SIZES=1e4,1e5 for a quick look; the default goes to 4e6
 bonds, which takes several minutes to mesh; FORMATS=ascii,binary to compare the formats).
+
+The stage and the kernel run REPEAT times each (default 3), alternately, the kernel for as many
+steps as the stage took, and the table gives each one's best run and their ratio: on a shared
+machine other processes only ever slow a run down, and alternating puts both under the same
+load (a single pair of runs, measured minutes apart on these machines, differed by up to 1.6
+times from one pair to the next).
 """
 import json, os, subprocess, sys
 
@@ -21,6 +27,7 @@ BIN = os.environ.get("STAGE_BIN", os.path.join(ROOT, "target", "release"))
 OUT = os.path.join(ROOT, "build", "bench-stage")
 STEPS = int(os.environ.get("STEPS", "1000"))
 THREADS = os.environ.get("THREADS", "2")
+REPEAT = max(1, int(os.environ.get("REPEAT", "3")))
 
 
 def scene(h, blocks, duration):
@@ -50,10 +57,23 @@ def run(cmd):
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
 
 
-def kernel_rate(bonds, steps=100):
+def kernel_rate(bonds, steps):
+    """One run of bench-kernel at `bonds` for `steps` steps (bond updates per second)."""
     out = subprocess.run([f"{BIN}/bench-kernel", "--sizes", str(bonds), "--threads", THREADS, "--steps", str(steps),
-                          "--json"], check=True, capture_output=True, text=True).stdout
+                          "--repeat", "1", "--json"], check=True, capture_output=True, text=True).stdout
     return json.loads(out.strip().splitlines()[-1])["bond_updates_per_second"]
+
+
+def best_of(stage, kernel_steps, bonds_of):
+    """REPEAT alternating runs of `stage()` (returning its summary and anything else) and of the
+    kernel at the stage's bond count and steps; the stage run with the highest rate and the
+    kernel's best rate."""
+    runs, kernels = [], []
+    for _ in range(REPEAT):
+        runs.append(stage())
+        summary = runs[-1][0]
+        kernels.append(kernel_rate(bonds_of(summary), kernel_steps(summary)))
+    return max(runs, key=lambda r: r[0]["bond_updates_per_second"]), max(kernels)
 
 
 def tunnel_row():
@@ -74,14 +94,11 @@ def tunnel_row():
         return json.load(open(f"{d}/dynamic.json"))
 
     dt = solve(1e-9)["dt"]  # a one-step run for the automatic step
-    summary = solve(STEPS * dt)
+    (summary,), kernel = best_of(lambda: (solve(STEPS * dt),), lambda s: s["steps"], lambda s: s["bonds"])
     bonds, rate = summary["bonds"], summary["bond_updates_per_second"]
-    # As many kernel steps as the stage's: 100 steps of 3e4 bonds take a few milliseconds,
-    # too short to time.
-    kernel = kernel_rate(bonds, STEPS)
     print(f"tunnel: {bonds} bonds, {summary['steps']} steps from the excavation: stage {rate:.3e} bond updates/s, "
           f"{summary['seconds_outside_loop']:.2f} s outside the loop; kernel {kernel:.3e}; stage/kernel "
-          f"{rate / kernel:.2f}")
+          f"{rate / kernel:.2f} (best of {REPEAT} each, alternating)")
 
 
 def main():
@@ -102,21 +119,27 @@ def main():
             json.dump(scene(h, 100, STEPS * 0.375 * h / 5000.0), f)
         run([f"{BIN}/voronoi-gen", sc, "-o", f"{d}/blocks.json", "--quiet"])
         run([f"{BIN}/dvib-mesh", sc, "-o", f"{d}/mesh.msh", "--quiet"])
-        kernel = None
         for fmt in formats:
             model, dynamic = f"{d}/model-{fmt}.msh", f"{d}/dynamic-{fmt}.msh"
             run([f"{BIN}/classify-bonds", sc, f"{d}/mesh.msh", f"{d}/blocks.json", "-o", model, "--format", fmt,
                  "--quiet"])
-            res = subprocess.run(["/usr/bin/time", "-f", "%e %M", f"{BIN}/solve-dynamic", sc, model, "-o", dynamic,
-                                  "--threads", THREADS, "--format", fmt, "--quiet"], capture_output=True, text=True)
-            if res.returncode != 0:
-                print(f"{target:>9.0e} {fmt:>6} solve-dynamic failed: {res.stderr.strip().splitlines()[0]}")
+
+            def stage():
+                res = subprocess.run(["/usr/bin/time", "-f", "%e %M", f"{BIN}/solve-dynamic", sc, model, "-o",
+                                      dynamic, "--threads", THREADS, "--format", fmt, "--quiet"],
+                                     capture_output=True, text=True)
+                if res.returncode != 0:
+                    raise RuntimeError(res.stderr.strip().splitlines()[0])
+                wall, kib = res.stderr.strip().splitlines()[-1].split()
+                return json.load(open(dynamic[:-len(".msh")] + ".json")), wall, kib
+
+            try:
+                (summary, wall, kib), kernel = best_of(stage, lambda s: s["steps"], lambda s: s["bonds"])
+            except RuntimeError as e:
+                print(f"{target:>9.0e} {fmt:>6} solve-dynamic failed: {e}")
                 continue
-            wall, kib = res.stderr.strip().splitlines()[-1].split()
-            summary = json.load(open(dynamic[:-len(".msh")] + ".json"))
             bonds, steps = summary["bonds"], summary["steps"]
             rate = summary["bond_updates_per_second"]
-            kernel = kernel or kernel_rate(bonds)
             outside = summary["seconds_outside_loop"]
             mb = lambda path: os.path.getsize(path) / 1e6
             print(f"{bonds:>9} {fmt:>6} {steps:>6} {rate:>12.3e} {outside:>9.2f} {float(wall):>7.2f} {mb(model):>8.1f} "
