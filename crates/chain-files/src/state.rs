@@ -37,9 +37,92 @@ pub const HISTORY: &str = "history";
 /// model node, element tags per model cell and per model bond.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct StateLayout {
-    pub node_tags: Vec<usize>,
-    pub cell_tags: Vec<usize>,
-    pub bond_tags: Vec<usize>,
+    pub node_tags: Tags,
+    pub cell_tags: Tags,
+    pub bond_tags: Tags,
+}
+
+/// A list of MSH tags. The stages number nodes and elements consecutively (dvib-mesh and
+/// classify-bonds write them so), so a list that is one run `first, first + 1, ...` is kept
+/// as its two ends, 16 bytes instead of 8 per entry; any other list is kept as it is.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tags(TagList);
+
+#[derive(Clone, Debug, PartialEq)]
+enum TagList {
+    Run { first: usize, len: usize },
+    List(Vec<usize>),
+}
+
+impl Default for Tags {
+    fn default() -> Self {
+        Tags(TagList::Run { first: 0, len: 0 })
+    }
+}
+
+impl FromIterator<usize> for Tags {
+    fn from_iter<I: IntoIterator<Item = usize>>(iter: I) -> Self {
+        let mut tags = Tags::default();
+        for t in iter {
+            match &mut tags.0 {
+                TagList::Run { len: 0, .. } => tags.0 = TagList::Run { first: t, len: 1 },
+                TagList::Run { first, len } if t == *first + *len => *len += 1,
+                TagList::Run { first, len } => {
+                    let mut list: Vec<usize> = (*first..*first + *len).collect();
+                    list.push(t);
+                    tags.0 = TagList::List(list);
+                }
+                TagList::List(list) => list.push(t),
+            }
+        }
+        tags
+    }
+}
+
+impl Tags {
+    pub fn len(&self) -> usize {
+        match &self.0 {
+            TagList::Run { len, .. } => *len,
+            TagList::List(list) => list.len(),
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The `i`-th tag; panics past the end, as indexing a vector does.
+    pub fn get(&self, i: usize) -> usize {
+        match &self.0 {
+            TagList::Run { first, len } => {
+                assert!(i < *len, "tag {i} of {len}");
+                first + i
+            }
+            TagList::List(list) => list[i],
+        }
+    }
+
+    /// The tags in order.
+    pub fn iter(&self) -> impl Iterator<Item = usize> + Clone + '_ {
+        let (run, list) = match &self.0 {
+            TagList::Run { first, len } => (*first..*first + *len, &[][..]),
+            TagList::List(list) => (0..0, &list[..]),
+        };
+        run.chain(list.iter().copied())
+    }
+
+    /// A membership test for these tags: a range check for a run, a hash set otherwise.
+    fn membership(&self) -> impl Fn(usize) -> bool + '_ {
+        let set: Option<HashSet<usize>> = match &self.0 {
+            TagList::Run { .. } => None,
+            TagList::List(list) => Some(list.iter().copied().collect()),
+        };
+        move |t| match (&self.0, &set) {
+            (TagList::Run { first, len }, _) => t >= *first && t - first < *len,
+            (_, Some(set)) => set.contains(&t),
+            _ => false,
+        }
+    }
 }
 
 impl StateLayout {
@@ -57,9 +140,9 @@ impl StateLayout {
     /// What remains after a removal (an excavation) of the model this layout is of.
     pub fn after(&self, removal: &dvib::remove::Removal) -> Self {
         StateLayout {
-            node_tags: removal.node_of.iter().map(|&i| self.node_tags[i]).collect(),
+            node_tags: removal.node_of.iter().map(|&i| self.node_tags.get(i)).collect(),
             cell_tags: removal.model.cells.iter().map(|c| c.tag).collect(),
-            bond_tags: removal.bond_of.iter().map(|&b| self.bond_tags[b]).collect(),
+            bond_tags: removal.bond_of.iter().map(|&b| self.bond_tags.get(b)).collect(),
         }
     }
 
@@ -68,18 +151,18 @@ impl StateLayout {
     pub fn into_mesh(&self, mut model_mesh: Mesh) -> Mesh {
         model_mesh.node_data = Vec::new();
         model_mesh.element_data = Vec::new();
-        let nodes: HashSet<usize> = self.node_tags.iter().copied().collect();
-        let elements: HashSet<usize> = self.cell_tags.iter().chain(&self.bond_tags).copied().collect();
-        model_mesh.nodes.retain(|n| nodes.contains(&n.tag));
-        model_mesh.elements.retain(|e| elements.contains(&e.tag));
+        let (node, cell, bond) =
+            (self.node_tags.membership(), self.cell_tags.membership(), self.bond_tags.membership());
+        model_mesh.nodes.retain(|n| node(n.tag));
+        model_mesh.elements.retain(|e| cell(e.tag) || bond(e.tag));
         model_mesh
     }
 
     /// The state file's mesh: `model_mesh` restricted to this layout's nodes and elements,
     /// without data.
     pub fn mesh(&self, model_mesh: &Mesh) -> Mesh {
-        let nodes: HashSet<usize> = self.node_tags.iter().copied().collect();
-        let elements: HashSet<usize> = self.cell_tags.iter().chain(&self.bond_tags).copied().collect();
+        let (node, cell, bond) =
+            (self.node_tags.membership(), self.cell_tags.membership(), self.bond_tags.membership());
         // Field by field: cloning the whole mesh would copy its data blocks (the model's
         // fields, the largest part of model.msh) only to drop them.
         Mesh {
@@ -87,8 +170,8 @@ impl StateLayout {
             entities: model_mesh.entities.clone(),
             node_data: vec![],
             element_data: vec![],
-            nodes: model_mesh.nodes.iter().filter(|n| nodes.contains(&n.tag)).cloned().collect(),
-            elements: model_mesh.elements.iter().filter(|e| elements.contains(&e.tag)).cloned().collect(),
+            nodes: model_mesh.nodes.iter().filter(|n| node(n.tag)).cloned().collect(),
+            elements: model_mesh.elements.iter().filter(|e| cell(e.tag) || bond(e.tag)).cloned().collect(),
         }
     }
 }
@@ -117,27 +200,27 @@ pub struct FrameFields<'a> {
 pub fn write_frame(mut w: impl Write, layout: &StateLayout, f: &FrameFields, format: Format) -> io::Result<()> {
     let head = |name| DataHead { name, time: f.time, step: f.index, components: 1 };
     for (name, v) in [(DISPLACEMENT, f.displacement), (VELOCITY, f.velocity)] {
-        let entries = layout.node_tags.iter().zip(v).map(|(&tag, x)| (tag, [x.x, x.y, 0.0]));
+        let entries = layout.node_tags.iter().zip(v).map(|(tag, x)| (tag, [x.x, x.y, 0.0]));
         let head = DataHead { components: 3, ..head(name) };
         msh::write_data_with(&mut w, DataSection::Node, &head, layout.node_tags.len(), entries, format)?;
     }
     // Element data on every element in file order: cells, then bonds.
     let (cells, bonds) = (&layout.cell_tags, &layout.bond_tags);
     let count = cells.len() + bonds.len();
-    let on_cells = |value: f64| cells.iter().map(move |&tag| (tag, [value]));
-    let states = bonds.iter().zip(f.history).map(|(&tag, h)| (tag, [h.state.code() as f64]));
+    let on_cells = |value: f64| cells.iter().map(move |tag| (tag, [value]));
+    let states = bonds.iter().zip(f.history).map(|(tag, h)| (tag, [h.state.code() as f64]));
     msh::write_data_with(&mut w, DataSection::Element, &head(STATE), count, on_cells(-1.0).chain(states), format)?;
     if f.with_history_values {
-        let values = bonds.iter().zip(f.history).map(|(&tag, h)| (tag, [h.value]));
+        let values = bonds.iter().zip(f.history).map(|(tag, h)| (tag, [h.value]));
         msh::write_data_with(&mut w, DataSection::Element, &head(HISTORY), count, on_cells(0.0).chain(values), format)?;
     }
-    let forces = bonds.iter().zip(f.force).map(|(&tag, &fb)| (tag, [fb]));
+    let forces = bonds.iter().zip(f.force).map(|(tag, &fb)| (tag, [fb]));
     msh::write_data_with(&mut w, DataSection::Element, &head(FORCE), count, on_cells(0.0).chain(forces), format)?;
     let stresses = cells
         .iter()
         .zip(f.stress)
-        .map(|(&tag, s)| (tag, [s[(0, 0)], s[(0, 1)], 0.0, s[(1, 0)], s[(1, 1)], 0.0, 0.0, 0.0, 0.0]))
-        .chain(bonds.iter().map(|&tag| (tag, [0.0; 9])));
+        .map(|(tag, s)| (tag, [s[(0, 0)], s[(0, 1)], 0.0, s[(1, 0)], s[(1, 1)], 0.0, 0.0, 0.0, 0.0]))
+        .chain(bonds.iter().map(|tag| (tag, [0.0; 9])));
     let head = DataHead { components: 9, ..head(STRESS) };
     msh::write_data_with(&mut w, DataSection::Element, &head, count, stresses, format)
 }
@@ -178,8 +261,7 @@ impl<'a> StateReader<'a> {
     /// layout as an element with the same two nodes as in `model_mesh`.
     pub fn new(layout: &'a StateLayout, model_mesh: &Mesh, state: &'a Mesh) -> Result<Self, String> {
         let node_index = state.node_index();
-        if state.nodes.len() != layout.node_tags.len() || layout.node_tags.iter().any(|t| node_index.get(*t).is_none())
-        {
+        if state.nodes.len() != layout.node_tags.len() || layout.node_tags.iter().any(|t| node_index.get(t).is_none()) {
             return Err(format!(
                 "holds {} nodes, but the model has {}: it is not a state of this model",
                 state.nodes.len(),
@@ -189,7 +271,7 @@ impl<'a> StateReader<'a> {
         let element_index = state.element_index();
         let model_elements = model_mesh.element_index();
         let mut bond_of_element = vec![usize::MAX; state.elements.len()];
-        for (b, &t) in layout.bond_tags.iter().enumerate() {
+        for (b, t) in layout.bond_tags.iter().enumerate() {
             let want = model_elements.get(t).map(|e| &model_mesh.elements[e].nodes);
             match element_index.get(t) {
                 Some(e) if Some(&state.elements[e].nodes) == want => bond_of_element[e] = b,
@@ -208,7 +290,7 @@ impl<'a> StateReader<'a> {
                 }
             }
         }
-        let node_index = TagIndex::new(layout.node_tags.iter().copied());
+        let node_index = TagIndex::new(layout.node_tags.iter());
         Ok(StateReader { layout, state, node_index, element_index, bond_of_element })
     }
 
@@ -267,7 +349,7 @@ impl<'a> StateReader<'a> {
                 "\"{}\" at frame {index} has {} entries but the model has {n} nodes (no value for node {})",
                 b.name,
                 b.len(),
-                self.layout.node_tags[i]
+                self.layout.node_tags.get(i)
             ));
         }
         Ok(out)
@@ -295,7 +377,7 @@ impl<'a> StateReader<'a> {
         if let Some(k) = out.iter().position(Option::is_none) {
             return Err(format!(
                 "\"state\" at frame {index} has no value for bond {} (the model has {} bonds)",
-                self.layout.bond_tags[k],
+                self.layout.bond_tags.get(k),
                 self.layout.bond_tags.len()
             ));
         }
@@ -320,7 +402,11 @@ impl<'a> StateReader<'a> {
             }
         }
         if let Some(k) = out.iter().position(|x| x.is_nan()) {
-            return Err(format!("\"{}\" at frame {index} has no value for bond {}", b.name, self.layout.bond_tags[k]));
+            return Err(format!(
+                "\"{}\" at frame {index} has no value for bond {}",
+                b.name,
+                self.layout.bond_tags.get(k)
+            ));
         }
         Ok(out)
     }
@@ -389,5 +475,34 @@ mod tests {
             // A frame without the field (a dynamic frame) gives the states with value 0.
             assert_eq!(round_trip(false, format).history[0].value, 0.0, "{format:?}");
         }
+    }
+
+    /// A consecutive run is kept as its ends and reads back as the list; a list that breaks
+    /// the run anywhere is kept as it is, with the same reads; membership agrees with the list.
+    #[test]
+    fn tags_read_back_as_their_list() {
+        let lists: [Vec<usize>; 5] = [vec![], vec![7], (1..=1000).collect(), vec![5, 6, 7, 9, 10], vec![3, 2, 1]];
+        for list in lists {
+            let tags: Tags = list.iter().copied().collect();
+            assert_eq!(tags.len(), list.len());
+            assert_eq!(tags.is_empty(), list.is_empty());
+            assert_eq!(tags.iter().collect::<Vec<_>>(), list);
+            for (i, &t) in list.iter().enumerate() {
+                assert_eq!(tags.get(i), t);
+            }
+            let member = tags.membership();
+            for t in 0..1010 {
+                assert_eq!(member(t), list.contains(&t), "{t} in {list:?}");
+            }
+            let run = list.windows(2).all(|w| w[1] == w[0] + 1);
+            assert_eq!(matches!(tags.0, super::TagList::Run { .. }), run, "{list:?}");
+        }
+    }
+
+    #[test]
+    #[should_panic(expected = "tag 3 of 3")]
+    fn a_tag_past_the_end_is_refused() {
+        let tags: Tags = [4, 5, 6].into_iter().collect();
+        tags.get(3);
     }
 }
