@@ -4,15 +4,6 @@
 use crate::ContactError;
 use math::Point;
 
-/// A cell's corner at a node: the node's predecessor and successor in the cell's
-/// counter-clockwise order (global node indices).
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Corner {
-    pub cell: u32,
-    pub prev: u32,
-    pub next: u32,
-}
-
 /// One cell traversing one edge.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct EdgeUse {
@@ -36,9 +27,11 @@ pub(crate) struct Topology {
     /// Per edge, the cells using it (CSR).
     pub edge_use_start: Vec<u32>,
     pub edge_uses: Vec<EdgeUse>,
-    /// Per node, the corners of the non-degenerate cells at it (CSR).
+    /// Per node, the non-degenerate cells with a corner at it (CSR; the corner's neighbours
+    /// are read from the cell, [`Topology::corner_neighbours`], rather than kept: 4 bytes a
+    /// corner instead of 12).
     pub corner_start: Vec<u32>,
-    pub corners: Vec<Corner>,
+    pub corners: Vec<u32>,
     /// Cells skipped as degenerate (zero reference area).
     pub degenerate_cells: usize,
 }
@@ -139,18 +132,15 @@ impl Topology {
             count[i + 1] += count[i];
         }
         t.corner_start = count.clone();
-        t.corners = vec![Corner { cell: 0, prev: 0, next: 0 }; count[n] as usize];
+        t.corners = vec![0; count[n] as usize];
         for c in 0..n_cells {
             if !t.cell_ok[c] {
                 continue;
             }
-            let nodes = t.cell(c).to_vec();
-            let m = nodes.len();
-            for k in 0..m {
-                let i = nodes[k] as usize;
-                let corner = Corner { cell: c as u32, prev: nodes[(k + m - 1) % m], next: nodes[(k + 1) % m] };
-                t.corners[count[i] as usize] = corner;
-                count[i] += 1;
+            let (start, end) = (t.cell_start[c] as usize, t.cell_start[c + 1] as usize);
+            for &i in &t.cell_nodes[start..end] {
+                t.corners[count[i as usize] as usize] = c as u32;
+                count[i as usize] += 1;
             }
         }
         Ok(t)
@@ -168,8 +158,19 @@ impl Topology {
         &self.edge_uses[self.edge_use_start[e] as usize..self.edge_use_start[e + 1] as usize]
     }
 
-    pub fn corners_of(&self, i: usize) -> &[Corner] {
+    /// The cells with a corner at node `i`.
+    pub fn corners_of(&self, i: usize) -> &[u32] {
         &self.corners[self.corner_start[i] as usize..self.corner_start[i + 1] as usize]
+    }
+
+    /// The predecessor and successor in cell `c`'s counter-clockwise order of the `nth`
+    /// occurrence (from 0) of node `i` among the cell's nodes: a cell lists a node once, but
+    /// a cell that lists it twice has two corners there. `None` if there is no such corner.
+    pub fn corner_neighbours(&self, c: usize, i: u32, nth: usize) -> Option<[u32; 2]> {
+        let nodes = self.cell(c);
+        let m = nodes.len();
+        let k = nodes.iter().enumerate().filter(|&(_, &j)| j == i).nth(nth)?.0;
+        Some([nodes[(k + m - 1) % m], nodes[(k + 1) % m]])
     }
 }
 
@@ -288,7 +289,7 @@ impl Surface {
             mark[e.b as usize] = true;
         }
         for (i, m) in mark.iter_mut().enumerate() {
-            if !*m && !topo.corners_of(i).iter().any(|c| full[c.cell as usize]) {
+            if !*m && !topo.corners_of(i).iter().any(|&c| full[c as usize]) {
                 *m = true;
             }
         }
@@ -326,9 +327,14 @@ impl Surface {
         self.vcorners.clear();
         self.vcorner_start.push(0);
         for &i in &self.nodes {
-            for c in topo.corners_of(i as usize) {
-                if full[c.cell as usize] {
-                    self.vcorners.push([c.prev, c.next]);
+            // A cell's corners at one node are listed together (in the cell's order).
+            let corners = topo.corners_of(i as usize);
+            for (k, &c) in corners.iter().enumerate() {
+                let nth = corners[..k].iter().rev().take_while(|&&d| d == c).count();
+                if full[c as usize]
+                    && let Some(corner) = topo.corner_neighbours(c as usize, i, nth)
+                {
+                    self.vcorners.push(corner);
                 }
             }
             self.vcorner_start.push(self.vcorners.len() as u32);
