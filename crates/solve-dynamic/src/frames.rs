@@ -60,19 +60,20 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> StageError + '_ {
 
 impl FrameWriter {
     /// Writes the state file's mesh (the layout's part of the model mesh, which it takes and
-    /// frees) to a temporary file beside `output`.
+    /// frees) to a temporary file beside `output`, then builds the frames' stress shares with
+    /// `stress`: after the mesh is freed, so that the two never take memory together.
     pub fn create(
         output: &Path,
         model_mesh: Mesh,
         layout: StateLayout,
-        stress: StressOfFrames,
+        stress: impl FnOnce() -> StressOfFrames,
         format: Format,
     ) -> Result<Self, StageError> {
         let tmp = stage::temporary_beside(output);
         let file = File::create(&tmp).map_err(io(&tmp))?;
         let mut w = BufWriter::with_capacity(1 << 20, file);
         msh::write_with(&layout.into_mesh(model_mesh), &mut w, format).map_err(io(&tmp))?;
-        Ok(FrameWriter { tmp, w: Some(w), layout, stress, format })
+        Ok(FrameWriter { tmp, w: Some(w), layout, stress: stress(), format })
     }
 
     /// Appends the solver's current state as frame `index`.

@@ -100,10 +100,11 @@ fn run(args: Args) -> Result<(), StageError> {
     // The state file's mesh is written, and the input meshes freed, before the solver's
     // arrays exist: the stage's peak memory is the solver's, not the solver's and the files'.
     drop(initial);
-    let stress = solve_dynamic::frames::StressOfFrames::new(&prepared.model);
     let format = args.format.into();
-    // The writer takes the layout (no copy of its tags beside the solver).
+    // The writer takes the layout (no copy of its tags beside the solver), and builds the
+    // frames' stress shares once the mesh is written and freed.
     let layout = std::mem::take(&mut prepared.layout);
+    let stress = || solve_dynamic::frames::StressOfFrames::new(&prepared.model);
     let mut writer = FrameWriter::create(&args.output, mesh, layout, stress, format)?;
     let Started { mut solver, removed, nodes, bonds, named, cells } =
         solve_dynamic::start(&s, prepared, resume.as_ref(), &files, args.allow_unstable, args.threads)?;
