@@ -105,10 +105,18 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
 
     /// (vector from the owning node to the other, length, strain, history) of model bond `b`.
     fn bond_geometry(&self, b: usize) -> (Vector, f64, f64, History) {
-        let (p, i) = (self.bonds.pos[b] as usize, self.bonds.node[b] as usize);
-        let d = self.nodes.x[self.inc.other[p] as usize] - self.nodes.x[i];
+        let p = self.bonds.pos[b] as usize;
+        let d = self.bond_vector(b);
         let l = d.norm();
         (d, l, l * self.inc.l0inv[p] - 1.0, self.history_at(p))
+    }
+
+    /// The vector from one end of model bond `b` to the other (m) at the current positions;
+    /// which end it starts from is the solver's (the lower of its internal indices), so only
+    /// what does not depend on the sign may use it (the cell stress's `d d^T`).
+    pub fn bond_vector(&self, b: usize) -> Vector {
+        let (p, i) = (self.bonds.pos[b] as usize, self.bonds.node[b] as usize);
+        self.nodes.x[self.inc.other[p] as usize] - self.nodes.x[i]
     }
 
     /// Bond forces (N, tension positive), per model bond.

@@ -4,31 +4,30 @@
 use chain_files::{FrameFields, StateLayout};
 use dvib::{CellStress, Model};
 use explicit::{ExplicitSolver, SolveError};
-use math::{Matrix, Point};
+use math::Matrix;
 use msh::{Format, Mesh};
 use stage::StageError;
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
-/// What the frames need to compute the cell stress: the model's shares and bond nodes.
+/// What the frames need to compute the cell stress: the model's shares of each bond in its
+/// cells (the bonds' ends are the solver's).
 pub struct StressOfFrames {
     stress: CellStress,
-    /// Per bond its two nodes (u32: held through the run).
-    bond_nodes: Vec<[u32; 2]>,
 }
 
 impl StressOfFrames {
     pub fn new(model: &Model) -> Self {
-        let bond_nodes = model.bonds.iter().map(|b| [b.nodes[0] as u32, b.nodes[1] as u32]).collect();
-        StressOfFrames { stress: CellStress::new(model), bond_nodes }
+        StressOfFrames { stress: CellStress::new(model) }
     }
 
-    /// The virial cell stress (Pa) at positions `x` (m) with bond forces `force` (N).
-    fn compute(&self, x: &[Point], force: &[f64]) -> Vec<Matrix> {
+    /// The virial cell stress (Pa) at the solver's positions with bond forces `force` (N).
+    /// The bond vectors come from the solver, end to end in its own direction: the stress
+    /// has `d d^T`, the same bits for either sign.
+    fn compute(&self, s: &ExplicitSolver, force: &[f64]) -> Vec<Matrix> {
         self.stress.compute(|b| {
-            let [i, j] = self.bond_nodes[b];
-            let d = x[j as usize] - x[i as usize];
+            let d = s.bond_vector(b);
             (d, d.x.hypot(d.y), force[b])
         })
     }
@@ -81,7 +80,7 @@ impl FrameWriter {
         let Some(w) = self.w.as_mut() else { return Err(StageError::run("frame after finish")) };
         let frame = s.frame();
         let force = s.bond_forces();
-        let stress = self.stress.compute(&s.positions(), &force);
+        let stress = self.stress.compute(s, &force);
         let fields = FrameFields {
             time: frame.time,
             index,
