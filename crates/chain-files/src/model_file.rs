@@ -68,7 +68,7 @@ pub fn to_msh(mesh: &Mesh, model: &Model) -> Mesh {
                 element_type: msh::LINE2,
                 entity_dim: 1,
                 entity_tag,
-                nodes: vec![model.node_tags[b.nodes[0]], model.node_tags[b.nodes[1]]],
+                nodes: msh::NodeTags::from_slice(&[model.node_tags[b.nodes[0]], model.node_tags[b.nodes[1]]]),
             });
             kind.push(next, &[wanted as i32 as f64]);
             l0.push(next, &[b.l0]);

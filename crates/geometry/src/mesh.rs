@@ -110,7 +110,7 @@ pub fn from_gmsh(s: &Scenario, raw: &Mesh) -> Result<Mesh, GeometryError> {
             }
             out.entities.push(Entity { dim: 2, tag: entity, physical_tags });
             for c in cells {
-                let mut tags = Vec::with_capacity(c.len());
+                let mut tags = msh::NodeTags::with_capacity(c.len());
                 for &i in c {
                     if new_node[i] == 0 {
                         out.nodes.push(Node {

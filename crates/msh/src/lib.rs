@@ -30,7 +30,7 @@
 //!     mesh.nodes.push(msh::Node { tag, entity_dim: 1, entity_tag: 1, xyz: [x, 0.0, 0.0] });
 //! }
 //! mesh.elements.push(msh::Element {
-//!     tag: 1, element_type: msh::LINE2, entity_dim: 1, entity_tag: 1, nodes: vec![1, 2],
+//!     tag: 1, element_type: msh::LINE2, entity_dim: 1, entity_tag: 1, nodes: msh::NodeTags::from_slice(&[1, 2]),
 //! });
 //! let mut l0 = msh::DataBlock::new("l0", 0.0, 0, 1);
 //! l0.push(1, &[0.1]);
@@ -127,8 +127,8 @@ mod write;
 
 pub use error::MshError;
 pub use model::{
-    DataBlock, DataInfo, DataSection, Element, Entity, HEX8, LINE2, Mesh, Node, POINT, PhysicalName, QUAD4, TET4, TRI3,
-    TagIndex, nodes_per_element,
+    DataBlock, DataInfo, DataSection, Element, Entity, HEX8, LINE2, Mesh, Node, NodeTags, POINT, PhysicalName, QUAD4,
+    TET4, TRI3, TagIndex, nodes_per_element,
 };
 pub use read::{
     DataFilter, ReadOptions, data_index, read, read_bytes, read_bytes_with, read_from, read_from_with, read_with,

@@ -91,6 +91,11 @@ pub struct Node {
     pub xyz: [f64; 3],
 }
 
+/// An element's node tags: inline up to 4 (points, lines, triangles, quadrangles,
+/// tetrahedra), on the heap beyond. A slice like a `Vec` (`smallvec::SmallVec`); build one
+/// with `vec.into()`, `NodeTags::from_slice` or [`smallvec::smallvec!`].
+pub type NodeTags = smallvec::SmallVec<[usize; 4]>;
+
 /// A mesh element.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Element {
@@ -103,8 +108,8 @@ pub struct Element {
     pub entity_dim: i32,
     /// Tag of the entity the element belongs to (its physical groups are the entity's).
     pub entity_tag: i32,
-    /// Node tags, in gmsh's node order for the type.
-    pub nodes: Vec<usize>,
+    /// Node tags, in gmsh's node order for the type (inline up to 4: [`NodeTags`]).
+    pub nodes: NodeTags,
 }
 
 /// Where a data block lives: on nodes (`$NodeData`) or on elements (`$ElementData`).

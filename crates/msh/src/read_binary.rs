@@ -382,7 +382,7 @@ impl<'a> Bin<'a> {
             for (k, e) in bytes.chunks_exact(record).enumerate() {
                 let at = start + k * record;
                 let tag = self.tag_of(e, at, "an element tag")?;
-                let mut nodes = Vec::with_capacity(per);
+                let mut nodes = crate::NodeTags::with_capacity(per);
                 for (j, n) in e[size..].chunks_exact(size).enumerate() {
                     nodes.push(self.tag_of(n, at + size * (1 + j), "a node tag")?);
                 }

@@ -104,7 +104,13 @@ fn binary_data_sizes_other_than_4_and_8_are_refused_clearly() {
 fn the_binary_writer_refuses_what_a_binary_file_cannot_hold() {
     // An element type without a known node count: ASCII gives the count by the line, binary not.
     let mut mesh = tiny_mesh();
-    mesh.elements.push(Element { tag: 4, element_type: 99, entity_dim: 1, entity_tag: 7, nodes: vec![1, 2] });
+    mesh.elements.push(Element {
+        tag: 4,
+        element_type: 99,
+        entity_dim: 1,
+        entity_tag: 7,
+        nodes: msh::NodeTags::from_slice(&[1, 2]),
+    });
     let mut out = Vec::new();
     let e = msh::write_with(&mesh, &mut out, Format::Binary).unwrap_err();
     assert_eq!(e.kind(), std::io::ErrorKind::InvalidInput);
@@ -130,7 +136,7 @@ fn large_tags_round_trip_in_binary() {
     let mut mesh = tiny_mesh();
     mesh.nodes[1].tag = usize::MAX;
     mesh.elements[0].tag = 1 << 40;
-    mesh.elements[0].nodes = vec![1, usize::MAX];
+    mesh.elements[0].nodes = msh::NodeTags::from_slice(&[1, usize::MAX]);
     mesh.node_data[0].tags = vec![1, i32::MAX as usize];
     assert_bit_equal(&msh::read_bytes(&to_binary(&mesh)).unwrap(), &mesh);
 }

@@ -5,7 +5,7 @@
 use super::lines::{Lines, expect_end};
 use super::tokens::{count_error, dim, exactly, num, parse_tag, syntax};
 use crate::model::nodes_per_element;
-use crate::{Element, MshError};
+use crate::{Element, MshError, NodeTags};
 
 pub(super) fn read_elements(lines: &mut Lines, elements: &mut Vec<Element>) -> Result<(), MshError> {
     const S: &str = "$Elements";
@@ -42,7 +42,7 @@ pub(super) fn read_elements(lines: &mut Lines, elements: &mut Vec<Element>) -> R
             let mut tokens = text.split_ascii_whitespace();
             // A line from `Lines` is never blank, so it has a first token.
             let tag = parse_tag(tokens.next().unwrap_or(""), line, "an element tag")?;
-            let mut nodes = Vec::with_capacity(per_element.unwrap_or(4));
+            let mut nodes = NodeTags::with_capacity(per_element.unwrap_or(4));
             for token in tokens {
                 nodes.push(parse_tag(token, line, "a node tag")?);
             }

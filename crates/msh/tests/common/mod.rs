@@ -49,7 +49,7 @@ pub fn sample_mesh() -> Mesh {
     let mut tag = 100;
     let mut push = |mesh: &mut Mesh, element_type, entity_dim, entity_tag, nodes: Vec<usize>| {
         tag += 1;
-        mesh.elements.push(Element { tag, element_type, entity_dim, entity_tag, nodes });
+        mesh.elements.push(Element { tag, element_type, entity_dim, entity_tag, nodes: nodes.into() });
     };
     // Surface 1: quads in row 0, triangles in row 1.
     for i in 0..2 {
@@ -238,7 +238,13 @@ pub fn tiny_mesh() -> Mesh {
     };
     mesh.nodes.push(Node { tag: 1, entity_dim: 1, entity_tag: 7, xyz: [0.0, 0.0, 0.0] });
     mesh.nodes.push(Node { tag: 2, entity_dim: 1, entity_tag: 7, xyz: [0.5, 0.0, 0.0] });
-    mesh.elements.push(Element { tag: 3, element_type: msh::LINE2, entity_dim: 1, entity_tag: 7, nodes: vec![1, 2] });
+    mesh.elements.push(Element {
+        tag: 3,
+        element_type: msh::LINE2,
+        entity_dim: 1,
+        entity_tag: 7,
+        nodes: msh::NodeTags::from_slice(&[1, 2]),
+    });
     let mut u = DataBlock::new("u", 0.25, 2, 1);
     u.push(1, &[1.5]);
     u.push(2, &[-2.0]);
