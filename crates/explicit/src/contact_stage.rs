@@ -52,12 +52,13 @@ pub(crate) struct ContactStage {
     pub lowest_bound: f64,
     /// Rigid walls (roller sides) every free node meets.
     pub walls: Vec<crate::options::Wall>,
-    /// While the model is one piece: the nodes a wall pushed at the last evaluation (their
-    /// external force holds the push until the next).
+    /// The nodes a wall pushed at the last evaluation (their external force holds the push
+    /// until the next, which clears and rewrites it).
     pub wall_pushed: Vec<usize>,
     /// Whether the next evaluation clears and rewrites every node's contact and external
-    /// force (after a new partition, a restart, or with walls, which push any node), or only
-    /// the surface nodes', the only ones a contact pass writes (the others' contact force is
+    /// force (after a new partition or a restart), or only those of the nodes it can touch:
+    /// the surface nodes (the only ones a contact pass writes), the guarded cells' nodes and
+    /// the nodes a wall pushes or pushed at the last evaluation (the others' contact force is
     /// zero since the last full evaluation, their external force their load).
     pub full_rewrite: bool,
     /// A smaller automatic dt asked for by the last rebuild of the candidate list, to take
