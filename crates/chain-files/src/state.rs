@@ -44,7 +44,7 @@ pub struct StateLayout {
 
 /// A list of MSH tags. The stages number nodes and elements consecutively (dvib-mesh and
 /// classify-bonds write them so), so a list that is one run `first, first + 1, ...` is kept
-/// as its two ends, 16 bytes instead of 8 per entry; any other list is kept as it is.
+/// as its two ends (16 bytes in all, not 8 per entry); any other list is kept as it is.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Tags(TagList);
 

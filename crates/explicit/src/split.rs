@@ -34,8 +34,7 @@ impl IntactGraph<'_> {
 
     /// The bonds not intact, each by its incidence at its lower end, ascending.
     pub fn torn(&self) -> Vec<u32> {
-        let lower = |i: usize| self.incidences(i).filter(move |&p| i < self.other[p] as usize);
-        (0..self.adj_off.len() - 1).flat_map(lower).filter(|&p| !self.intact(p)).map(|p| p as u32).collect()
+        self.torn_in(std::iter::once(0..self.adj_off.len() - 1))
     }
 
     /// The bonds not intact whose lower end lies in one of the node ranges `ranges`
