@@ -283,16 +283,28 @@ impl Contact {
         if self.piece == piece_of_node {
             return Ok(());
         }
-        self.guard.partition_changed(std::mem::take(&mut self.piece));
-        self.piece.extend_from_slice(piece_of_node);
+        let old = std::mem::replace(&mut self.piece, piece_of_node.to_vec());
+        let was_multi = self.multi;
         self.multi = piece_of_node.iter().any(|&p| p != piece_of_node[0]);
         if !self.multi {
+            self.guard.partition_changed(old);
             self.surf.clear();
             self.full = Vec::new();
             self.cand.free();
             return Ok(());
         }
-        self.surf.build(&self.topo, &self.piece, &mut self.full);
+        if !(was_multi && self.surf.update(&self.topo, &old, &self.piece, &mut self.full)) {
+            self.surf.build(&self.topo, &self.piece, &mut self.full);
+        }
+        debug_assert!(
+            {
+                let (mut surf, mut full) = (Surface::default(), Vec::new());
+                surf.build(&self.topo, &self.piece, &mut full);
+                surf == self.surf && full == self.full
+            },
+            "the surface updated equals the surface built"
+        );
+        self.guard.partition_changed(old);
         self.cand.invalidate();
         self.stats.surface_builds += 1;
         Ok(())

@@ -163,6 +163,11 @@ impl Topology {
         &self.corners[self.corner_start[i] as usize..self.corner_start[i + 1] as usize]
     }
 
+    /// The index of the edge between nodes `a` and `b`, if there is one.
+    pub fn edge_of(&self, a: u32, b: u32) -> Option<u32> {
+        self.edges.binary_search(&[a.min(b), a.max(b)]).ok().map(|e| e as u32)
+    }
+
     /// The predecessor and successor in cell `c`'s counter-clockwise order of the `nth`
     /// occurrence (from 0) of node `i` among the cell's nodes: a cell lists a node once, but
     /// a cell that lists it twice has two corners there. `None` if there is no such corner.
@@ -228,7 +233,7 @@ pub(crate) struct SurfEdge {
 }
 
 /// The contact surfaces of one partition into pieces.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub(crate) struct Surface {
     /// Surface nodes (global indices, ascending): endpoints of surface edges and nodes in no
     /// full cell. They are both the contacting nodes and the vertices of the surfaces.
@@ -238,12 +243,44 @@ pub(crate) struct Surface {
     /// Per surface node, its piece.
     pub piece: Vec<u32>,
     pub edges: Vec<SurfEdge>,
+    /// Per surface edge, its index in the topology's edges (ascending).
+    pub edge_ids: Vec<u32>,
     /// Per surface node, the other endpoint of each incident surface edge (CSR, global).
     pub vedge_start: Vec<u32>,
     pub vedge_other: Vec<u32>,
     /// Per surface node, the (prev, next) of each full cell's corner at it (CSR, global).
     pub vcorner_start: Vec<u32>,
     pub vcorners: Vec<[u32; 2]>,
+}
+
+/// Whether cell `c` is full in the partition `piece`: not degenerate, all its nodes in one piece.
+fn is_full(topo: &Topology, piece: &[u32], c: usize) -> bool {
+    let nodes = topo.cell(c);
+    topo.cell_ok[c] && nodes.iter().all(|&i| piece[i as usize] == piece[nodes[0] as usize])
+}
+
+/// Edge `e` as a surface edge of the partition `piece`, if it is one: its nodes in one piece
+/// and fewer than two full cells beside it, oriented with its one full cell on the left.
+fn surface_edge(topo: &Topology, piece: &[u32], full: &[bool], e: usize) -> Option<SurfEdge> {
+    let [a, b] = topo.edges[e];
+    let p = piece[a as usize];
+    if piece[b as usize] != p {
+        return None;
+    }
+    let mut n_full = 0;
+    let mut forward = true;
+    for u in topo.uses(e) {
+        if full[u.cell as usize] {
+            n_full += 1;
+            forward = u.forward;
+        }
+    }
+    match n_full {
+        0 => Some(SurfEdge { a, b, piece: p, one_sided: false }),
+        1 if forward => Some(SurfEdge { a, b, piece: p, one_sided: true }),
+        1 => Some(SurfEdge { a: b, b: a, piece: p, one_sided: true }),
+        _ => None,
+    }
 }
 
 impl Surface {
@@ -255,34 +292,16 @@ impl Surface {
     pub fn build(&mut self, topo: &Topology, piece: &[u32], full: &mut Vec<bool>) {
         let n = topo.n_nodes;
         full.clear();
-        full.extend((0..topo.n_cells()).map(|c| {
-            let nodes = topo.cell(c);
-            topo.cell_ok[c] && nodes.iter().all(|&i| piece[i as usize] == piece[nodes[0] as usize])
-        }));
+        full.extend((0..topo.n_cells()).map(|c| is_full(topo, piece, c)));
         self.edges.clear();
-        for (e, &[a, b]) in topo.edges.iter().enumerate() {
-            let p = piece[a as usize];
-            if piece[b as usize] != p {
-                continue;
-            }
-            let mut n_full = 0;
-            let mut forward = true;
-            for u in topo.uses(e) {
-                if full[u.cell as usize] {
-                    n_full += 1;
-                    forward = u.forward;
-                }
-            }
-            match n_full {
-                0 => self.edges.push(SurfEdge { a, b, piece: p, one_sided: false }),
-                1 if forward => self.edges.push(SurfEdge { a, b, piece: p, one_sided: true }),
-                1 => self.edges.push(SurfEdge { a: b, b: a, piece: p, one_sided: true }),
-                _ => {}
+        self.edge_ids.clear();
+        for e in 0..topo.edges.len() {
+            if let Some(se) = surface_edge(topo, piece, full, e) {
+                self.edges.push(se);
+                self.edge_ids.push(e as u32);
             }
         }
         // Surface nodes: surface-edge endpoints, and nodes in no full cell.
-        self.local.clear();
-        self.local.resize(n, u32::MAX);
         let mut mark = vec![false; n];
         for e in &self.edges {
             mark[e.a as usize] = true;
@@ -294,13 +313,102 @@ impl Surface {
             }
         }
         self.nodes.clear();
-        self.piece.clear();
-        for (i, &m) in mark.iter().enumerate() {
-            if m {
-                self.local[i] = self.nodes.len() as u32;
-                self.nodes.push(i as u32);
-                self.piece.push(piece[i]);
+        self.nodes.extend(mark.iter().enumerate().filter(|(_, m)| **m).map(|(i, _)| i as u32));
+        self.local.clear();
+        self.local.resize(n, u32::MAX);
+        self.index_nodes(topo, piece, full);
+    }
+
+    /// [`Surface::build`] for the partition `piece`, from this surface of the partition `old`
+    /// that `piece` refines (pieces only split as bonds break), redoing only the cells with a
+    /// node whose piece is new: the same surface, in work linear in the surface and the
+    /// changed cells, plus one pass over the nodes to find those. Returns `false`, having
+    /// changed nothing, where it does not apply (no surface yet, degenerate cells, pieces
+    /// merged, or most nodes changed); then the caller builds.
+    pub fn update(&mut self, topo: &Topology, old: &[u32], piece: &[u32], full: &mut [bool]) -> bool {
+        let n = topo.n_nodes;
+        if full.len() != topo.n_cells() || topo.degenerate_cells > 0 || old.len() != n || piece.len() != n {
+            return false;
+        }
+        // Each old piece's label now is that of its first node; a node elsewhere has moved.
+        // Two old pieces under one label would be a merge, which this does not follow.
+        let labels = |p: &[u32]| p.iter().max().map_or(0, |&m| m as usize + 1);
+        let (mut now, mut claimed) = (vec![u32::MAX; labels(old)], vec![false; labels(piece)]);
+        let mut moved = Vec::new();
+        for (i, (&o, &p)) in old.iter().zip(piece).enumerate() {
+            let m = &mut now[o as usize];
+            if *m == u32::MAX {
+                if std::mem::replace(&mut claimed[p as usize], true) {
+                    return false;
+                }
+                *m = p;
+            } else if *m != p {
+                moved.push(i as u32);
             }
+        }
+        if moved.len() > n / 8 {
+            return false;
+        }
+        // The cells with a moved node; their edges and nodes are the only ones that can change.
+        let mut cells: Vec<u32> = moved.iter().flat_map(|&i| topo.corners_of(i as usize)).copied().collect();
+        cells.sort_unstable();
+        cells.dedup();
+        let (mut edges, mut nodes) = (Vec::new(), Vec::new());
+        for &c in &cells {
+            full[c as usize] = is_full(topo, piece, c as usize);
+            let cn = topo.cell(c as usize);
+            nodes.extend_from_slice(cn);
+            for k in 0..cn.len() {
+                if let Some(e) = topo.edge_of(cn[k], cn[(k + 1) % cn.len()]) {
+                    edges.push(e);
+                }
+            }
+        }
+        edges.sort_unstable();
+        edges.dedup();
+        nodes.sort_unstable();
+        nodes.dedup();
+        // Surface edges: the unchanged ones and the changed ones' new status, in edge order.
+        let kept = std::mem::take(&mut self.edge_ids).into_iter().filter(|e| edges.binary_search(e).is_err());
+        let fresh = edges.iter().copied().filter(|&e| surface_edge(topo, piece, full, e as usize).is_some());
+        let mut ids: Vec<u32> = kept.chain(fresh).collect();
+        ids.sort_unstable();
+        self.edges.clear();
+        self.edges.extend(ids.iter().filter_map(|&e| surface_edge(topo, piece, full, e as usize)));
+        self.edge_ids = ids;
+        // Surface nodes: likewise; a changed node is one if it is in no full cell or is an
+        // endpoint of a surface edge (all its edges are sides of its cells).
+        let on_surface = |i: u32| {
+            let corners = topo.corners_of(i as usize);
+            !corners.iter().any(|&c| full[c as usize])
+                || corners.iter().any(|&c| {
+                    let cn = topo.cell(c as usize);
+                    (0..cn.len()).any(|k| {
+                        let (a, b) = (cn[k], cn[(k + 1) % cn.len()]);
+                        (a == i || b == i)
+                            && topo.edge_of(a, b).is_some_and(|e| surface_edge(topo, piece, full, e as usize).is_some())
+                    })
+                })
+        };
+        for &i in &self.nodes {
+            self.local[i as usize] = u32::MAX;
+        }
+        let kept = std::mem::take(&mut self.nodes).into_iter().filter(|i| nodes.binary_search(i).is_err());
+        let fresh = nodes.iter().copied().filter(|&i| on_surface(i));
+        let mut surface_nodes: Vec<u32> = kept.chain(fresh).collect();
+        surface_nodes.sort_unstable();
+        self.nodes = surface_nodes;
+        self.index_nodes(topo, piece, full);
+        true
+    }
+
+    /// From `nodes` and `edges` (and `local` all `u32::MAX`): the nodes' indices, pieces,
+    /// incident surface edges and full corners.
+    fn index_nodes(&mut self, topo: &Topology, piece: &[u32], full: &[bool]) {
+        self.piece.clear();
+        for (k, &i) in self.nodes.iter().enumerate() {
+            self.local[i as usize] = k as u32;
+            self.piece.push(piece[i as usize]);
         }
         let ns = self.nodes.len();
         // Incident surface edges per surface node (counting sort, edge order).
@@ -351,5 +459,111 @@ impl Surface {
 
     pub fn vertex_corners(&self, k: usize) -> &[[u32; 2]] {
         &self.vcorners[self.vcorner_start[k] as usize..self.vcorner_start[k + 1] as usize]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An `n` x `n` grid of unit squares, each cut into two triangles along a diagonal that
+    /// alternates, so that node degrees vary as in a real mesh.
+    fn grid(n: usize) -> Topology {
+        let id = |i: usize, j: usize| j * (n + 1) + i;
+        let reference: Vec<Point> =
+            (0..(n + 1) * (n + 1)).map(|k| Point::new((k % (n + 1)) as f64, (k / (n + 1)) as f64)).collect();
+        let mut cells = Vec::new();
+        for j in 0..n {
+            for i in 0..n {
+                let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+                if (i * 7 + j * 3) % 5 < 2 {
+                    cells.push(vec![a, b, c]);
+                    cells.push(vec![a, c, d]);
+                } else {
+                    cells.push(vec![a, b, d]);
+                    cells.push(vec![b, c, d]);
+                }
+            }
+        }
+        Topology::from_cells(&reference, cells.into_iter()).unwrap()
+    }
+
+    /// Labels 0, 1, 2, ... by each piece's lowest node, as `crate::pieces` numbers them.
+    fn canonical(piece: &mut [u32]) {
+        let mut label = std::collections::HashMap::new();
+        for p in piece.iter_mut() {
+            let next = label.len() as u32;
+            *p = *label.entry(*p).or_insert(next);
+        }
+    }
+
+    /// Pieces split again and again (loose nodes, patches, a straight cut through a piece):
+    /// the surface updated from the last one equals the surface built from scratch, and the
+    /// update applies to every such split.
+    #[test]
+    fn updated_surface_equals_built() {
+        let topo = grid(24);
+        let n = topo.n_nodes;
+        let mut piece = vec![0u32; n];
+        let (mut surf, mut full) = (Surface::default(), Vec::new());
+        surf.build(&topo, &piece, &mut full);
+        let mut seed = 12345u64;
+        let mut rand = |m: usize| {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 33) as usize) % m
+        };
+        let mut updates = 0;
+        for round in 0..60 {
+            let old = piece.clone();
+            let fresh = n as u32 + round;
+            match round % 3 {
+                // A node comes loose.
+                0 => piece[rand(n)] = fresh,
+                // A patch of a piece splits off.
+                1 => {
+                    let (ci, cj, r) = (rand(25), rand(25), 1 + rand(3));
+                    for (k, p) in piece.iter_mut().enumerate() {
+                        let (i, j) = (k % 25, k / 25);
+                        if i.abs_diff(ci) <= r && j.abs_diff(cj) <= r && old[k] == old[cj * 25 + ci] {
+                            *p = fresh;
+                        }
+                    }
+                }
+                // A straight cut: the nodes of one piece above a row.
+                _ => {
+                    let (row, p0) = (rand(25), old[rand(n)]);
+                    for (k, p) in piece.iter_mut().enumerate() {
+                        if k / 25 > row && old[k] == p0 {
+                            *p = fresh;
+                        }
+                    }
+                }
+            }
+            canonical(&mut piece);
+            let mut expected = (Surface::default(), Vec::new());
+            expected.0.build(&topo, &piece, &mut expected.1);
+            if surf.update(&topo, &old, &piece, &mut full) {
+                updates += 1;
+            } else {
+                surf.build(&topo, &piece, &mut full);
+            }
+            assert_eq!(surf, expected.0, "round {round}");
+            assert_eq!(full, expected.1, "round {round}");
+        }
+        // Only cuts that move most nodes build from scratch.
+        assert!(updates >= 50, "{updates} of 60 splits updated");
+    }
+
+    /// A merge (two pieces under one label) is not a refinement: the update declines it.
+    #[test]
+    fn merge_is_built_not_updated() {
+        let topo = grid(4);
+        let n = topo.n_nodes;
+        let old: Vec<u32> = (0..n).map(|k| u32::from(k >= n / 2)).collect();
+        let (mut surf, mut full) = (Surface::default(), Vec::new());
+        surf.build(&topo, &old, &mut full);
+        let before = surf.clone();
+        assert!(!surf.update(&topo, &old, &vec![0; n], &mut full));
+        assert_eq!(surf, before);
     }
 }

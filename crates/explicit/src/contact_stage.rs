@@ -137,6 +137,7 @@ impl ContactStage {
         };
         let pair = |p: u32| graph.bond(p as usize);
         let mut pieces = Vec::new();
+        let mut split = true;
         if let Some(seen) = self.torn_seen.as_ref().filter(|_| self.contact.pieces().len() == n) {
             // Bonds never heal, so the newly torn are those of `torn` not in `seen` (both ascending).
             let mut seen = seen.iter().peekable();
@@ -150,8 +151,9 @@ impl ContactStage {
                 .collect();
             pieces.extend_from_slice(self.contact.pieces());
             // An even split visits about every incidence once; past twice that, start over.
-            if !split_pieces(&mut pieces, &cut, graph, 2 * graph.other.len()) {
-                pieces.clear();
+            match split_pieces(&mut pieces, &cut, graph, 2 * graph.other.len()) {
+                Some(s) => split = s,
+                None => pieces.clear(),
             }
         }
         if pieces.is_empty() {
@@ -159,16 +161,19 @@ impl ContactStage {
         } else {
             debug_assert_eq!(pieces, contact::pieces(n, graph.intact_bonds())?, "the pieces carried over");
         }
-        self.active = pieces.iter().any(|&p| p != pieces[0]);
-        // The surface changes with the partition: nodes that leave it keep stale forces.
-        self.full_rewrite = true;
-        // Labels are 0, 1, 2, ... (contact::pieces).
-        let mut size = vec![0u32; n];
-        for &p in &pieces {
-            size[p as usize] += 1;
+        // A crack inside a piece changes no partition: then only the torn cells change.
+        if split {
+            self.active = pieces.iter().any(|&p| p != pieces[0]);
+            // The surface changes with the partition: nodes that leave it keep stale forces.
+            self.full_rewrite = true;
+            // Labels are 0, 1, 2, ... (contact::pieces).
+            let mut size = vec![0u32; n];
+            for &p in &pieces {
+                size[p as usize] += 1;
+            }
+            self.loose = pieces.iter().map(|&p| size[p as usize] == 1).collect();
+            self.contact.set_pieces(&pieces)?;
         }
-        self.loose = pieces.iter().map(|&p| size[p as usize] == 1).collect();
-        self.contact.set_pieces(&pieces)?;
         let before = self.contact.guarded_cells().to_vec();
         self.contact.set_torn(torn.iter().map(|&b| pair(b)))?;
         self.torn_seen = Some(torn);

@@ -63,13 +63,20 @@ impl IntactGraph<'_> {
 
 /// The partition `piece` (canonical labels, as `contact::pieces` gives) of the intact graph
 /// before the bonds `cut` (node pairs) broke, turned into that of the graph now. Returns
-/// `false`, with `piece` unusable, when the searches together would scan more than `budget`
-/// incidences (the caller passes about what a recomputation from scratch costs: a crack
-/// growing through a large piece makes the searches long).
-pub(crate) fn split_pieces(piece: &mut [u32], cut: &[[usize; 2]], graph: &IntactGraph<'_>, budget: usize) -> bool {
+/// whether a piece split (if none did, `piece` is as it was), or `None`, with `piece`
+/// unusable, when the searches together would scan more than `budget` incidences (the caller
+/// passes about what a recomputation from scratch costs: a crack growing through a large
+/// piece makes the searches long).
+pub(crate) fn split_pieces(
+    piece: &mut [u32],
+    cut: &[[usize; 2]],
+    graph: &IntactGraph<'_>,
+    budget: usize,
+) -> Option<bool> {
     let n = piece.len();
     let mut budget = budget;
-    let mut next = piece.iter().max().map_or(0, |&m| m + 1);
+    let first = piece.iter().max().map_or(0, |&m| m + 1);
+    let mut next = first;
     // The torn bonds not yet taken away, by node pair (a pair may carry two bonds).
     let mut pending: HashMap<[u32; 2], u32> = HashMap::new();
     for &[u, v] in cut {
@@ -99,11 +106,14 @@ pub(crate) fn split_pieces(piece: &mut [u32], cut: &[[usize; 2]], graph: &Intact
                 }
                 next += 1;
             }
-            Search::OverBudget => return false,
+            Search::OverBudget => return None,
         }
     }
+    if next == first {
+        return Some(false);
+    }
     relabel(piece);
-    true
+    Some(true)
 }
 
 fn pair(u: usize, v: usize) -> [u32; 2] {
@@ -226,7 +236,7 @@ mod tests {
             let (bonds, off, other, state) = strip(n, cut);
             let graph = IntactGraph { adj_off: &off, other: &other, state: &state };
             let mut piece = vec![0u32; 2 * n + 2];
-            assert!(split_pieces(&mut piece, cut, &graph, usize::MAX));
+            assert!(split_pieces(&mut piece, cut, &graph, usize::MAX).is_some());
             assert_eq!(piece, full(2 * n + 2, &bonds, cut), "{cut:?}");
         }
     }
@@ -239,7 +249,7 @@ mod tests {
         let (bonds, off, other, state) = strip(n, &cut);
         let graph = IntactGraph { adj_off: &off, other: &other, state: &state };
         let mut piece = vec![0u32; 2 * n + 2];
-        assert!(split_pieces(&mut piece, &cut, &graph, usize::MAX));
+        assert!(split_pieces(&mut piece, &cut, &graph, usize::MAX).is_some());
         let expected = full(2 * n + 2, &bonds, &cut);
         assert_eq!(piece, expected);
         assert_eq!(expected.iter().max(), Some(&2), "three pieces: left, the loose node, right");
@@ -257,7 +267,7 @@ mod tests {
         let graph = IntactGraph { adj_off: &off, other: &other, state: &state };
         for order in [cut, [cut[3], cut[4], cut[5], cut[0], cut[1], cut[2]]] {
             let mut piece = vec![0u32; 2 * n + 2];
-            assert!(split_pieces(&mut piece, &order, &graph, usize::MAX));
+            assert!(split_pieces(&mut piece, &order, &graph, usize::MAX).is_some());
             let expected = full(2 * n + 2, &bonds, &cut);
             assert_eq!(piece, expected, "{order:?}");
             assert_eq!(expected.iter().max(), Some(&2));
@@ -284,8 +294,10 @@ mod tests {
                 broken.extend(&cut);
                 let (_, off, other, state) = strip(n, &broken);
                 let graph = IntactGraph { adj_off: &off, other: &other, state: &state };
-                assert!(split_pieces(&mut piece, &cut, &graph, usize::MAX));
+                let before = piece.clone();
+                let split = split_pieces(&mut piece, &cut, &graph, usize::MAX);
                 assert_eq!(piece, full(2 * n + 2, &bonds, &broken), "trial {trial} round {round}");
+                assert_eq!(split, Some(piece != before), "trial {trial} round {round}: whether a piece split");
             }
         }
     }
@@ -300,9 +312,9 @@ mod tests {
         let (bonds, off, other, state) = strip(n, &cut);
         let graph = IntactGraph { adj_off: &off, other: &other, state: &state };
         let mut piece = vec![0u32; 2 * n + 2];
-        assert!(!split_pieces(&mut piece, &cut, &graph, 50));
+        assert!(split_pieces(&mut piece, &cut, &graph, 50).is_none());
         let mut piece = vec![0u32; 2 * n + 2];
-        assert!(split_pieces(&mut piece, &cut, &graph, 2 * other.len()));
+        assert!(split_pieces(&mut piece, &cut, &graph, 2 * other.len()).is_some());
         assert_eq!(piece, full(2 * n + 2, &bonds, &cut));
     }
 }
