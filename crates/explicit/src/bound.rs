@@ -34,7 +34,24 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
     /// bonds' sum from [`ExplicitSolver::bond_stiffness`] (the same bits as summing them
     /// again from 0); the nodes go in parallel chunks, and the node named is the lowest
     /// internal index among those at the largest `omega^2`, as a sequential scan finds it.
-    pub(crate) fn compute_bound(&self) -> StableDt {
+    pub(crate) fn compute_bound(&mut self) -> StableDt {
+        self.bound_parts.clear();
+        self.bound_in(&[])
+    }
+
+    /// [`ExplicitSolver::compute_bound`] after the extra stiffness changed only in the node
+    /// chunks `dirty` marks (the same bits: the other chunks' parts are kept). Grains that
+    /// spin stiffen as their bonds break, anywhere: then every chunk is redone.
+    pub(crate) fn compute_bound_in(&mut self, dirty: &[bool]) -> StableDt {
+        if !self.nodes.iinv.is_empty() {
+            self.bound_parts.clear();
+        }
+        self.bound_in(dirty)
+    }
+
+    fn bound_in(&mut self, dirty: &[bool]) -> StableDt {
+        // Taken, to be put back once filled (none are kept for an unbounded law).
+        let mut parts = std::mem::take(&mut self.bound_parts);
         let (nodes, inc) = (&self.nodes, &self.inc);
         let factor: Vec<Option<f64>> = self.laws.iter().map(|l| l.max_tangent_factor()).collect();
         if self.bond_stiffness.len() != nodes.x.len()
@@ -67,16 +84,20 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             2.0 * k / nodes.mass[i]
         };
         let first_largest = |a: (f64, usize), b: (f64, usize)| if b.0 > a.0 { b } else { a };
-        let (w2, i) = self.pool.install(|| {
-            (0..nodes.x.len())
-                .into_par_iter()
-                .with_min_len(NODE_CHUNK)
-                .map(|i| (omega2(i), i))
-                .fold(|| (0.0, 0), first_largest)
-                .reduce(|| (0.0, 0), first_largest)
+        let n = nodes.x.len();
+        let all = parts.len() != n.div_ceil(NODE_CHUNK) || dirty.len() != parts.len();
+        parts.resize(n.div_ceil(NODE_CHUNK), (0.0, 0));
+        self.pool.install(|| {
+            parts.par_iter_mut().enumerate().filter(|(c, _)| all || dirty[*c]).for_each(|(c, part)| {
+                let chunk = c * NODE_CHUNK..((c + 1) * NODE_CHUNK).min(n);
+                *part = chunk.map(|i| (omega2(i), i)).fold((0.0, 0), first_largest);
+            })
         });
+        let (w2, i) = parts.iter().copied().fold((0.0, 0), first_largest);
         let dt = if w2 > 0.0 { 2.0 / w2.sqrt() } else { f64::INFINITY };
-        StableDt::Bounded { dt, node: if w2 > 0.0 { nodes.node_of[i] as usize } else { 0 } }
+        let node = if w2 > 0.0 { nodes.node_of[i] as usize } else { 0 };
+        self.bound_parts = parts;
+        StableDt::Bounded { dt, node }
     }
 
     /// The model bond of incidence `p` at internal node `i` (slow; for messages).

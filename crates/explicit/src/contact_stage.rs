@@ -269,11 +269,12 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             n.extra = vec![0.0; n.x.len()];
         }
         let kp = kp_of(&stage.contact);
-        let mut stiffer = false;
+        // The node chunks whose extra stiffness grew.
+        let mut stiffer = vec![false; n.x.len().div_ceil(NODE_CHUNK)];
         for &i in &stage.wall_pushed {
             if n.extra[i] < kp {
                 n.extra[i] += kp;
-                stiffer = true;
+                stiffer[i / NODE_CHUNK] = true;
             }
         }
         if std::mem::take(&mut stage.guard_changed) {
@@ -284,13 +285,13 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             for &i in &stage.guard_nodes {
                 if n.extra[i] < k[i] {
                     n.extra[i] = k[i];
-                    stiffer = true;
+                    stiffer[i / NODE_CHUNK] = true;
                 }
             }
         }
-        if stiffer {
+        if stiffer.contains(&true) {
             let t = std::time::Instant::now();
-            self.bound = self.compute_bound();
+            self.bound = self.compute_bound_in(&stiffer);
             self.times.bound += t.elapsed().as_secs_f64();
             if let (Some(fraction), Some(bound)) = (self.auto_fraction, self.bound.dt())
                 && self.clock.dt > bound
@@ -428,6 +429,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             }
         }
         let stiffness_due = step.rebuilt || std::mem::take(&mut stage.guard_changed);
+        let mut changed = vec![false; n.x.len().div_ceil(NODE_CHUNK)];
         if stiffness_due {
             let mut k = vec![0.0; n.x.len()];
             stage.contact.node_stiffness(&mut k).map_err(|e| opt_err("contact", e.to_string()))?;
@@ -443,11 +445,18 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
                     }
                 }
             }
+            // The node chunks whose extra stiffness changed (all where there was none).
+            changed = if n.extra.len() == k.len() {
+                let same = |(a, b): (&[f64], &[f64])| a.iter().zip(b).all(|(a, b)| a.to_bits() == b.to_bits());
+                n.extra.chunks(NODE_CHUNK).zip(k.chunks(NODE_CHUNK)).map(|c| !same(c)).collect()
+            } else {
+                Vec::new()
+            };
             n.extra = k;
         }
         if stiffness_due || came_loose {
             let t = std::time::Instant::now();
-            self.bound = self.compute_bound();
+            self.bound = self.compute_bound_in(&changed);
             self.times.bound += t.elapsed().as_secs_f64();
             stage.pending_dt = None;
             let dt = self.clock.dt;

@@ -314,6 +314,8 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             }
         }
         self.accounts = st.accounts;
+        // The extra stiffness is the file's: no part of the last bound is kept.
+        self.bound_parts.clear();
         self.bound = match st.bound {
             Some((dt, node)) => StableDt::Bounded { dt, node },
             None => self.compute_bound(),

@@ -111,6 +111,10 @@ pub struct ExplicitSolver<L = BondLaw> {
     pub(crate) damping: Damping,
     /// The stable bound, and what may exceed it.
     pub(crate) bound: StableDt,
+    /// Per node chunk, its largest `omega^2` and the first node at it: the parts of `bound`,
+    /// kept so that a change of extra stiffness at a few nodes redoes only their chunks
+    /// (empty until the first bound, and after anything else sets `nodes.extra`).
+    pub(crate) bound_parts: Vec<(f64, usize)>,
     pub(crate) allow_unstable_dt: bool,
     /// The fraction of the bound an automatic dt keeps when contact lowers the bound.
     pub(crate) auto_fraction: Option<f64>,
@@ -244,6 +248,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             clock: Clock { dt: 0.0, steps: 0, time_offset: 0.0, steps_at_dt: 0 },
             damping,
             bound: StableDt::Bounded { dt: f64::INFINITY, node: 0 },
+            bound_parts: Vec::new(),
             allow_unstable_dt: options.allow_unstable_dt,
             auto_fraction: match options.dt {
                 TimeStep::Auto { fraction } => Some(fraction),
