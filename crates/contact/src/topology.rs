@@ -4,15 +4,6 @@
 use crate::ContactError;
 use math::Point;
 
-/// One cell traversing one edge.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct EdgeUse {
-    pub cell: u32,
-    /// True when the cell (counter-clockwise) runs the edge from `a` to `b` (so the cell lies on
-    /// the left of a -> b).
-    pub forward: bool,
-}
-
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Topology {
     pub n_nodes: usize,
@@ -24,9 +15,10 @@ pub(crate) struct Topology {
     pub cell_ok: Vec<bool>,
     /// Unique undirected edges, `a < b`.
     pub edges: Vec<[u32; 2]>,
-    /// Per edge, the cells using it (CSR).
+    /// Per edge, the cells using it (CSR; which way each runs it is read from the cell,
+    /// [`Topology::forward`], rather than kept: 4 bytes a use instead of 8).
     pub edge_use_start: Vec<u32>,
-    pub edge_uses: Vec<EdgeUse>,
+    pub edge_uses: Vec<u32>,
     /// Per node, the non-degenerate cells with a corner at it (CSR; the corner's neighbours
     /// are read from the cell, [`Topology::corner_neighbours`], rather than kept: 4 bytes a
     /// corner instead of 12).
@@ -113,7 +105,7 @@ impl Topology {
                 }
                 t.edges.push([u.0, u.1]);
             }
-            t.edge_uses.push(EdgeUse { cell: u.2, forward: u.3 });
+            t.edge_uses.push(u.2);
         }
         if !t.edges.is_empty() {
             t.edge_use_start.push(t.edge_uses.len() as u32);
@@ -154,8 +146,19 @@ impl Topology {
         &self.cell_nodes[self.cell_start[c] as usize..self.cell_start[c + 1] as usize]
     }
 
-    pub fn uses(&self, e: usize) -> &[EdgeUse] {
+    /// The cells using edge `e`.
+    pub fn uses(&self, e: usize) -> &[u32] {
         &self.edge_uses[self.edge_use_start[e] as usize..self.edge_use_start[e + 1] as usize]
+    }
+
+    /// Whether cell `c` (counter-clockwise) runs edge `e` from `a` to `b` (so that the cell
+    /// lies on the left of a -> b): it does not run it from `b` to `a`. A cell that lists a
+    /// node twice and runs the edge both ways counts as backward.
+    pub fn forward(&self, e: usize, c: usize) -> bool {
+        let [a, b] = self.edges[e];
+        let nodes = self.cell(c);
+        let m = nodes.len();
+        !(0..m).any(|k| nodes[k] == b && nodes[(k + 1) % m] == a)
     }
 
     /// The cells with a corner at node `i`.
@@ -267,18 +270,11 @@ fn surface_edge(topo: &Topology, piece: &[u32], full: &[bool], e: usize) -> Opti
     if piece[b as usize] != p {
         return None;
     }
-    let mut n_full = 0;
-    let mut forward = true;
-    for u in topo.uses(e) {
-        if full[u.cell as usize] {
-            n_full += 1;
-            forward = u.forward;
-        }
-    }
-    match n_full {
-        0 => Some(SurfEdge { a, b, piece: p, one_sided: false }),
-        1 if forward => Some(SurfEdge { a, b, piece: p, one_sided: true }),
-        1 => Some(SurfEdge { a: b, b: a, piece: p, one_sided: true }),
+    let mut full_cells = topo.uses(e).iter().filter(|&&c| full[c as usize]);
+    match (full_cells.next(), full_cells.next()) {
+        (None, _) => Some(SurfEdge { a, b, piece: p, one_sided: false }),
+        (Some(&c), None) if topo.forward(e, c as usize) => Some(SurfEdge { a, b, piece: p, one_sided: true }),
+        (Some(_), None) => Some(SurfEdge { a: b, b: a, piece: p, one_sided: true }),
         _ => None,
     }
 }

@@ -17,13 +17,15 @@ use math::{Matrix, Vector};
 use crate::model::Model;
 
 /// The shares and volumes the virial needs, built once per model. The shares are kept flat
-/// (bond b's are entries `start[b]..start[b + 1]`), not as a vector per bond: a frame writer
-/// holds them through the whole run.
+/// (bond b's cells are entries `start[b]..start[b + 1]`), not as a vector per bond, and
+/// without their weights, which follow from the cells (1 for a bond of one cell, else each
+/// holder's `V_c / N_c` over their sum): a frame writer holds them through the whole run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CellStress {
     start: Vec<u32>,
     cell: Vec<u32>,
-    weight: Vec<f64>,
+    /// Per cell, its number of node pairs `N_c` (each a potential bond).
+    pairs: Vec<u32>,
     /// Per cell, its volume V_c (m^3).
     pub volumes: Vec<f64>,
 }
@@ -35,20 +37,26 @@ impl CellStress {
             start: Vec::with_capacity(model.bonds.len() + 1),
             // About two shares per bond (a merged bond's two cells); the slack is given back.
             cell: Vec::with_capacity(2 * model.bonds.len()),
-            weight: Vec::with_capacity(2 * model.bonds.len()),
+            pairs: model.cells.iter().map(|c| pairs_of(c.nodes.len())).collect(),
             volumes: model.cells.iter().map(|c| c.volume).collect(),
         };
         s.start.push(0);
         stress_shares(model, &mut s);
         s.cell.shrink_to_fit();
-        s.weight.shrink_to_fit();
         s
+    }
+
+    /// Cell `c`'s stiffness share of a pair it holds, `V_c / N_c`.
+    fn part(&self, c: usize) -> f64 {
+        self.volumes[c] / self.pairs[c] as f64
     }
 
     /// Bond b's (cell index, weight) pairs.
     pub fn shares(&self, b: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
-        let r = self.start[b] as usize..self.start[b + 1] as usize;
-        self.cell[r.clone()].iter().zip(&self.weight[r]).map(|(&c, &w)| (c as usize, w))
+        let cells = &self.cell[self.start[b] as usize..self.start[b + 1] as usize];
+        let total: f64 = if cells.len() > 1 { cells.iter().map(|&c| self.part(c as usize)).sum() } else { 1.0 };
+        let one = cells.len() == 1;
+        cells.iter().map(move |&c| (c as usize, if one { 1.0 } else { self.part(c as usize) / total }))
     }
 
     /// The stress of every cell (Pa), the symmetric matrix `[[sxx, sxy], [syx, syy]]`, tension
@@ -81,6 +89,11 @@ impl CellStress {
     }
 }
 
+/// The node pairs of a cell of `n` nodes.
+fn pairs_of(n: usize) -> u32 {
+    (n * n.saturating_sub(1) / 2) as u32
+}
+
 /// How each bond's virial enters the cell stress: per bond in order, its (cell index, weight)
 /// pairs appended to `out`. A merged bond (the only bond of
 /// its node pair, held by several cells) is shared by those cells in proportion to their
@@ -88,18 +101,17 @@ impl CellStress {
 /// model. Any other bond counts in its owning cell (`cell`) with weight 1.
 fn stress_shares(model: &Model, out: &mut CellStress) {
     // Indices as u32 and in-place sorts: this runs beside the whole model at a stage's start.
-    let mut holders: Vec<([u32; 2], u32, f64)> = Vec::with_capacity(3 * model.cells.len());
+    let mut holders: Vec<([u32; 2], u32)> = Vec::with_capacity(3 * model.cells.len());
     for (ci, c) in model.cells.iter().enumerate() {
         let n = c.nodes.len();
         for a in 0..n {
             for b in a + 1..n {
                 let (i, j) = (c.nodes[a].min(c.nodes[b]), c.nodes[a].max(c.nodes[b]));
-                holders.push(([i as u32, j as u32], ci as u32, c.volume / (n * (n - 1) / 2) as f64));
+                holders.push(([i as u32, j as u32], ci as u32));
             }
         }
     }
-    // Entries of one (pair, cell) have one weight, so the order among them does not matter.
-    holders.sort_unstable_by(|x, y| x.0.cmp(&y.0).then(x.1.cmp(&y.1)));
+    holders.sort_unstable();
     let mut pairs: Vec<[u32; 2]> = model.bonds.iter().map(|b| [b.nodes[0] as u32, b.nodes[1] as u32]).collect();
     pairs.sort_unstable();
     let mut index: Vec<(usize, u32)> = model.cells.iter().enumerate().map(|(i, c)| (c.tag, i as u32)).collect();
@@ -109,14 +121,9 @@ fn stress_shares(model: &Model, out: &mut CellStress) {
         let h = &holders[holders.partition_point(|x| x.0 < key)..holders.partition_point(|x| x.0 <= key)];
         let bonds_of_pair = pairs.partition_point(|p| *p <= key) - pairs.partition_point(|p| *p < key);
         if bonds_of_pair == 1 && h.len() > 1 {
-            let total: f64 = h.iter().map(|x| x.2).sum();
-            for x in h {
-                out.cell.push(x.1);
-                out.weight.push(x.2 / total);
-            }
+            out.cell.extend(h.iter().map(|x| x.1));
         } else if let Ok(k) = index.binary_search_by_key(&bond.cell, |e| e.0) {
             out.cell.push(index[k].1);
-            out.weight.push(1.0);
         }
         out.start.push(out.cell.len() as u32);
     }

@@ -31,8 +31,7 @@ impl Contact {
             let key = [a.min(b) as u32, a.max(b) as u32];
             if let Ok(e) = self.topo.edges.binary_search(&key) {
                 let uses = self.topo.uses(e);
-                cells
-                    .extend(uses.iter().map(|u| u.cell).filter(|&c| self.topo.cell_ok[c as usize] && same(c as usize)));
+                cells.extend(uses.iter().copied().filter(|&c| self.topo.cell_ok[c as usize] && same(c as usize)));
             }
         }
         cells.sort_unstable();
