@@ -137,6 +137,12 @@ fn shared_tag(tags: &[usize], index: &msh::TagIndex) -> Option<usize> {
     tags.iter().enumerate().find(|&(i, &t)| index.get(t) != Some(i)).map(|(_, &t)| t)
 }
 
+/// [`as_index`] for an index kept as `u32` (a cell or material number).
+fn as_u32_index(v: f64, what: &str) -> Result<u32, ModelFileError> {
+    let i = as_index(v, what)?;
+    u32::try_from(i).map_err(|_| bad(format!("{what} {v} is too large (at most {})", u32::MAX)))
+}
+
 fn as_index(v: f64, what: &str) -> Result<usize, ModelFileError> {
     if v >= 0.0 && v.fract() == 0.0 && v < 1e15 {
         Ok(v as usize)
@@ -211,11 +217,24 @@ fn build<'a>(
     let block = node_field("block")?;
     let mut element_field =
         |name| by_tag(&*take(DataSection::Element, name)?, &element_index, &element_tags, "element");
-    let kind = element_field("kind")?;
+    // The integer fields in their own types as soon as each is read, so that the five are
+    // never held at 8 bytes an element beside the elements (the stage's peak memory).
+    let is_bond = |el: &Element| (el.entity_dim, el.element_type) == (1, msh::LINE2);
+    let kind: Vec<BondKind> = (mesh.elements.iter().zip(element_field("kind")?))
+        .map(|(el, k)| match k {
+            0.0 => Ok(BondKind::Intra),
+            1.0 => Ok(BondKind::Inter),
+            k if is_bond(el) => Err(bad(format!("bond {} has kind {k}, expected 0 or 1", el.tag))),
+            _ => Ok(BondKind::Intra),
+        })
+        .collect::<Result<_, _>>()?;
     let l0 = element_field("l0")?;
     let stiffness = element_field("stiffness")?;
-    let cell = element_field("cell")?;
-    let material = element_field("material")?;
+    let cell: Vec<u32> = (mesh.elements.iter().zip(element_field("cell")?))
+        .map(|(el, v)| if is_bond(el) { as_u32_index(v, "cell") } else { Ok(0) })
+        .collect::<Result<_, _>>()?;
+    let material: Vec<u32> =
+        element_field("material")?.into_iter().map(|v| as_u32_index(v, "material")).collect::<Result<_, _>>()?;
     let mut model = Model {
         node_tags,
         nodes: mesh.nodes.iter().map(|x| Point::new(x.xyz[0], x.xyz[1])).collect(),
@@ -226,7 +245,7 @@ fn build<'a>(
     };
     // At their exact sizes: grown by doubling, the two largest arrays would take up to
     // twice their memory at the stage's peak.
-    let n_bonds = mesh.elements.iter().filter(|e| (e.entity_dim, e.element_type) == (1, msh::LINE2)).count();
+    let n_bonds = mesh.elements.iter().filter(|e| is_bond(e)).count();
     model.bonds.reserve_exact(n_bonds);
     model.cells.reserve_exact(mesh.elements.len() - n_bonds);
     for (e, el) in mesh.elements.iter().enumerate() {
@@ -244,17 +263,12 @@ fn build<'a>(
                 model.cells.push(Cell {
                     tag: el.tag,
                     body: model.body[nodes[0]],
-                    material: as_index(material[e], "material")?,
+                    material: material[e] as usize,
                     volume: area * thickness,
                     nodes,
                 });
             }
             (1, msh::LINE2) => {
-                let kind = match kind[e] {
-                    0.0 => BondKind::Intra,
-                    1.0 => BondKind::Inter,
-                    k => return Err(bad(format!("bond {} has kind {k}, expected 0 or 1", el.tag))),
-                };
                 if !(l0[e] > 0.0 && l0[e].is_finite() && stiffness[e] > 0.0 && stiffness[e].is_finite()) {
                     return Err(bad(format!(
                         "bond {} has l0 {} and stiffness {}: both must be > 0",
@@ -264,11 +278,11 @@ fn build<'a>(
                 let [i, j] = [nodes[0].min(nodes[1]), nodes[0].max(nodes[1])];
                 model.bonds.push(Bond {
                     nodes: [i, j],
-                    kind,
+                    kind: kind[e],
                     l0: l0[e],
                     stiffness: stiffness[e],
-                    cell: as_index(cell[e], "cell")?,
-                    material: as_index(material[e], "material")?,
+                    cell: cell[e] as usize,
+                    material: material[e] as usize,
                 });
             }
             (d, t) => {
@@ -386,6 +400,19 @@ mod tests {
         assert_eq!(e.0, "two nodes share the tag 3");
         let e = tiny(|t| t.replace("1 1 1 1\n3 1 3", "1 1 1 1\n2 1 3")).unwrap_err();
         assert_eq!(e.0, "two elements share the tag 2");
+    }
+
+    #[test]
+    fn bad_kinds_cells_and_materials_are_named() {
+        let kind = |k: &str| tiny(|t| t.replace("1 -1\n2 -1\n3 0", &format!("1 -1\n2 -1\n3 {k}"))).unwrap_err().0;
+        assert_eq!(kind("2"), "bond 3 has kind 2, expected 0 or 1");
+        assert_eq!(kind("0.5"), "bond 3 has kind 0.5, expected 0 or 1");
+        let cell = |c: &str| tiny(|t| t.replace("1 1\n2 2\n3 1", &format!("1 1\n2 2\n3 {c}"))).unwrap_err().0;
+        assert_eq!(cell("-1"), "cell -1 is not a non-negative integer");
+        assert_eq!(cell("1.5"), "cell 1.5 is not a non-negative integer");
+        let material = |m: &str| tiny(|t| t.replace("1 0\n2 0\n3 0", &format!("1 {m}\n2 0\n3 0"))).unwrap_err().0;
+        assert_eq!(material("5000000000"), "material 5000000000 is too large (at most 4294967295)");
+        assert_eq!(material("-2"), "material -2 is not a non-negative integer");
     }
 
     #[test]
