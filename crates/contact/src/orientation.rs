@@ -34,6 +34,27 @@ pub fn signed_area_gradient(p: &[Point], grad: &mut [Vector]) -> f64 {
     0.5 * twice
 }
 
+/// A guarded cell's threshold area `ALPHA A_0` and stiffness `kp / max_k |dA/dx_k|^2` at its
+/// reference positions `x0`.
+fn guard_of(nodes: &[u32], x0: &[Point], kp: f64, s: &mut Scratch) -> (f64, f64) {
+    s.load(nodes, x0);
+    let a0 = signed_area_gradient(&s.p, &mut s.grad);
+    let g2 = s.grad.iter().map(|g| g.norm_squared()).fold(0.0, f64::max);
+    (ALPHA * a0, kp / g2)
+}
+
+/// The signed area of the polygon of nodes `nodes` at positions `x`, summed as
+/// [`signed_area_gradient`] sums it (the same bits).
+fn signed_area_at(nodes: &[u32], x: &[Point]) -> f64 {
+    let n = nodes.len();
+    let mut twice = 0.0;
+    for k in 0..n {
+        let (p, next) = (x[nodes[k] as usize], x[nodes[(k + 1) % n] as usize]);
+        twice += p.x * next.y - next.x * p.y;
+    }
+    0.5 * twice
+}
+
 /// The penalty of one cell at vertex positions `p` with threshold `area_t` (m^2) and
 /// stiffness `kappa` (N/m^3): **adds** the forces to `forces` (one per vertex) and returns
 /// the energy (J).
@@ -88,13 +109,38 @@ impl CellGuard {
         let mut s = Scratch::default();
         for &c in &cells {
             let nodes = nodes_of(c as usize);
-            s.load(nodes, x0);
-            let a0 = signed_area_gradient(&s.p, &mut s.grad);
-            let g2 = s.grad.iter().map(|g| g.norm_squared()).fold(0.0, f64::max);
+            let (area_t, kappa) = guard_of(nodes, x0, kp, &mut s);
             self.nodes.extend_from_slice(nodes);
             self.start.push(self.nodes.len() as u32);
-            self.area_t.push(ALPHA * a0);
-            self.kappa.push(kp / g2);
+            self.area_t.push(area_t);
+            self.kappa.push(kappa);
+        }
+        self.cells = cells;
+    }
+
+    /// [`CellGuard::set`] to `cells` (ascending), taking each cell guarded now as it is
+    /// (the same threshold and stiffness `set` computes) and computing the others.
+    pub fn update<'a>(&mut self, cells: Vec<u32>, nodes_of: impl Fn(usize) -> &'a [u32], x0: &[Point], kp: f64) {
+        let old = std::mem::take(self);
+        self.start.push(0);
+        let mut s = Scratch::default();
+        let mut k = 0;
+        for &c in &cells {
+            while k < old.cells.len() && old.cells[k] < c {
+                k += 1;
+            }
+            if k < old.cells.len() && old.cells[k] == c {
+                self.nodes.extend_from_slice(old.nodes(k));
+                self.area_t.push(old.area_t[k]);
+                self.kappa.push(old.kappa[k]);
+            } else {
+                let nodes = nodes_of(c as usize);
+                let (area_t, kappa) = guard_of(nodes, x0, kp, &mut s);
+                self.nodes.extend_from_slice(nodes);
+                self.area_t.push(area_t);
+                self.kappa.push(kappa);
+            }
+            self.start.push(self.nodes.len() as u32);
         }
         self.cells = cells;
     }
@@ -116,6 +162,11 @@ impl CellGuard {
         let (mut energy, mut s) = (0.0, Scratch::default());
         for k in 0..self.cells.len() {
             let nodes = self.nodes(k);
+            // Most guarded cells are far from turning: their area alone, the same bits as
+            // `area_penalty`'s, says so without gathering the cell.
+            if signed_area_at(nodes, x) >= self.area_t[k] {
+                continue;
+            }
             s.load(nodes, x);
             let e = area_penalty(&s.p, self.area_t[k], self.kappa[k], &mut s.grad, &mut s.f);
             if e > 0.0 {
@@ -175,6 +226,16 @@ mod tests {
             }
         }
         assert!(a > 0.0, "counter-clockwise is positive");
+    }
+
+    #[test]
+    fn the_area_alone_has_the_bits_of_the_area_with_its_gradient() {
+        let x = math::points(&[[0.1, 0.3], [1.7, -0.2], [1.25, 0.95], [0.3, 1.1]]);
+        for nodes in [[0u32, 1, 2, 3].as_slice(), &[0, 1, 2], &[3, 1, 0], &[2, 3, 0]] {
+            let p: Vec<Point> = nodes.iter().map(|&i| x[i as usize]).collect();
+            let a = signed_area_gradient(&p, &mut vec![Vector::zeros(); p.len()]);
+            assert_eq!(signed_area_at(nodes, &x).to_bits(), a.to_bits(), "{nodes:?}");
+        }
     }
 
     #[test]

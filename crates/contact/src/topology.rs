@@ -364,14 +364,16 @@ impl Surface {
         edges.dedup();
         nodes.sort_unstable();
         nodes.dedup();
-        // Surface edges: the unchanged ones and the changed ones' new status, in edge order.
-        let kept = std::mem::take(&mut self.edge_ids).into_iter().filter(|e| edges.binary_search(e).is_err());
-        let fresh = edges.iter().copied().filter(|&e| surface_edge(topo, piece, full, e as usize).is_some());
-        let mut ids: Vec<u32> = kept.chain(fresh).collect();
-        ids.sort_unstable();
-        self.edges.clear();
-        self.edges.extend(ids.iter().filter_map(|&e| surface_edge(topo, piece, full, e as usize)));
-        self.edge_ids = ids;
+        // Surface edges: the unchanged ones (with their piece's new label) and the changed
+        // ones' new status, in edge order.
+        let old_ids = std::mem::take(&mut self.edge_ids);
+        let old_edges = std::mem::take(&mut self.edges);
+        let kept = old_ids.into_iter().zip(old_edges).filter(|(e, _)| edges.binary_search(e).is_err());
+        let kept = kept.map(|(e, se)| (e, SurfEdge { piece: piece[se.a as usize], ..se }));
+        let fresh = edges.iter().filter_map(|&e| surface_edge(topo, piece, full, e as usize).map(|se| (e, se)));
+        let mut all: Vec<(u32, SurfEdge)> = kept.chain(fresh).collect();
+        all.sort_unstable_by_key(|&(e, _)| e);
+        (self.edge_ids, self.edges) = all.into_iter().unzip();
         // Surface nodes: likewise; a changed node is one if it is in no full cell or is an
         // endpoint of a surface edge (all its edges are sides of its cells).
         let on_surface = |i: u32| {

@@ -4,6 +4,7 @@
 
 mod common;
 use common::*;
+use contact::Contact;
 
 /// A 12 x 6 block of 1 cm squares whose springs across the row of cells between y = 2 cm
 /// and 3 cm are cut for x < 8 cm (a crack whose tip at x = 8 cm holds, so the block stays
@@ -91,4 +92,48 @@ fn a_crack_through_the_block_leaves_nothing_to_guard() {
     sim.contact.set_torn(cut.iter().map(|b| b.n)).unwrap();
     assert!(sim.contact.guarded_cells().is_empty(), "{:?}", sim.contact.guarded_cells());
     assert!(sim.contact.set_torn([[0, 10_000]]).is_err(), "a node out of range is an error");
+}
+
+/// Bonds broken round after round (a fixed-seed LCG; pieces split, nodes come loose): the guard
+/// grown by each round's bonds (`add_torn`, after `set_pieces`) is the guard built from every
+/// bond broken so far (`set_torn`): the same cells, and the same penalty forces to the bit at
+/// a deformed state where cells have turned.
+#[test]
+fn a_guard_grown_round_by_round_is_the_guard_built_at_once() {
+    let mut s = Scene::default();
+    s.add_block(Point::new(0.0, 0.0), 10, 8, H, 0.0, Vector::zeros());
+    let params = s.default_params(0.0);
+    let cells = s.cells.clone();
+    let mut grown = Contact::new(&s.x, &cells, &s.mass, params).unwrap();
+    let mut built = Contact::new(&s.x, &cells, &s.mass, params).unwrap();
+    // Every node pushed about a third of a cell, so that some cells are well below their guard.
+    let mut seed = 7u64;
+    let mut rand = |m: usize| {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((seed >> 33) as usize) % m
+    };
+    let x: Vec<Point> = s.x.iter().map(|p| p + Vector::new(rand(100) as f64, rand(100) as f64) * (0.006 * H)).collect();
+    let mut broken = Vec::new();
+    let (mut splits, mut guarded, mut pushed) = (0, 0, 0);
+    for round in 0..40 {
+        let before = s.pieces();
+        let newly: Vec<[usize; 2]> = (0..1 + rand(8)).map(|_| s.bonds.swap_remove(rand(s.bonds.len())).n).collect();
+        broken.extend_from_slice(&newly);
+        let pieces = s.pieces();
+        splits += usize::from(pieces.iter().max() != before.iter().max());
+        for c in [&mut grown, &mut built] {
+            c.set_pieces(&pieces).unwrap();
+        }
+        grown.add_torn(newly).unwrap();
+        built.set_torn(broken.iter().copied()).unwrap();
+        assert_eq!(grown.guarded_cells(), built.guarded_cells(), "round {round}");
+        let (mut fa, mut fb) = (vec![Vector::zeros(); x.len()], vec![Vector::zeros(); x.len()]);
+        let (ea, eb) = (grown.guard_forces(&x, &mut fa).unwrap(), built.guard_forces(&x, &mut fb).unwrap());
+        assert_eq!(ea.to_bits(), eb.to_bits(), "round {round}");
+        assert!(fa.iter().zip(&fb).all(|(a, b)| a.x.to_bits() == b.x.to_bits() && a.y.to_bits() == b.y.to_bits()));
+        guarded = guarded.max(grown.guarded_cells().len());
+        pushed += usize::from(ea > 0.0);
+    }
+    // The rounds split pieces, guard cells and push some back, so the comparison covers all.
+    assert!(splits >= 3 && guarded >= 10 && pushed >= 5, "{splits} splits, {guarded} cells guarded, {pushed} pushing");
 }

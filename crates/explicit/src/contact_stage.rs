@@ -126,10 +126,20 @@ impl ContactStage {
             Some(seen) => {
                 let chunks = torn_chunks.iter().enumerate().filter(|(_, d)| **d);
                 let ranges = chunks.map(|(c, _)| c * NODE_CHUNK..((c + 1) * NODE_CHUNK).min(n));
-                let mut torn = graph.torn_in(ranges);
-                torn.extend_from_slice(seen);
-                torn.sort_unstable();
-                torn.dedup();
+                // Both ascending: merged, each bond once.
+                let found = graph.torn_in(ranges);
+                let mut torn = Vec::with_capacity(seen.len() + found.len());
+                let (mut a, mut b) = (seen.iter().peekable(), found.iter().peekable());
+                while let (Some(&&x), Some(&&y)) = (a.peek(), b.peek()) {
+                    torn.push(x.min(y));
+                    if x <= y {
+                        a.next();
+                    }
+                    if y <= x {
+                        b.next();
+                    }
+                }
+                torn.extend(a.chain(b));
                 debug_assert_eq!(torn, graph.torn(), "the torn bonds carried over");
                 torn
             }
@@ -138,6 +148,8 @@ impl ContactStage {
         let pair = |p: u32| graph.bond(p as usize);
         let mut pieces = Vec::new();
         let mut split = true;
+        // The bonds torn since the last call, where it is known: the guard then grows by theirs.
+        let mut newly = None;
         if let Some(seen) = self.torn_seen.as_ref().filter(|_| self.contact.pieces().len() == n) {
             // Bonds never heal, so the newly torn are those of `torn` not in `seen` (both ascending).
             let mut seen = seen.iter().peekable();
@@ -155,6 +167,7 @@ impl ContactStage {
                 Some(s) => split = s,
                 None => pieces.clear(),
             }
+            newly = Some(cut);
         }
         if pieces.is_empty() {
             pieces = contact::pieces(n, graph.intact_bonds())?;
@@ -175,7 +188,10 @@ impl ContactStage {
             self.contact.set_pieces(&pieces)?;
         }
         let before = self.contact.guarded_cells().to_vec();
-        self.contact.set_torn(torn.iter().map(|&b| pair(b)))?;
+        match newly {
+            Some(cut) => self.contact.add_torn(cut)?,
+            None => self.contact.set_torn(torn.iter().map(|&b| pair(b)))?,
+        }
         self.torn_seen = Some(torn);
         self.guard_changed = self.contact.guarded_cells() != before;
         if self.guard_changed {

@@ -13,11 +13,47 @@ impl Contact {
     /// Call it after [`Contact::set_pieces`], each time bonds have broken: a crack inside a
     /// piece changes no partition.
     pub fn set_torn(&mut self, broken: impl IntoIterator<Item = [usize; 2]>) -> Result<(), ContactError> {
+        let cells = self.torn_cells(broken)?;
+        self.guard_cells(cells);
+        Ok(())
+    }
+
+    /// [`Contact::set_torn`] of the bonds given to the last `set_torn` or `add_torn` and
+    /// `newly` besides, where the partition has only split since (pieces split as bonds
+    /// break, they never join): the cells guarded so far that are still in one piece and
+    /// those of the new bonds. Each cell kept keeps its threshold and stiffness, so the
+    /// guard is the one `set_torn` builds, in work linear in the guarded cells.
+    pub fn add_torn(&mut self, newly: impl IntoIterator<Item = [usize; 2]>) -> Result<(), ContactError> {
+        let fresh = self.torn_cells(newly)?;
+        let same = |c: u32| self.one_piece(c as usize);
+        let kept: Vec<u32> = self.cells_guarded.cells.iter().copied().filter(|&c| same(c)).collect();
+        let mut cells = Vec::with_capacity(kept.len() + fresh.len());
+        let (mut a, mut b) = (kept.iter().peekable(), fresh.iter().peekable());
+        while let (Some(&&x), Some(&&y)) = (a.peek(), b.peek()) {
+            cells.push(x.min(y));
+            if x <= y {
+                a.next();
+            }
+            if y <= x {
+                b.next();
+            }
+        }
+        cells.extend(a.chain(b));
+        let topo = &self.topo;
+        self.cells_guarded.update(cells, |c| topo.cell(c), &self.reference, self.params.stiffness);
+        Ok(())
+    }
+
+    /// Whether all the nodes of cell `c` are in one piece (all are before any partition).
+    fn one_piece(&self, c: usize) -> bool {
+        let nodes = self.topo.cell(c);
+        self.piece.is_empty() || nodes.iter().all(|&i| self.piece[i as usize] == self.piece[nodes[0] as usize])
+    }
+
+    /// The cells (ascending, each once) that have an edge between the node pairs of `broken`,
+    /// are not degenerate and whose nodes are all in one piece.
+    fn torn_cells(&self, broken: impl IntoIterator<Item = [usize; 2]>) -> Result<Vec<u32>, ContactError> {
         let n = self.n_nodes();
-        let same = |c: usize| {
-            let nodes = self.topo.cell(c);
-            self.piece.is_empty() || nodes.iter().all(|&i| self.piece[i as usize] == self.piece[nodes[0] as usize])
-        };
         let mut cells = Vec::new();
         for [a, b] in broken {
             if a >= n || b >= n {
@@ -31,13 +67,14 @@ impl Contact {
             let key = [a.min(b) as u32, a.max(b) as u32];
             if let Ok(e) = self.topo.edges.binary_search(&key) {
                 let uses = self.topo.uses(e);
-                cells.extend(uses.iter().copied().filter(|&c| self.topo.cell_ok[c as usize] && same(c as usize)));
+                cells.extend(
+                    uses.iter().copied().filter(|&c| self.topo.cell_ok[c as usize] && self.one_piece(c as usize)),
+                );
             }
         }
         cells.sort_unstable();
         cells.dedup();
-        self.guard_cells(cells);
-        Ok(())
+        Ok(cells)
     }
 
     pub(super) fn guard_cells(&mut self, cells: Vec<u32>) {
