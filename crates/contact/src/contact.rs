@@ -53,8 +53,8 @@ pub struct ContactStats {
     /// Grid (broad phase) builds, one per candidate-list rebuild. Stays 0 while there is one
     /// piece.
     pub grid_builds: u64,
-    /// Surface extractions (one per [`Contact::set_pieces`] that changed the partition into
-    /// two or more pieces).
+    /// Surface extractions or updates (one per [`Contact::set_pieces`] that changed the
+    /// partition into two or more pieces).
     pub surface_builds: u64,
     /// Force evaluations that did work (two or more pieces).
     pub evaluations: u64,
@@ -272,9 +272,11 @@ impl Contact {
     /// Sets the partition into pieces: one label per node (any `u32`; only equality
     /// matters), e.g. from [`crate::pieces`] over the intact bonds. Nodes of different pieces
     /// interact by contact; nodes of one piece never do (no self-contact within a piece). A
-    /// partition equal to the current one is a no-op; otherwise the surfaces are extracted
-    /// again (linear in nodes + cells + edges) and the candidate list is rebuilt at the next
-    /// force evaluation. With one piece, contact is switched off and its lists freed.
+    /// partition equal to the current one is a no-op; one that splits pieces of the current
+    /// one updates the surfaces at the nodes whose piece is new (linear in the surface and
+    /// those nodes' cells); any other extracts them again (linear in nodes + cells + edges).
+    /// Either way the candidate list is rebuilt at the next force evaluation. With one piece,
+    /// contact is switched off and its lists freed.
     pub fn set_pieces(&mut self, piece_of_node: &[u32]) -> Result<(), ContactError> {
         let n = self.n_nodes();
         if piece_of_node.len() != n {
