@@ -187,14 +187,19 @@ impl CellGuard {
     /// counted, as contact leaves out its geometric part: it is small while `A` stays near
     /// `A_t`.
     pub fn node_stiffness(&self, x0: &[Point], out: &mut [f64]) {
-        let mut s = Scratch::default();
         for k in 0..self.cells.len() {
             let nodes = self.nodes(k);
-            s.load(nodes, x0);
-            signed_area_gradient(&s.p, &mut s.grad);
-            let sum: f64 = s.grad.iter().map(|g| g.norm()).sum();
-            for (&i, g) in nodes.iter().zip(&s.grad) {
-                out[i as usize] += 0.5 * self.kappa[k] * g.norm() * sum;
+            let n = nodes.len();
+            // The area's gradient at vertex j, as `signed_area_gradient` has it (the same
+            // bits), read from `x0` without gathering the cell: this runs over every guarded
+            // cell at each change of the guard.
+            let grad = |j: usize| {
+                let (prev, next) = (x0[nodes[(j + n - 1) % n] as usize], x0[nodes[(j + 1) % n] as usize]);
+                Vector::new(0.5 * (next.y - prev.y), 0.5 * (prev.x - next.x))
+            };
+            let sum: f64 = (0..n).map(|j| grad(j).norm()).sum();
+            for (j, &i) in nodes.iter().enumerate() {
+                out[i as usize] += 0.5 * self.kappa[k] * grad(j).norm() * sum;
             }
         }
     }
