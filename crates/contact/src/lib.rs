@@ -218,4 +218,4 @@ pub use params::{
     ContactParams, DEFAULT_FRICTION_REGULARISATION, DEFAULT_SKIN_FACTOR, DEFAULT_STIFFNESS_FACTOR, default_distance,
     default_stiffness,
 };
-pub use pieces::pieces;
+pub use pieces::{pieces, sorted_union};

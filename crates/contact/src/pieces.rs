@@ -53,9 +53,34 @@ pub fn pieces(n_nodes: usize, intact_bonds: impl IntoIterator<Item = [usize; 2]>
     Ok(out)
 }
 
+/// The union of two ascending lists of indices (each without repeats), ascending and each
+/// once: a merge, linear in the two lengths.
+pub fn sorted_union(a: &[u32], b: &[u32]) -> Vec<u32> {
+    let mut out = Vec::with_capacity(a.len() + b.len());
+    let (mut a, mut b) = (a.iter().peekable(), b.iter().peekable());
+    while let (Some(&&x), Some(&&y)) = (a.peek(), b.peek()) {
+        out.push(x.min(y));
+        if x <= y {
+            a.next();
+        }
+        if y <= x {
+            b.next();
+        }
+    }
+    out.extend(a.chain(b));
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sorted_union_merges_each_index_once() {
+        assert_eq!(sorted_union(&[1, 4, 6, 9], &[0, 4, 5, 9, 12]), vec![0, 1, 4, 5, 6, 9, 12]);
+        assert_eq!(sorted_union(&[], &[2, 3]), vec![2, 3]);
+        assert_eq!(sorted_union(&[2, 3], &[]), vec![2, 3]);
+    }
 
     #[test]
     fn components_are_labelled_by_lowest_node() {

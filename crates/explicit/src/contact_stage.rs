@@ -128,18 +128,7 @@ impl ContactStage {
                 let ranges = chunks.map(|(c, _)| c * NODE_CHUNK..((c + 1) * NODE_CHUNK).min(n));
                 // Both ascending: merged, each bond once.
                 let found = graph.torn_in(ranges);
-                let mut torn = Vec::with_capacity(seen.len() + found.len());
-                let (mut a, mut b) = (seen.iter().peekable(), found.iter().peekable());
-                while let (Some(&&x), Some(&&y)) = (a.peek(), b.peek()) {
-                    torn.push(x.min(y));
-                    if x <= y {
-                        a.next();
-                    }
-                    if y <= x {
-                        b.next();
-                    }
-                }
-                torn.extend(a.chain(b));
+                let torn = contact::sorted_union(seen, &found);
                 debug_assert_eq!(torn, graph.torn(), "the torn bonds carried over");
                 torn
             }

@@ -27,18 +27,7 @@ impl Contact {
         let fresh = self.torn_cells(newly)?;
         let same = |c: u32| self.one_piece(c as usize);
         let kept: Vec<u32> = self.cells_guarded.cells.iter().copied().filter(|&c| same(c)).collect();
-        let mut cells = Vec::with_capacity(kept.len() + fresh.len());
-        let (mut a, mut b) = (kept.iter().peekable(), fresh.iter().peekable());
-        while let (Some(&&x), Some(&&y)) = (a.peek(), b.peek()) {
-            cells.push(x.min(y));
-            if x <= y {
-                a.next();
-            }
-            if y <= x {
-                b.next();
-            }
-        }
-        cells.extend(a.chain(b));
+        let cells = crate::sorted_union(&kept, &fresh);
         let topo = &self.topo;
         self.cells_guarded.update(cells, |c| topo.cell(c), &self.reference, self.params.stiffness);
         Ok(())
