@@ -2,6 +2,8 @@
 //! `MADV_HUGEPAGE`): the kernels index node and bond arrays of tens of megabytes at random,
 //! and with 4 KiB pages the TLB misses cost as much as the cache misses.
 
+use std::sync::atomic::AtomicU64;
+
 /// Arrays below this many bytes are left alone.
 const MIN_BYTES: usize = 4 << 20;
 
@@ -26,6 +28,87 @@ pub(crate) fn collect<T>(it: impl ExactSizeIterator<Item = T>) -> Vec<T> {
     v
 }
 
+/// Atomics of value 0 in memory of their own whose pages become resident only once written
+/// (an anonymous mapping on Linux: the heap's zeroed memory may be reused and cleared, which
+/// touches it all).
+pub(crate) struct ZeroedAtomics {
+    ptr: std::ptr::NonNull<AtomicU64>,
+    len: usize,
+    /// Where no mapping was made: the atomics on the heap.
+    heap: Vec<AtomicU64>,
+}
+
+// SAFETY: the mapping is owned by this value alone and holds atomics, which are `Sync`.
+unsafe impl Send for ZeroedAtomics {}
+unsafe impl Sync for ZeroedAtomics {}
+
+impl ZeroedAtomics {
+    pub(crate) fn new(n: usize) -> Self {
+        let bytes = n.saturating_mul(std::mem::size_of::<AtomicU64>());
+        if let Some(ptr) = map_zeroed(bytes) {
+            return ZeroedAtomics { ptr: ptr.cast(), len: n, heap: Vec::new() };
+        }
+        let heap: Vec<AtomicU64> = (0..n).map(|_| AtomicU64::new(0)).collect();
+        ZeroedAtomics { ptr: std::ptr::NonNull::dangling(), len: 0, heap }
+    }
+}
+
+impl std::ops::Deref for ZeroedAtomics {
+    type Target = [AtomicU64];
+    fn deref(&self) -> &[AtomicU64] {
+        if self.len == 0 {
+            return &self.heap;
+        }
+        // SAFETY: `ptr` is a live mapping of `len` zero-filled (hence valid, holding 0)
+        // atomics, unmapped only on drop.
+        unsafe { std::slice::from_raw_parts(self.ptr.as_ptr(), self.len) }
+    }
+}
+
+impl Drop for ZeroedAtomics {
+    fn drop(&mut self) {
+        if self.len > 0 {
+            unmap(self.ptr.cast(), self.len * std::mem::size_of::<AtomicU64>());
+        }
+    }
+}
+
+/// An anonymous private mapping of `bytes` zero bytes; `None` for 0 bytes or on failure.
+#[cfg(target_os = "linux")]
+fn map_zeroed(bytes: usize) -> Option<std::ptr::NonNull<u8>> {
+    if bytes == 0 {
+        return None;
+    }
+    // SAFETY: a fresh anonymous mapping touches no existing memory; failure is checked.
+    let p = unsafe {
+        libc::mmap(
+            std::ptr::null_mut(),
+            bytes,
+            libc::PROT_READ | libc::PROT_WRITE,
+            libc::MAP_PRIVATE | libc::MAP_ANONYMOUS,
+            -1,
+            0,
+        )
+    };
+    if p == libc::MAP_FAILED { None } else { std::ptr::NonNull::new(p.cast()) }
+}
+
+#[cfg(not(target_os = "linux"))]
+fn map_zeroed(_bytes: usize) -> Option<std::ptr::NonNull<u8>> {
+    None
+}
+
+#[cfg(target_os = "linux")]
+fn unmap(p: std::ptr::NonNull<u8>, bytes: usize) {
+    // SAFETY: `p` and `bytes` are exactly a mapping made by `map_zeroed`, unmapped once.
+    unsafe {
+        libc::munmap(p.as_ptr().cast(), bytes);
+    }
+}
+
+#[cfg(not(target_os = "linux"))]
+fn unmap(_p: std::ptr::NonNull<u8>, _bytes: usize) {}
+
 #[cfg(target_os = "linux")]
 fn advise<T>(v: &Vec<T>) {
     let bytes = v.capacity() * std::mem::size_of::<T>();
@@ -48,3 +131,24 @@ fn advise<T>(v: &Vec<T>) {
 
 #[cfg(not(target_os = "linux"))]
 fn advise<T>(_v: &Vec<T>) {}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::atomic::Ordering::Relaxed;
+
+    #[test]
+    fn zeroed_atomics_read_zero_and_keep_what_is_written() {
+        for n in [0, 3, 1000, 1 << 20] {
+            let a = ZeroedAtomics::new(n);
+            assert_eq!(a.len(), n);
+            assert!(a.iter().step_by(997).all(|v| v.load(Relaxed) == 0));
+            if n > 0 {
+                a[n - 1].store(42, Relaxed);
+                a[n / 2].store(7, Relaxed);
+                assert_eq!((a[n - 1].load(Relaxed), a[n / 2].load(Relaxed)), (42, 7));
+                assert_eq!(a.iter().filter(|v| v.load(Relaxed) != 0).count(), 2);
+            }
+        }
+    }
+}

@@ -8,7 +8,7 @@
 //! taken by value and its parts are dropped as soon as they have been converted, which keeps the peak
 //! memory of the conversion low.
 
-use std::sync::atomic::{AtomicU8, AtomicU64};
+use std::sync::atomic::AtomicU8;
 
 use dvib::{BondKind, Model};
 
@@ -36,8 +36,10 @@ pub(crate) struct Incidences {
     /// History byte (`kernel::code_of`); each written only by its own node.
     pub state: Vec<AtomicU8>,
     /// History value (f64 bits), valid where the byte says so; each written only by its own
-    /// node.
-    pub value: Vec<AtomicU64>,
+    /// node. Allocated zeroed and never written where the byte has no value, so that the
+    /// pages of a region without history values are never resident (most of a model, where
+    /// only what is broken and in contact has one).
+    pub value: huge::ZeroedAtomics,
 }
 
 /// Model bond -> where the solver keeps it.
@@ -260,7 +262,7 @@ pub(crate) fn build(mut model: Model, n_laws: usize) -> Result<Layout, SolveErro
     model.bonds = Vec::new();
 
     let state = huge::collect((0..2 * nb).map(|_| AtomicU8::new(0)));
-    let value = huge::collect((0..2 * nb).map(|_| AtomicU64::new(0)));
+    let value = huge::ZeroedAtomics::new(2 * nb);
     Ok(Layout {
         node_of,
         node_at,

@@ -308,9 +308,13 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         for (b, &(code, value)) in st.history.iter().enumerate() {
             let state = BondState::from_code(code).ok_or_else(|| bad(format!("bond {b}: state code {code}")))?;
             let h = History { state, value };
+            let code = kernel::code_of(h);
             for p in [self.bonds.pos[b] as usize, self.bonds.mirror[b] as usize] {
-                self.inc.state[p].store(kernel::code_of(h), Relaxed);
-                self.inc.value[p].store(value.to_bits(), Relaxed);
+                self.inc.state[p].store(code, Relaxed);
+                // Without the value bit the value is never read (see `layout`).
+                if code & kernel::VALUE_BIT != 0 {
+                    self.inc.value[p].store(value.to_bits(), Relaxed);
+                }
             }
         }
         self.accounts = st.accounts;

@@ -200,7 +200,10 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             let code = kernel::code_of(*h);
             for p in [bonds.pos[b] as usize, bonds.mirror[b] as usize] {
                 inc.state[p].store(code, Relaxed);
-                inc.value[p].store(h.value.to_bits(), Relaxed);
+                // A value of 0 is the array's own: its pages stay untouched (see `layout`).
+                if code & kernel::VALUE_BIT != 0 {
+                    inc.value[p].store(h.value.to_bits(), Relaxed);
+                }
             }
             if h.state != BondState::Intact {
                 if inc.law[bonds.pos[b] as usize] & 1 == 0 {
