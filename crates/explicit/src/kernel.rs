@@ -395,19 +395,24 @@ fn node_force<L: BondPotential>(data: &ForceData<'_, L>, i: usize, st: &mut Node
     let (other, l0inv, kl0) = (&data.other[start..end], &data.l0inv[start..end], &data.kl0[start..end]);
     let (law, state) = (&data.law[start..end], &data.state[start..end]);
     let fast = |q: usize, d: f64| state[q].load(Relaxed) == 0 && d <= data.linear_limit[law[q] as usize];
-    let pairs = other.len() / 2;
-    for k in 0..pairs {
+    let limit = data.linear_limit;
+    let pairs = other.chunks_exact(2).zip(l0inv.chunks_exact(2)).zip(kl0.chunks_exact(2));
+    for (k, ((o, li), kl)) in pairs.enumerate() {
         let q = 2 * k;
-        let (a, b) = (x[other[q] as usize] - xi, x[other[q + 1] as usize] - xi);
+        let (a, b) = (x[o[0] as usize] - xi, x[o[1] as usize] - xi);
         // Written out, not `norm()`: nalgebra's adds the sum to 0 first, which costs an add.
         let l = f64x2::from_array([a.x * a.x + a.y * a.y, b.x * b.x + b.y * b.y]).sqrt();
-        let d = l * f64x2::from_array([l0inv[q], l0inv[q + 1]]) - f64x2::ONE;
-        let s = f64x2::from_array([kl0[q], kl0[q + 1]]) * d / l;
-        let (l, d, s) = (l.to_array(), d.to_array(), s.to_array());
-        if fast(q, d[0]) && fast(q + 1, d[1]) {
+        let d = l * f64x2::from_array([li[0], li[1]]) - f64x2::ONE;
+        let s = f64x2::from_array([kl[0], kl[1]]) * d / l;
+        // Both intact with no history and on their laws' linear branches: one test for the pair.
+        let intact = state[q].load(Relaxed) | state[q + 1].load(Relaxed) == 0;
+        let lim = f64x2::from_array([limit[law[q] as usize], limit[law[q + 1] as usize]]);
+        if intact && d.simd_le(lim).all() {
+            let s = s.to_array();
             f += s[0] * a;
             f += s[1] * b;
         } else {
+            let (l, d, s) = (l.to_array(), d.to_array(), s.to_array());
             for (r, dx) in [(0, a), (1, b)] {
                 if fast(q + r, d[r]) {
                     f += s[r] * dx;
