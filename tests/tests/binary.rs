@@ -19,7 +19,7 @@ fn decoded(path: &Path) -> (msh::Mesh, Vec<[u64; 3]>, Vec<Block>) {
     let mut m = mesh(path);
     let bits = |section, b: &msh::DataBlock| {
         let values = b.values.iter().map(|v| v.to_bits()).collect();
-        (section, b.name.clone(), b.step, b.time.to_bits(), b.tags.clone(), values)
+        (section, b.name.clone(), b.step, b.time.to_bits(), b.tags.to_vec(), values)
     };
     let node_data = m.node_data.iter().map(|b| bits(DataSection::Node, b));
     let blocks = node_data.chain(m.element_data.iter().map(|b| bits(DataSection::Element, b))).collect();

@@ -81,7 +81,7 @@ fn impact(scene: &str, name: &str) -> (u64, u64, Option<f64>, serde_json::Value,
     let bond_tags: Vec<usize> = states.elements.iter().filter(|e| e.entity_dim == 1).map(|e| e.tag).collect();
     let mut ys = Vec::new();
     for (b, tag) in model.bonds.iter().zip(&bond_tags) {
-        let v = state.value(state.tags.iter().position(|t| t == tag).unwrap())[0];
+        let v = state.value(state.tags.iter().position(|t| t == *tag).unwrap())[0];
         let _ = index.get(*tag);
         if v == 1.0 && b.kind == dvib::BondKind::Intra {
             ys.push(0.5 * (model.nodes[b.nodes[0]][1] + model.nodes[b.nodes[1]][1]));

@@ -120,7 +120,7 @@ fn a_brazilian_disc_cracks_along_its_loaded_diameter() {
     let (centre, radius) = (0.025, 0.025);
     let mut mid = Vec::new();
     for (b, tag) in model.bonds.iter().zip(&bond_tags) {
-        if state.value(state.tags.iter().position(|t| t == tag).unwrap())[0] == 1.0 {
+        if state.value(state.tags.iter().position(|t| t == *tag).unwrap())[0] == 1.0 {
             let (p, q) = (model.nodes[b.nodes[0]], model.nodes[b.nodes[1]]);
             mid.push((0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])));
         }

@@ -57,7 +57,7 @@ fn frames_from(path: &Path, from: i64) -> Vec<Block> {
         .filter(|b| b.step >= from)
         .map(|b| {
             let values = b.values.iter().map(|v| v.to_bits()).collect();
-            (b.name.clone(), b.step, b.time.to_bits(), b.tags.clone(), values)
+            (b.name.clone(), b.step, b.time.to_bits(), b.tags.to_vec(), values)
         })
         .collect();
     out.sort_by(|a, b| (&a.0, a.1).cmp(&(&b.0, b.1)));

@@ -55,7 +55,7 @@ fn the_coarse_tunnel_runs_its_whole_second_within_the_criteria() {
     let at: HashMap<usize, [f64; 3]> = frames.nodes.iter().map(|n| (n.tag, n.xyz)).collect();
     let (mut far, mut far_intact) = (0usize, 0usize);
     for e in frames.elements.iter().filter(|e| e.element_type == msh::LINE2 && kind.get(&e.tag) == Some(&0.0)) {
-        let (a, b) = (at[&e.nodes[0]], at[&e.nodes[1]]);
+        let (a, b) = (at[&(e.nodes[0] as usize)], at[&(e.nodes[1] as usize)]);
         let (x, y) = (0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]));
         let (dx, dy) = ((x - 4.0).max(0.0), (8.0 - y).max(y - 11.0).max(0.0));
         if dx.hypot(dy) > 6.0 {

@@ -68,7 +68,7 @@ pub fn to_msh(mesh: &Mesh, model: &Model) -> Mesh {
                 element_type: msh::LINE2,
                 entity_dim: 1,
                 entity_tag,
-                nodes: msh::NodeTags::from_slice(&[model.node_tags[b.nodes[0]], model.node_tags[b.nodes[1]]]),
+                nodes: b.nodes.iter().map(|&i| msh::element_node_tag(model.node_tags[i])).collect(),
             });
             kind.push(next, &[wanted as i32 as f64]);
             l0.push(next, &[b.l0]);
@@ -121,7 +121,7 @@ fn by_tag(
     }
     // NaN marks a missing value: a value read is finite (checked), so it cannot be NaN.
     let mut out = vec![f64::NAN; n];
-    for (&t, &v) in block.tags.iter().zip(&block.values) {
+    for (t, &v) in block.tags.iter().zip(&block.values) {
         if let Some(i) = index.get(t) {
             if !v.is_finite() {
                 return Err(bad(format!(
@@ -262,7 +262,7 @@ fn build<'a>(
         for t in &el.nodes {
             nodes.push(
                 node_index
-                    .get(*t)
+                    .get(*t as usize)
                     .ok_or_else(|| bad(format!("element {} names node {t}, which is not in the file", el.tag)))?,
             );
         }
@@ -333,7 +333,7 @@ mod tests {
             mesh.nodes.push(msh::Node { tag: i + 1, entity_dim: 2, entity_tag: 1, xyz: [p[0], p[1], 0.0] });
         }
         for c in &cells {
-            let nodes = c.nodes.iter().map(|i| i + 1).collect();
+            let nodes = c.nodes.iter().map(|&i| i as u32 + 1).collect();
             mesh.elements.push(Element { tag: c.tag, element_type: msh::TRI3, entity_dim: 2, entity_tag: 1, nodes });
         }
         let file = to_msh(&mesh, &model);

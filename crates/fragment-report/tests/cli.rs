@@ -455,10 +455,10 @@ fn bad_inputs_exit_2_with_no_output() {
     let mut mesh = msh::read(&text).unwrap();
     let last = mesh.elements.last().unwrap().tag;
     for b in &mut mesh.element_data {
-        let keep: Vec<bool> = b.tags.iter().map(|t| *t != last).collect();
+        let keep: Vec<bool> = b.tags.iter().map(|t| t != last).collect();
         let comps = b.components;
         b.values = b.values.chunks(comps).zip(&keep).filter(|(_, k)| **k).flat_map(|(v, _)| v.to_vec()).collect();
-        b.tags.retain(|t| *t != last);
+        b.tags = b.tags.iter().filter(|&t| t != last).collect();
     }
     let mut bytes = Vec::new();
     msh::write(&mesh, &mut bytes).unwrap();
@@ -470,7 +470,7 @@ fn bad_inputs_exit_2_with_no_output() {
     mesh.elements.pop();
     for b in &mut mesh.element_data {
         b.values.truncate(b.values.len() - b.components);
-        b.tags.pop();
+        b.tags.truncate(b.tags.len() - 1);
     }
     let mut bytes = Vec::new();
     msh::write(&mesh, &mut bytes).unwrap();

@@ -121,7 +121,7 @@ pub fn from_gmsh(s: &Scenario, raw: &Mesh) -> Result<Mesh, GeometryError> {
                         });
                         new_node[i] = out.nodes.len();
                     }
-                    tags.push(new_node[i]);
+                    tags.push(msh::element_node_tag(new_node[i]));
                 }
                 element += 1;
                 let element_type = if c.len() == 3 { msh::TRI3 } else { msh::QUAD4 };

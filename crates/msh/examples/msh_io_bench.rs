@@ -42,7 +42,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 }
                 if i + di < side && j + dj < side {
                     k += 1;
-                    let nodes = msh::NodeTags::from_slice(&[1 + i + side * j, 1 + i + di + side * (j + dj)]);
+                    let nodes =
+                        msh::NodeTags::from_slice(&[(1 + i + side * j) as u32, (1 + i + di + side * (j + dj)) as u32]);
                     mesh.elements.push(Element {
                         tag: k,
                         element_type: msh::LINE2,

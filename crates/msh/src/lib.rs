@@ -123,14 +123,16 @@ mod error;
 mod model;
 mod read;
 mod read_binary;
+mod tags;
 mod write;
 
 pub use error::MshError;
 pub use model::{
-    DataBlock, DataInfo, DataSection, Element, Entity, HEX8, LINE2, Mesh, Node, NodeTags, POINT, PhysicalName, QUAD4,
-    TET4, TRI3, TagIndex, nodes_per_element,
+    AsTag, DataBlock, DataInfo, DataSection, Element, Entity, HEX8, LINE2, Mesh, Node, NodeTags, POINT, PhysicalName,
+    QUAD4, TET4, TRI3, TagIndex, element_node_tag, nodes_per_element,
 };
 pub use read::{
     DataFilter, ReadOptions, data_index, read, read_bytes, read_bytes_with, read_from, read_from_with, read_with,
 };
+pub use tags::DataTags;
 pub use write::{DataHead, Format, write, write_data_block, write_data_block_with, write_data_with, write_with};

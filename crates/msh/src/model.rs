@@ -2,7 +2,7 @@
 
 use std::collections::HashMap;
 
-use crate::MshError;
+use crate::{DataTags, MshError};
 
 /// gmsh element type of a 2-node line.
 pub const LINE2: i32 = 1;
@@ -94,7 +94,13 @@ pub struct Node {
 /// An element's node tags: inline up to 4 (points, lines, triangles, quadrangles,
 /// tetrahedra), on the heap beyond. A slice like a `Vec` (`smallvec::SmallVec`); build one
 /// with `vec.into()`, `NodeTags::from_slice` or [`smallvec::smallvec!`].
-pub type NodeTags = smallvec::SmallVec<[usize; 4]>;
+pub type NodeTags = smallvec::SmallVec<[u32; 4]>;
+
+/// A node tag held as `usize` as an element's node tag; a tag above `u32::MAX` (which no
+/// element read from a file can name) becomes 0, which every writer refuses with an error.
+pub fn element_node_tag(tag: usize) -> u32 {
+    u32::try_from(tag).unwrap_or(0)
+}
 
 /// A mesh element.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -147,8 +153,8 @@ pub struct DataBlock {
     pub step: i64,
     /// Number of values per entry (>= 1): 1 scalar, 3 vector, 9 tensor.
     pub components: usize,
-    /// Node or element tag of each entry.
-    pub tags: Vec<usize>,
+    /// Node or element tag of each entry (a run of tags is held as its first and length).
+    pub tags: DataTags,
     /// `tags.len() * components` values, entry after entry.
     pub values: Vec<f64>,
 }
@@ -156,7 +162,7 @@ pub struct DataBlock {
 impl DataBlock {
     /// An empty block.
     pub fn new(name: impl Into<String>, time: f64, step: i64, components: usize) -> Self {
-        DataBlock { name: name.into(), time, step, components, tags: Vec::new(), values: Vec::new() }
+        DataBlock { name: name.into(), time, step, components, tags: DataTags::new(), values: Vec::new() }
     }
 
     /// Appends the entry of `tag`.
@@ -189,7 +195,7 @@ impl DataBlock {
 
     /// The entries as `(tag, values)`.
     pub fn iter(&self) -> impl Iterator<Item = (usize, &[f64])> + '_ {
-        (0..self.len()).map(|i| (self.tags[i], self.value(i)))
+        self.tags.iter().enumerate().map(|(i, t)| (t, self.value(i)))
     }
 
     /// What the tags of this block say, as [`data_index`](crate::data_index) lists it: the
@@ -330,11 +336,26 @@ impl Mesh {
                     b.values.len()
                 ));
             }
-            if let Some(&t) = b.tags.iter().find(|&&t| index.get(t).is_none()) {
+            if let Some(t) = b.tags.iter().find(|&t| index.get(t).is_none()) {
                 return bad(format!("data block {:?} refers to {what} {t}, which does not exist", b.name));
             }
         }
         Ok(())
+    }
+}
+
+/// A tag as [`TagIndex::get`] takes it: a `usize`, or an element's node tag (`u32`).
+pub trait AsTag: Copy {
+    fn as_tag(self) -> usize;
+}
+impl AsTag for usize {
+    fn as_tag(self) -> usize {
+        self
+    }
+}
+impl AsTag for u32 {
+    fn as_tag(self) -> usize {
+        self as usize
     }
 }
 
@@ -392,8 +413,9 @@ impl TagIndex {
         TagIndex { repr, len }
     }
 
-    /// The index of the first entry with tag `tag`.
-    pub fn get(&self, tag: usize) -> Option<usize> {
+    /// The index of the first entry with tag `tag` (a `usize`, or an element's `u32` node tag).
+    pub fn get(&self, tag: impl AsTag) -> Option<usize> {
+        let tag = tag.as_tag();
         match &self.repr {
             Repr::Run { first } => tag.checked_sub(*first).filter(|&i| i < self.len),
             Repr::Dense(slots) => slots.get(tag).copied().filter(|&i| i != usize::MAX),
@@ -416,11 +438,11 @@ impl TagIndex {
 mod tests {
     use super::*;
 
-    /// A stage holds every element of a model file at its peak: 64 bytes each with smallvec's
-    /// `union` layout, against 72 without it.
+    /// A stage holds every element of a model file at its peak: 48 bytes each with `u32`
+    /// node tags in smallvec's `union` layout (64 with `usize` tags, 72 without the union).
     #[test]
-    fn an_element_with_up_to_four_nodes_takes_64_bytes() {
-        assert_eq!(std::mem::size_of::<Element>(), 64);
+    fn an_element_with_up_to_four_nodes_takes_48_bytes() {
+        assert_eq!(std::mem::size_of::<Element>(), 48);
         let e = Element {
             tag: 1,
             element_type: QUAD4,
@@ -435,21 +457,24 @@ mod tests {
     fn tag_index_dense_sparse_and_duplicates() {
         let run = TagIndex::new(5..9);
         assert!(matches!(run.repr, Repr::Run { first: 5 }));
-        assert_eq!((run.get(5), run.get(8), run.get(4), run.get(9), run.get(0)), (Some(0), Some(3), None, None, None));
+        assert_eq!(
+            (run.get(5usize), run.get(8usize), run.get(4usize), run.get(9usize), run.get(0usize)),
+            (Some(0), Some(3), None, None, None)
+        );
         assert_eq!(run.len(), 4);
         let top = TagIndex::new([usize::MAX].into_iter());
-        assert_eq!((top.get(usize::MAX), top.get(0), top.len()), (Some(0), None, 1));
+        assert_eq!((top.get(usize::MAX), top.get(0usize), top.len()), (Some(0), None, 1));
 
         let dense = TagIndex::new([3, 1, 2, 3].into_iter());
         assert!(matches!(dense.repr, Repr::Dense(_)));
-        assert_eq!((dense.get(3), dense.get(1), dense.get(2)), (Some(0), Some(1), Some(2)));
-        assert_eq!((dense.get(0), dense.get(4), dense.get(usize::MAX)), (None, None, None));
+        assert_eq!((dense.get(3usize), dense.get(1usize), dense.get(2usize)), (Some(0), Some(1), Some(2)));
+        assert_eq!((dense.get(0usize), dense.get(4usize), dense.get(usize::MAX)), (None, None, None));
         assert_eq!(dense.len(), 3, "the duplicate 3 keeps its first index");
 
         let sparse = TagIndex::new([usize::MAX, 7, 1 << 40, 7].into_iter());
         assert!(matches!(sparse.repr, Repr::Sparse(_)));
-        assert_eq!((sparse.get(usize::MAX), sparse.get(7), sparse.get(1 << 40)), (Some(0), Some(1), Some(2)));
-        assert_eq!((sparse.get(8), sparse.len()), (None, 3));
+        assert_eq!((sparse.get(usize::MAX), sparse.get(7usize), sparse.get(1usize << 40)), (Some(0), Some(1), Some(2)));
+        assert_eq!((sparse.get(8usize), sparse.len()), (None, 3));
 
         assert!(TagIndex::new(std::iter::empty()).is_empty());
     }
@@ -491,7 +516,7 @@ mod tests {
         assert!(mesh.validate().unwrap_err().to_string().contains("has 0 tags, 1 components and 1 values"));
         mesh.node_data[0].tags.push(2);
         assert!(mesh.validate().unwrap_err().to_string().contains("refers to node 2"));
-        mesh.node_data[0].tags[0] = 1;
+        mesh.node_data[0].tags = [1].into_iter().collect();
         mesh.validate().unwrap();
         mesh.nodes.push(mesh.nodes[0].clone());
         assert!(mesh.validate().unwrap_err().to_string().contains("two nodes share a tag"));

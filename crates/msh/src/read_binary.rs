@@ -204,6 +204,18 @@ impl<'a> Bin<'a> {
         }
     }
 
+    /// An element's node tag: 1 to `u32::MAX` (elements hold their node tags as `u32`).
+    fn node_tag_of(&self, bytes: &[u8], at: usize) -> Result<u32, MshError> {
+        match u32::try_from(self.size_of(bytes)) {
+            Ok(t) if t >= 1 => Ok(t),
+            _ => Err(syntax(
+                self.at_byte(at),
+                format!("a node tag (an integer from 1 to {})", u32::MAX),
+                self.size_of(bytes).to_string(),
+            )),
+        }
+    }
+
     /// An entity dimension (an `int`, 0 to 3).
     fn dim(&mut self) -> Result<i32, MshError> {
         let at = self.pos;
@@ -384,7 +396,7 @@ impl<'a> Bin<'a> {
                 let tag = self.tag_of(e, at, "an element tag")?;
                 let mut nodes = crate::NodeTags::with_capacity(per);
                 for (j, n) in e[size..].chunks_exact(size).enumerate() {
-                    nodes.push(self.tag_of(n, at + size * (1 + j), "a node tag")?);
+                    nodes.push(self.node_tag_of(n, at + size * (1 + j))?);
                 }
                 elements.push(Element { tag, element_type, entity_dim, entity_tag, nodes });
             }

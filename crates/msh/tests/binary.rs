@@ -125,7 +125,7 @@ fn the_binary_writer_refuses_what_a_binary_file_cannot_hold() {
     assert!(e.to_string().contains("above i32::MAX"), "{e}");
     assert!(out.is_empty());
     msh::write_data_block(&mut out, DataSection::Node, &b).unwrap();
-    b.tags[0] = i32::MAX as usize;
+    b.tags = [i32::MAX as usize].into_iter().collect();
     let mut mesh = Mesh::default();
     mesh.node_data.push(b);
     assert_eq!(msh::read_bytes(&to_binary(&mesh)).unwrap(), mesh);
@@ -134,10 +134,11 @@ fn the_binary_writer_refuses_what_a_binary_file_cannot_hold() {
 #[test]
 fn large_tags_round_trip_in_binary() {
     let mut mesh = tiny_mesh();
-    mesh.nodes[1].tag = usize::MAX;
+    // Node tags up to u32::MAX, the largest an element holds.
+    mesh.nodes[1].tag = u32::MAX as usize;
     mesh.elements[0].tag = 1 << 40;
-    mesh.elements[0].nodes = msh::NodeTags::from_slice(&[1, usize::MAX]);
-    mesh.node_data[0].tags = vec![1, i32::MAX as usize];
+    mesh.elements[0].nodes = msh::NodeTags::from_slice(&[1, u32::MAX]);
+    mesh.node_data[0].tags = vec![1, i32::MAX as usize].into();
     assert_bit_equal(&msh::read_bytes(&to_binary(&mesh)).unwrap(), &mesh);
 }
 

@@ -348,7 +348,15 @@ fn messages_name_the_section_the_byte_and_what_was_expected() {
     );
     assert_eq!(
         message(msh::read_bytes(&with_size(&bytes, o.element_node, 0))),
-        format!("$Elements, byte {}: expected a node tag (an integer >= 1), found 0", o.element_node)
+        format!("$Elements, byte {}: expected a node tag (an integer from 1 to 4294967295), found 0", o.element_node)
+    );
+    // An element holds its node tags as u32.
+    assert_eq!(
+        message(msh::read_bytes(&with_size(&bytes, o.element_node, 1 << 32))),
+        format!(
+            "$Elements, byte {}: expected a node tag (an integer from 1 to 4294967295), found 4294967296",
+            o.element_node
+        )
     );
     assert_eq!(
         message(with_int(o.data_tag + 12, -1)),

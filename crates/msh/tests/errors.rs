@@ -127,6 +127,9 @@ fn messages_name_the_line_and_what_was_expected() {
 
     let elements = format!("{HEAD}$Elements\n1 2 1 2\n2 1 2 2\n1 1 2 3\n2 1 2\n");
     assert_eq!(error(&elements), "line 8: expected 3 node tags after the tag of an element of type 2, found 2");
+    // An element holds its node tags as u32.
+    let large = format!("{HEAD}$Elements\n1 1 1 1\n2 1 2 1\n1 1 2 4294967296\n$EndElements\n");
+    assert_eq!(error(&large), "line 7: expected a node tag (an integer from 1 to 4294967295), found '4294967296'");
     let truncated = format!("{HEAD}$Elements\n1 2 1 2\n2 1 2 2\n1 1 2 3\n");
     assert_eq!(error(&truncated), "unexpected end of file in $Elements (line 8)");
 

@@ -144,7 +144,7 @@ fn random_meshes_with_random_bit_patterns_round_trip() {
         for k in 0..rng.below(40) as usize {
             let element_type = [msh::LINE2, msh::TRI3, msh::QUAD4, msh::POINT][rng.below(4) as usize];
             let count = msh::nodes_per_element(element_type).unwrap();
-            let nodes = (0..count).map(|_| mesh.nodes[rng.below(nodes as u64) as usize].tag).collect();
+            let nodes = (0..count).map(|_| mesh.nodes[rng.below(nodes as u64) as usize].tag as u32).collect();
             let e = &mesh.entities[rng.below(entities as u64) as usize];
             mesh.elements.push(Element { tag: 1 + 2 * k, element_type, entity_dim: e.dim, entity_tag: e.tag, nodes });
         }
@@ -259,11 +259,14 @@ fn tags_above_i64_max_round_trip() {
     // The $Nodes and $Elements headers once wrote tags as i64, so a node or element tag of
     // 2^64 - 1 (which the reader accepts) came out as a minimum or maximum tag of -1, which
     // it refuses. Found by tests/tests/proptest_readers.rs.
-    let text = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 1 1 1\n2 1 0 1\n18446744073709551615\n0 0 0\n$EndNodes\n\
-                $Elements\n1 1 1 1\n2 1 15 1\n18446744073709551615 18446744073709551615\n$EndElements\n";
+    // (An element's node tags are u32, so the point element names the other node.)
+    let text = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 2 1 18446744073709551615\n2 1 0 2\n1\n\
+                18446744073709551615\n0 0 0\n1 0 0\n$EndNodes\n\
+                $Elements\n1 1 1 1\n2 1 15 1\n18446744073709551615 1\n$EndElements\n";
     let mesh = msh::read(text).unwrap();
-    assert_eq!(mesh.nodes[0].tag, usize::MAX);
+    assert_eq!(mesh.nodes[1].tag, usize::MAX);
     let written = to_text(&mesh);
+    assert!(written.contains("\n1 2 1 18446744073709551615\n"), "{written}");
     assert!(written.contains("\n1 1 18446744073709551615 18446744073709551615\n"), "{written}");
     let back = msh::read(&written).unwrap();
     assert_eq!((&back.nodes, &back.elements), (&mesh.nodes, &mesh.elements));

@@ -63,8 +63,11 @@ fn assert_meshio_sees_the_same_mesh(mesh: &Mesh, dump: &Value) {
         assert_eq!(bits(&f64s(p)), bits(&n.xyz), "node {}", n.tag);
     }
     let index = mesh.node_index();
-    let ours: Vec<Vec<u64>> =
-        mesh.elements.iter().map(|e| e.nodes.iter().map(|&t| index.get(t).unwrap() as u64).collect()).collect();
+    let ours: Vec<Vec<u64>> = mesh
+        .elements
+        .iter()
+        .map(|e| e.nodes.iter().map(|&t| index.get(t as usize).unwrap() as u64).collect())
+        .collect();
     let theirs: Vec<Vec<u64>> = dump["cells"]
         .as_array()
         .unwrap()
@@ -339,9 +342,7 @@ fn meshio_reads_what_we_write_in_binary() {
         e.tag = renumber[&e.tag];
     }
     for b in &mut mesh.element_data {
-        for t in &mut b.tags {
-            *t = renumber[t];
-        }
+        b.tags = b.tags.iter().map(|t| renumber[&t]).collect();
     }
     assert!(mesh.nodes.iter().enumerate().all(|(i, n)| n.tag == i + 1));
     mesh.validate().unwrap();

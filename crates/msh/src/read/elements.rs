@@ -3,7 +3,7 @@
 //! [`nodes_per_element`] knows it, and checks the total against the section's header.
 
 use super::lines::{Lines, expect_end};
-use super::tokens::{count_error, dim, exactly, num, parse_tag, syntax};
+use super::tokens::{count_error, dim, exactly, num, parse_node_tag, parse_tag, syntax};
 use crate::model::nodes_per_element;
 use crate::{Element, MshError, NodeTags};
 
@@ -44,7 +44,7 @@ pub(super) fn read_elements(lines: &mut Lines, elements: &mut Vec<Element>) -> R
             let tag = parse_tag(tokens.next().unwrap_or(""), line, "an element tag")?;
             let mut nodes = NodeTags::with_capacity(per_element.unwrap_or(4));
             for token in tokens {
-                nodes.push(parse_tag(token, line, "a node tag")?);
+                nodes.push(parse_node_tag(token, line)?);
             }
             match per_element {
                 Some(n) if n != nodes.len() => {

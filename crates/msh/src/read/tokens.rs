@@ -59,6 +59,14 @@ pub(super) fn parse_tag(token: &str, line: usize, what: &str) -> Result<usize, M
     }
 }
 
+/// Parses an element's node tag: 1 to `u32::MAX` (elements hold their node tags as `u32`).
+pub(super) fn parse_node_tag(token: &str, line: usize) -> Result<u32, MshError> {
+    match token.parse::<u32>() {
+        Ok(t) if t >= 1 => Ok(t),
+        _ => Err(syntax(line, format!("a node tag (an integer from 1 to {})", u32::MAX), quote(token))),
+    }
+}
+
 /// Parses an entity dimension: 0 to 3.
 pub(super) fn dim(token: &str, at: impl Into<At>) -> Result<i32, MshError> {
     match token.parse::<i32>() {

@@ -83,7 +83,7 @@ impl<W: Write> Out<W> {
             for e in elements {
                 self.bin_size(e.tag);
                 for &n in &e.nodes {
-                    self.bin_size(n);
+                    self.bin_size(n as usize);
                 }
                 self.maybe_flush()?;
             }

@@ -68,11 +68,11 @@ pub(super) fn check_block(block: &DataBlock, format: Format) -> io::Result<()> {
             block.values.len()
         )));
     }
-    if block.tags.contains(&0) {
+    if block.tags.contains(0) {
         return Err(invalid(format!("data block {:?} has tag 0 (tags start at 1)", block.name)));
     }
     if format == Format::Binary
-        && let Some(t) = block.tags.iter().find(|&&t| i32::try_from(t).is_err())
+        && let Some(t) = block.tags.iter().find(|&t| i32::try_from(t).is_err())
     {
         return Err(invalid(format!(
             "data block {:?} has tag {t}, above i32::MAX (binary data tags are int)",

@@ -11,7 +11,7 @@ use crate::{DataBlock, DataSection};
 impl<W: Write> Out<W> {
     pub(super) fn data(&mut self, section: DataSection, block: &DataBlock, format: Format) -> io::Result<()> {
         let head = DataHead { name: &block.name, time: block.time, step: block.step, components: block.components };
-        let entries = block.tags.iter().copied().zip(block.values.chunks_exact(block.components));
+        let entries = block.tags.iter().zip(block.values.chunks_exact(block.components));
         self.data_entries(section, &head, block.tags.len(), entries, format)
     }
 

@@ -75,7 +75,7 @@ pub(super) fn entity_rows(mesh: &Mesh) -> Vec<Row<'_>> {
             last = (key, add(&mut rows, key.0, key.1));
         }
         for &t in &e.nodes {
-            if let Some(i) = index.get(t) {
+            if let Some(i) = index.get(t as usize) {
                 grow(&mut rows[last.1], &mesh.nodes[i].xyz);
             }
         }

@@ -49,7 +49,8 @@ pub fn sample_mesh() -> Mesh {
     let mut tag = 100;
     let mut push = |mesh: &mut Mesh, element_type, entity_dim, entity_tag, nodes: Vec<usize>| {
         tag += 1;
-        mesh.elements.push(Element { tag, element_type, entity_dim, entity_tag, nodes: nodes.into() });
+        let nodes = nodes.iter().map(|&t| t as u32).collect();
+        mesh.elements.push(Element { tag, element_type, entity_dim, entity_tag, nodes });
     };
     // Surface 1: quads in row 0, triangles in row 1.
     for i in 0..2 {
