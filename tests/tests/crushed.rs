@@ -41,15 +41,14 @@ fn crushed_state(
             History { state, value: 0.0 }
         })
         .collect();
-    let zeros = vec![Vector::zeros(); m.nodes.len()];
     let frame = chain_files::FrameFields {
         time: 0.0,
         index: 0,
-        displacement: &zeros,
-        velocity: &zeros,
-        history: &history,
+        displacement: &|_| Vector::zeros(),
+        velocity: &|_| Vector::zeros(),
+        history: &|b| history[b],
         with_history_values: false,
-        force: &vec![0.0; m.bonds.len()],
+        force: &|_| 0.0,
         stress: &vec![Matrix::zeros(); layout.cell_tags.len()],
     };
     let mut text = Vec::new();

@@ -176,31 +176,34 @@ impl StateLayout {
     }
 }
 
-/// The fields of one frame, in model order, as a stage writes them.
+/// The fields of one frame, in model order, as a stage writes them: each as its value at a
+/// model node, bond or cell, so that a stage hands over its own state and the frame is
+/// written entry by entry, never gathered (at 1e6 bonds the gathered fields were 35 MB).
 pub struct FrameFields<'a> {
     /// Time (s) and frame index.
     pub time: f64,
     pub index: i64,
-    /// Per node (m, m/s).
-    pub displacement: &'a [Vector],
-    pub velocity: &'a [Vector],
-    /// Per bond.
-    pub history: &'a [History],
+    /// Per model node (m, m/s).
+    pub displacement: &'a dyn Fn(usize) -> Vector,
+    pub velocity: &'a dyn Fn(usize) -> Vector,
+    /// Per model bond.
+    pub history: &'a dyn Fn(usize) -> History,
     /// Whether the frame also holds the history values ([`HISTORY`]), not only the states.
     pub with_history_values: bool,
-    /// Per bond (N).
-    pub force: &'a [f64],
+    /// Per model bond (N).
+    pub force: &'a dyn Fn(usize) -> f64,
     /// Per cell (Pa).
     pub stress: &'a [Matrix],
 }
 
-/// Appends one frame to a state file whose mesh is `layout.mesh(..)`. Each field is written
-/// from its values as they are, entry by entry, never gathered into a block: a frame costs no
-/// memory beyond the fields the solver hands over.
+/// Appends one frame to a state file whose mesh is `layout.mesh(..)`, field after field.
 pub fn write_frame(mut w: impl Write, layout: &StateLayout, f: &FrameFields, format: Format) -> io::Result<()> {
     let head = |name| DataHead { name, time: f.time, step: f.index, components: 1 };
     for (name, v) in [(DISPLACEMENT, f.displacement), (VELOCITY, f.velocity)] {
-        let entries = layout.node_tags.iter().zip(v).map(|(tag, x)| (tag, [x.x, x.y, 0.0]));
+        let entries = layout.node_tags.iter().enumerate().map(|(i, tag)| {
+            let x = v(i);
+            (tag, [x.x, x.y, 0.0])
+        });
         let head = DataHead { components: 3, ..head(name) };
         msh::write_data_with(&mut w, DataSection::Node, &head, layout.node_tags.len(), entries, format)?;
     }
@@ -208,14 +211,15 @@ pub fn write_frame(mut w: impl Write, layout: &StateLayout, f: &FrameFields, for
     let (cells, bonds) = (&layout.cell_tags, &layout.bond_tags);
     let count = cells.len() + bonds.len();
     let on_cells = |value: f64| cells.iter().map(move |tag| (tag, [value]));
-    let states = bonds.iter().zip(f.history).map(|(tag, h)| (tag, [h.state.code() as f64]));
-    msh::write_data_with(&mut w, DataSection::Element, &head(STATE), count, on_cells(-1.0).chain(states), format)?;
+    let states =
+        on_cells(-1.0).chain(bonds.iter().enumerate().map(|(b, tag)| (tag, [(f.history)(b).state.code() as f64])));
+    msh::write_data_with(&mut w, DataSection::Element, &head(STATE), count, states, format)?;
     if f.with_history_values {
-        let values = bonds.iter().zip(f.history).map(|(tag, h)| (tag, [h.value]));
+        let values = bonds.iter().enumerate().map(|(b, tag)| (tag, [(f.history)(b).value]));
         msh::write_data_with(&mut w, DataSection::Element, &head(HISTORY), count, on_cells(0.0).chain(values), format)?;
     }
-    let forces = bonds.iter().zip(f.force).map(|(tag, &fb)| (tag, [fb]));
-    msh::write_data_with(&mut w, DataSection::Element, &head(FORCE), count, on_cells(0.0).chain(forces), format)?;
+    let forces = on_cells(0.0).chain(bonds.iter().enumerate().map(|(b, tag)| (tag, [(f.force)(b)])));
+    msh::write_data_with(&mut w, DataSection::Element, &head(FORCE), count, forces, format)?;
     let stresses = cells
         .iter()
         .zip(f.stress)
@@ -447,16 +451,16 @@ mod tests {
         t += "$Elements\n2 3 1 3\n2 1 2 2\n1 1 2 3\n2 1 3 4\n1 1 1 1\n3 1 3\n$EndElements\n";
         let mesh = msh::read(&t).unwrap();
         let layout = StateLayout::of_model_file(&mesh);
-        let u = vec![Vector::new(1e-6, -2e-6); 4];
+        let u = [Vector::new(1e-6, -2e-6); 4];
         let history = [History { state: BondState::Intact, value: 1.25e-4 }];
         let frame = FrameFields {
             time: 1.0,
             index: 3,
-            displacement: &u,
-            velocity: &u,
-            history: &history,
+            displacement: &|i| u[i],
+            velocity: &|i| u[i],
+            history: &|b| history[b],
             with_history_values: values,
-            force: &[10.0],
+            force: &|_| 10.0,
             stress: &[Matrix::zeros(); 2],
         };
         let mut bytes = Vec::new();

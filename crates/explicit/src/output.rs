@@ -73,8 +73,23 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
 
     /// Displacements from the reference positions (m), per model node.
     pub fn displacements(&self) -> Vec<Vector> {
-        let n = &self.nodes;
-        n.node_at.iter().map(|&k| n.x[k as usize] - n.x0[k as usize]).collect()
+        (0..self.nodes.node_at.len()).map(|i| self.node_displacement(i)).collect()
+    }
+
+    /// The displacement of model node `i` from its reference position (m).
+    pub fn node_displacement(&self, i: usize) -> Vector {
+        let k = self.nodes.node_at[i] as usize;
+        self.nodes.x[k] - self.nodes.x0[k]
+    }
+
+    /// The velocity of model node `i` (m/s).
+    pub fn node_velocity(&self, i: usize) -> Vector {
+        self.nodes.v[self.nodes.node_at[i] as usize]
+    }
+
+    /// The history of model bond `b`.
+    pub fn bond_history(&self, b: usize) -> History {
+        self.history_at(self.bonds.pos[b] as usize)
     }
 
     /// Current positions (m), per model node.
@@ -121,13 +136,14 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
 
     /// Bond forces (N, tension positive), per model bond.
     pub fn bond_forces(&self) -> Vec<f64> {
-        (0..self.bonds.pos.len())
-            .map(|b| {
-                let p = self.bonds.pos[b] as usize;
-                let (_, _, d, h) = self.bond_geometry(b);
-                self.inc.kl0[p] * self.laws[self.inc.law[p] as usize].force_factor(d, 1.0 / self.inc.l0inv[p], h)
-            })
-            .collect()
+        (0..self.bonds.pos.len()).map(|b| self.bond_force(b)).collect()
+    }
+
+    /// The force of model bond `b` (N, tension positive).
+    pub fn bond_force(&self, b: usize) -> f64 {
+        let p = self.bonds.pos[b] as usize;
+        let (_, _, d, h) = self.bond_geometry(b);
+        self.inc.kl0[p] * self.laws[self.inc.law[p] as usize].force_factor(d, 1.0 / self.inc.l0inv[p], h)
     }
 
     /// Bond strains `D = l / l0 - 1`, per model bond.

@@ -144,7 +144,12 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             positions: n.node_at.iter().map(|&k| [n.x[k as usize].x, n.x[k as usize].y]).collect(),
             velocities: model(&n.v),
             forces: model(&n.f),
-            history: self.bond_histories().iter().map(|h| (h.state.code(), h.value)).collect(),
+            history: (0..self.bond_count())
+                .map(|b| {
+                    let h = self.bond_history(b);
+                    (h.state.code(), h.value)
+                })
+                .collect(),
             spin: (0..n.iinv.len())
                 .filter(|&i| n.iinv[n.node_at[i] as usize] > 0.0)
                 .map(|i| {

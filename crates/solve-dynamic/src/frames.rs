@@ -25,10 +25,10 @@ impl StressOfFrames {
     /// The virial cell stress (Pa) at the solver's positions with bond forces `force` (N).
     /// The bond vectors come from the solver, end to end in its own direction: the stress
     /// has `d d^T`, the same bits for either sign.
-    fn compute(&self, s: &ExplicitSolver, force: &[f64]) -> Vec<Matrix> {
+    fn compute(&self, s: &ExplicitSolver) -> Vec<Matrix> {
         self.stress.compute(|b| {
             let d = s.bond_vector(b);
-            (d, d.x.hypot(d.y), force[b])
+            (d, d.x.hypot(d.y), s.bond_force(b))
         })
     }
 }
@@ -49,7 +49,8 @@ pub struct FrameWriter {
     /// None once finished.
     w: Option<BufWriter<File>>,
     layout: StateLayout,
-    stress: StressOfFrames,
+    /// None once the frames are done ([`FrameWriter::end_of_frames`]).
+    stress: Option<StressOfFrames>,
     format: Format,
 }
 
@@ -72,26 +73,34 @@ impl FrameWriter {
         let file = File::create(&tmp).map_err(io(&tmp))?;
         let mut w = BufWriter::with_capacity(1 << 20, file);
         msh::write_with(&layout.into_mesh(model_mesh), &mut w, format).map_err(io(&tmp))?;
-        Ok(FrameWriter { tmp, w: Some(w), layout, stress: stress(), format })
+        Ok(FrameWriter { tmp, w: Some(w), layout, stress: Some(stress()), format })
     }
 
     /// Appends the solver's current state as frame `index`.
     pub fn frame(&mut self, s: &ExplicitSolver, index: i64) -> Result<(), StageError> {
-        let Some(w) = self.w.as_mut() else { return Err(StageError::run("frame after finish")) };
-        let frame = s.frame();
-        let force = s.bond_forces();
-        let stress = self.stress.compute(s, &force);
+        let (Some(w), Some(stress)) = (self.w.as_mut(), self.stress.as_ref()) else {
+            return Err(StageError::run("frame after the end of the frames"));
+        };
+        // Each field is computed entry by entry as it is written; only the cell stress,
+        // a sum over each cell's bonds, is gathered first.
+        let stress = stress.compute(s);
         let fields = FrameFields {
-            time: frame.time,
+            time: s.time(),
             index,
-            displacement: &frame.displacement,
-            velocity: &frame.velocity,
-            history: &frame.history,
+            displacement: &|i| s.node_displacement(i),
+            velocity: &|i| s.node_velocity(i),
+            history: &|b| s.bond_history(b),
             with_history_values: false,
-            force: &force,
+            force: &|b| s.bond_force(b),
             stress: &stress,
         };
         chain_files::write_frame(w, &self.layout, &fields, self.format).map_err(io(&self.tmp))
+    }
+
+    /// No frame follows: the frames' stress shares are freed (at the end of a run, before
+    /// the restart state is gathered, so that the two never take memory together).
+    pub fn end_of_frames(&mut self) {
+        self.stress = None;
     }
 
     /// Flush and rename the file to `path`.

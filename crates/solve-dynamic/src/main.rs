@@ -166,11 +166,13 @@ fn run(args: Args) -> Result<(), StageError> {
         },
     )?;
     bar.finish_and_clear();
+    writer.end_of_frames();
     let earlier = continued.map(|(_, _, balance)| balance);
     let mut summary =
         frames::summary(&solver, dt, bound, nodes, bonds, outcome.stepping(), outcome.failure.as_ref(), earlier);
     summary["frame_seconds"] = outcome.frame_seconds.into();
     summary["inverted_cells"] = cells.inverted(&solver.positions()).into();
+    drop(cells);
     frames::add_boundary_records(&mut summary, &outcome.boundary_records);
     if !named.is_empty() {
         summary["boundaries"] = solve_dynamic::boundaries::describe(&named);

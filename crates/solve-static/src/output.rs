@@ -48,15 +48,14 @@ pub fn write_msh(
     load_steps: usize,
     format: Format,
 ) -> Result<(), StageError> {
-    let velocity = vec![Vector::zeros(); f.displacement.len()];
     let frame = FrameFields {
         time: 1.0,
         index: load_steps as i64,
-        displacement: &f.displacement,
-        velocity: &velocity,
-        history: &f.history,
+        displacement: &|i| f.displacement[i],
+        velocity: &|_| Vector::zeros(),
+        history: &|b| f.history[b],
         with_history_values: true,
-        force: &f.forces,
+        force: &|b| f.forces[b],
         stress: &f.stress,
     };
     stage::write_atomic(path, |mut w| {
