@@ -258,11 +258,11 @@ fn build<'a>(
     model.bonds.reserve_exact(n_bonds);
     model.cells.reserve_exact(mesh.elements.len() - n_bonds);
     for (e, el) in mesh.elements.iter().enumerate() {
-        let mut nodes = Vec::with_capacity(el.nodes.len());
+        let mut nodes = dvib::NodeList::with_capacity(el.nodes.len());
         for t in &el.nodes {
             nodes.push(
                 node_index
-                    .get(*t as usize)
+                    .get(*t)
                     .ok_or_else(|| bad(format!("element {} names node {t}, which is not in the file", el.tag)))?,
             );
         }

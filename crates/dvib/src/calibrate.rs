@@ -3,7 +3,7 @@
 
 use math::Point;
 
-use crate::model::{Bond, BondKind, Cell, Model};
+use crate::model::{Bond, BondKind, Cell, Model, NodeList};
 
 /// Which bonds get the inter-block potential.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -200,7 +200,13 @@ pub fn calibrate(
         for_each_cell_bond(points, &block, c.tag, &nodes, volume, m, c.material, lambda, rule, |b| {
             raw.push((b, c.tag, c.material))
         })?;
-        model_cells.push(Cell { tag: c.tag, nodes, body: c.body, material: c.material, volume });
+        model_cells.push(Cell {
+            tag: c.tag,
+            nodes: NodeList::from_slice(&nodes),
+            body: c.body,
+            material: c.material,
+            volume,
+        });
     }
     summary.cell_bonds = raw.len();
     // Among identical bonds the first cell's (lowest position in `raw`) comes first and owns

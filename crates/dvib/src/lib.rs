@@ -10,5 +10,5 @@ pub mod scatter;
 pub mod stress;
 
 pub use laws::{Bilinear, BondLaw, BondPotential, BondState, Elastobrittle, Exponential, History, IntactLine};
-pub use model::{Bond, BondKind, Cell, CellNodes, FixedDof, Model, law_slot};
+pub use model::{Bond, BondKind, Cell, CellNodes, FixedDof, Model, NodeList, law_slot};
 pub use stress::CellStress;

@@ -35,7 +35,7 @@ pub struct Cell {
     /// Element tag in the mesh file.
     pub tag: usize,
     /// Node indices (into `Model::nodes`), counter-clockwise.
-    pub nodes: Vec<usize>,
+    pub nodes: NodeList,
     /// Index of the body (scenario order).
     pub body: usize,
     /// Index of the material (into the sorted material names of the scenario).
@@ -43,6 +43,11 @@ pub struct Cell {
     /// Volume V_c = area * thickness in 2D (m^3).
     pub volume: f64,
 }
+
+/// A cell's node indices: inline up to 4 (triangles and quadrangles), on the heap beyond; a
+/// slice like a `Vec` (`smallvec::SmallVec`), built with `.into()` or `collect()`. One heap
+/// allocation per cell cost a stage holding the model 16 bytes a cell more.
+pub type NodeList = smallvec::SmallVec<[usize; 4]>;
 
 /// The cells' nodes in a flat, compact form (u32 indices, one offset per cell): what a stage
 /// keeps of the cells once the model itself has gone (contact's topology, the count of cells

@@ -137,7 +137,7 @@ mod tests {
     #[test]
     fn a_merged_bond_is_shared_by_its_cells() {
         // Two triangles of areas 0.5 and 1.0 sharing the edge 0-2, merged into one bond.
-        let cell = |tag, nodes: Vec<usize>, volume| Cell { tag, nodes, body: 0, material: 0, volume };
+        let cell = |tag, nodes: Vec<usize>, volume| Cell { tag, nodes: nodes.into(), body: 0, material: 0, volume };
         let bond = |nodes, cell| Bond { nodes, kind: BondKind::Intra, l0: 1.0, stiffness: 1.0, cell, material: 0 };
         let m = Model {
             cells: vec![cell(1, vec![0, 1, 2], 0.5), cell(2, vec![0, 2, 3], 1.0)],

@@ -127,7 +127,13 @@ impl Plate {
             for &n in &tri {
                 mass[n] += self.density * volume / 3.0;
             }
-            cells.push(Cell { tag: cells.len() + 1, nodes: tri.to_vec(), body: 0, material: 0, volume });
+            cells.push(Cell {
+                tag: cells.len() + 1,
+                nodes: dvib::NodeList::from_slice(&tri),
+                body: 0,
+                material: 0,
+                volume,
+            });
         };
         for j in 0..ny {
             for i in 0..nx {

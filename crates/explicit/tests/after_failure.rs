@@ -53,7 +53,7 @@ fn a_broken_bond_in_compression_sticks_below_and_slides_above_its_coulomb_limit(
         mass: vec![mass; 2],
         body: vec![0; 2],
         block: vec![-1; 2],
-        cells: vec![dvib::Cell { tag: 1, nodes: vec![0, 1], body: 0, material: 0, volume: 1.0 }],
+        cells: vec![dvib::Cell { tag: 1, nodes: vec![0, 1].into(), body: 0, material: 0, volume: 1.0 }],
         bonds: vec![Bond { nodes: [0, 1], kind: BondKind::Intra, l0, stiffness: k, cell: 1, material: 0 }],
     };
     let laws = vec![BondLaw::Elastobrittle(Elastobrittle { beta: Some(1.001) }), capped_inter()];

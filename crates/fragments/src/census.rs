@@ -213,7 +213,7 @@ mod tests {
             m.block.push(block);
         }
         let tag = m.cells.len() + 1;
-        m.cells.push(Cell { tag, nodes: vec![k, k + 1, k + 2, k + 3], body, material: 0, volume: s * s });
+        m.cells.push(Cell { tag, nodes: vec![k, k + 1, k + 2, k + 3].into(), body, material: 0, volume: s * s });
         for (i, j) in [(0, 1), (1, 2), (2, 3), (0, 3), (0, 2)] {
             m.bonds.push(Bond {
                 nodes: [k + i, k + j],

@@ -278,7 +278,13 @@ mod tests {
         for j in 0..4 {
             for i in 0..4 {
                 let nodes = vec![n(i, j), n(i + 1, j), n(i + 1, j + 1), n(i, j + 1)];
-                cells.push(Cell { tag: cells.len() + 1, nodes, body: 0, material: (j >= 2) as usize, volume: 1.0 });
+                cells.push(Cell {
+                    tag: cells.len() + 1,
+                    nodes: nodes.into(),
+                    body: 0,
+                    material: (j >= 2) as usize,
+                    volume: 1.0,
+                });
             }
         }
         Model {

@@ -371,8 +371,8 @@ mod tests {
             body: vec![0; 4],
             block: vec![0, 0, 1, 1],
             cells: vec![
-                Cell { tag: 1, nodes: vec![0, 1, 2], body: 0, material: 0, volume: 0.5 },
-                Cell { tag: 2, nodes: vec![0, 2, 3], body: 0, material: 0, volume: 0.5 },
+                Cell { tag: 1, nodes: vec![0, 1, 2].into(), body: 0, material: 0, volume: 0.5 },
+                Cell { tag: 2, nodes: vec![0, 2, 3].into(), body: 0, material: 0, volume: 0.5 },
             ],
             bonds: vec![
                 bond(0, 1, BondKind::Intra),
