@@ -132,6 +132,17 @@ fn advise<T>(v: &Vec<T>) {
 #[cfg(not(target_os = "linux"))]
 fn advise<T>(_v: &Vec<T>) {}
 
+/// Hands the heap's free pages back to the OS (glibc's `malloc_trim`). A stage's setup frees
+/// hundreds of megabytes of parsed input and intermediate arrays in pieces between live ones,
+/// which the allocator otherwise keeps resident through the whole run. Elsewhere a no-op.
+pub fn release_free_heap() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: malloc_trim only returns unused heap memory to the OS; no live allocation moves.
+    unsafe {
+        libc::malloc_trim(0);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,9 +1,11 @@
-//! The dynamic stage as library calls (the binary parses arguments, reads, calls, writes):
-//! [`start`] builds the solver of a scenario on a model, from rest or from a static state
-//! after the scenario's excavation; [`run`] steps it to each frame time, writing the frames.
+//! The dynamic stage as library calls (the binary parses its arguments and calls
+//! [`invocation::run`], which reads, calls these and writes): [`start`] builds the solver of a
+//! scenario on a model, from rest or from a static state after the scenario's excavation;
+//! [`run`] steps it to each frame time, writing the frames.
 
 pub mod boundaries;
 pub mod frames;
+pub mod invocation;
 pub mod restart;
 
 use chain_files::{StateLayout, StateReader};
