@@ -1,43 +1,11 @@
-//! lab-calibrate TARGETS.json -o materials.json [--bins DIR] [--root DIR] [--work DIR]
-//!
-//! The inputs of the softening law that reproduce a rock's laboratory values (docs/lab.md,
-//! "Calibration"). TARGETS.json gives `E` (Pa), `tensile_strength` (Pa) and `fracture_energy`
-//! (J/m^2), optionally `density` (kg/m^3, default 2650) and `mesh_size` (m, default the lab
-//! scenes'). Each round runs the direct tension bar and the notched strip of pipelines/lab with
-//! the current inputs through the real stages, and scales each input by its target over what
-//! the test measured (a secant through the origin: each measured value is nearly proportional
-//! to its input), until all three are within 1 % or after 5 rounds. Writes the material block
-//! to paste into a scenario (`materials.rock`), the values achieved and their errors, and every
-//! round.
+//! lab-calibrate's rounds: the lab scenes run through the real stages with the current inputs,
+//! each input scaled by its target over what was measured.
 
-use clap::Parser;
 use serde_json::{Value, json};
 use stage::run_stage;
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 
-/// Calibrate the softening law against target laboratory values.
-#[derive(Parser)]
-#[command(version, about, long_about = None)]
-struct Args {
-    /// Targets: {"E", "tensile_strength", "fracture_energy", optional "density", "mesh_size"}.
-    targets: PathBuf,
-    /// Output: the material block, the achieved values and the rounds.
-    #[arg(short = 'o', long = "output")]
-    output: PathBuf,
-    /// Where the stage binaries are (default: beside this one).
-    #[arg(long)]
-    bins: Option<PathBuf>,
-    /// The repository root, where pipelines/lab is (default: the current directory).
-    #[arg(long, default_value = ".")]
-    root: PathBuf,
-    /// Where the runs go (default: `runs/` beside the output).
-    #[arg(long)]
-    work: Option<PathBuf>,
-    /// Print nothing but errors.
-    #[arg(long)]
-    quiet: bool,
-}
+use crate::Args;
 
 /// Within this relative error of every target the calibration stops.
 const TOLERANCE: f64 = 0.01;
@@ -85,7 +53,7 @@ fn number(v: &Value, key: &str) -> Result<f64, String> {
     v.get(key).and_then(Value::as_f64).ok_or_else(|| format!("no number `{key}`"))
 }
 
-fn run(args: Args) -> Result<(), stage::StageError> {
+pub fn run(args: Args) -> Result<(), stage::StageError> {
     let bad = |m: String| stage::StageError::input(&args.targets, m);
     let targets: Value = serde_json::from_str(&stage::read_text(&args.targets)?).map_err(|e| bad(e.to_string()))?;
     let known = ["E", "tensile_strength", "fracture_energy", "density", "mesh_size"];
@@ -158,9 +126,4 @@ fn run(args: Args) -> Result<(), stage::StageError> {
         );
     }
     Ok(())
-}
-
-fn main() -> ExitCode {
-    let args = Args::parse();
-    stage::main_with("lab-calibrate", || run(args))
 }

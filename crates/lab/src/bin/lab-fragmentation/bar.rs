@@ -1,50 +1,12 @@
-//! lab-fragmentation BAR.json -o bar.json [--rates 100,300,1000,3000] [--strain 0.4]
-//!                   [--bins DIR] [--work DIR] [--quiet]
-//!
-//! Dynamic fragmentation of a bar (docs/lab.md, "Dynamic fragmentation of a bar"). BAR.json is
-//! a scene whose first body is a free bar along x of a softening material. For each rate the
-//! bar starts in the uniform stretching field `v = rate (x - x_c)` along its axis (no wave
-//! runs: every section is loaded at once) and runs through the real stages to the axial strain
-//! `--strain`; fragment-report counts its fragments (pieces of at least one cell, loose bits
-//! left out) at each quarter of the run. The mean fragment length `L / N` of the last frame is
-//! set beside Grady's energy-balance size `(24 G_c / (rho rate^2))^(1/3)`. Each rate's mesh is
-//! the scene's `mesh_size` or a twentieth of Grady's size, the finer: a fragment needs some
-//! cells across to be a fragment and not dust. Writes bar.json (per rate: mesh, fragments per
-//! frame, mean length, Grady's size, the energy balance) and bar.png (length against rate, log
-//! axes, with Grady's line).
+//! lab-fragmentation's runs: the bar stretched at each rate through the real stages, its
+//! fragments counted, Grady's size beside them, bar.json and bar.png written.
 
-use clap::Parser;
 use pictures::trade::{Axis, Series, render_trade};
 use serde_json::{Value, json};
 use stage::{StageError, run_stage};
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 
-/// Fragment a bar at several uniform stretching rates and compare with Grady's size.
-#[derive(Parser)]
-#[command(version, about, long_about = None)]
-struct Args {
-    /// The bar scene: its first body a free bar along x, of a softening material.
-    scene: PathBuf,
-    /// Output: bar.json; bar.png beside it.
-    #[arg(short = 'o', long = "output")]
-    output: PathBuf,
-    /// Stretching rates (1/s), comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "100,300,1000,3000")]
-    rates: Vec<f64>,
-    /// The axial strain each run goes to.
-    #[arg(long, default_value_t = 0.4)]
-    strain: f64,
-    /// Where the stage binaries are (default: beside this one).
-    #[arg(long)]
-    bins: Option<PathBuf>,
-    /// Where the runs go (default: `runs/` beside the output).
-    #[arg(long)]
-    work: Option<PathBuf>,
-    /// Print nothing but errors.
-    #[arg(long)]
-    quiet: bool,
-}
+use crate::Args;
 
 /// Frames per run: the fragments are counted at each quarter of the strain.
 const FRAMES: usize = 4;
@@ -147,7 +109,7 @@ fn run_rate(bins: &Path, base: &Value, bar: &Bar, rate: f64, strain: f64, dir: &
     }))
 }
 
-fn run(args: Args) -> Result<(), StageError> {
+pub fn run(args: Args) -> Result<(), StageError> {
     let bad = |m: String| StageError::input(&args.scene, m);
     // Bad options are bad input (exit status 2), as a bad file is.
     if args.rates.is_empty() || args.rates.iter().any(|r| !(r.is_finite() && *r > 0.0)) {
@@ -219,9 +181,4 @@ fn run(args: Args) -> Result<(), StageError> {
         );
     }
     Ok(())
-}
-
-fn main() -> ExitCode {
-    let args = Args::parse();
-    stage::main_with("lab-fragmentation", || run(args))
 }
