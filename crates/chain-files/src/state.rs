@@ -12,7 +12,6 @@
 //!   [`HISTORY`] (bonds, the law's own history value; cells 0), so that the dynamic stage
 //!   started from it goes on from each softening bond's largest strain.
 
-use std::collections::HashSet;
 use std::io::{self, Write};
 
 use dvib::{BondState, History};
@@ -42,88 +41,8 @@ pub struct StateLayout {
     pub bond_tags: Tags,
 }
 
-/// A list of MSH tags. The stages number nodes and elements consecutively (dvib-mesh and
-/// classify-bonds write them so), so a list that is one run `first, first + 1, ...` is kept
-/// as its two ends (16 bytes in all, not 8 per entry); any other list is kept as it is.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Tags(TagList);
-
-#[derive(Clone, Debug, PartialEq)]
-enum TagList {
-    Run { first: usize, len: usize },
-    List(Vec<usize>),
-}
-
-impl Default for Tags {
-    fn default() -> Self {
-        Tags(TagList::Run { first: 0, len: 0 })
-    }
-}
-
-impl FromIterator<usize> for Tags {
-    fn from_iter<I: IntoIterator<Item = usize>>(iter: I) -> Self {
-        let mut tags = Tags::default();
-        for t in iter {
-            match &mut tags.0 {
-                TagList::Run { len: 0, .. } => tags.0 = TagList::Run { first: t, len: 1 },
-                TagList::Run { first, len } if t == *first + *len => *len += 1,
-                TagList::Run { first, len } => {
-                    let mut list: Vec<usize> = (*first..*first + *len).collect();
-                    list.push(t);
-                    tags.0 = TagList::List(list);
-                }
-                TagList::List(list) => list.push(t),
-            }
-        }
-        tags
-    }
-}
-
-impl Tags {
-    pub fn len(&self) -> usize {
-        match &self.0 {
-            TagList::Run { len, .. } => *len,
-            TagList::List(list) => list.len(),
-        }
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
-    /// The `i`-th tag; panics past the end, as indexing a vector does.
-    pub fn get(&self, i: usize) -> usize {
-        match &self.0 {
-            TagList::Run { first, len } => {
-                assert!(i < *len, "tag {i} of {len}");
-                first + i
-            }
-            TagList::List(list) => list[i],
-        }
-    }
-
-    /// The tags in order.
-    pub fn iter(&self) -> impl Iterator<Item = usize> + Clone + '_ {
-        let (run, list) = match &self.0 {
-            TagList::Run { first, len } => (*first..*first + *len, &[][..]),
-            TagList::List(list) => (0..0, &list[..]),
-        };
-        run.chain(list.iter().copied())
-    }
-
-    /// A membership test for these tags: a range check for a run, a hash set otherwise.
-    fn membership(&self) -> impl Fn(usize) -> bool + '_ {
-        let set: Option<HashSet<usize>> = match &self.0 {
-            TagList::Run { .. } => None,
-            TagList::List(list) => Some(list.iter().copied().collect()),
-        };
-        move |t| match (&self.0, &set) {
-            (TagList::Run { first, len }, _) => t >= *first && t - first < *len,
-            (_, Some(set)) => set.contains(&t),
-            _ => false,
-        }
-    }
-}
+/// A list of MSH tags (msh's: a consecutive run kept as its first tag and length).
+pub use msh::DataTags as Tags;
 
 impl StateLayout {
     /// The layout of a model read from `model_mesh` by [`crate::from_msh`]: its nodes in file
@@ -140,9 +59,9 @@ impl StateLayout {
     /// What remains after a removal (an excavation) of the model this layout is of.
     pub fn after(&self, removal: &dvib::remove::Removal) -> Self {
         StateLayout {
-            node_tags: removal.node_of.iter().map(|&i| self.node_tags.get(i)).collect(),
+            node_tags: removal.node_of.iter().map(|&i| self.node_tags.at(i)).collect(),
             cell_tags: removal.model.cells.iter().map(|c| c.tag).collect(),
-            bond_tags: removal.bond_of.iter().map(|&b| self.bond_tags.get(b)).collect(),
+            bond_tags: removal.bond_of.iter().map(|&b| self.bond_tags.at(b)).collect(),
         }
     }
 
@@ -353,7 +272,7 @@ impl<'a> StateReader<'a> {
                 "\"{}\" at frame {index} has {} entries but the model has {n} nodes (no value for node {})",
                 b.name,
                 b.len(),
-                self.layout.node_tags.get(i)
+                self.layout.node_tags.at(i)
             ));
         }
         Ok(out)
@@ -381,7 +300,7 @@ impl<'a> StateReader<'a> {
         if let Some(k) = out.iter().position(Option::is_none) {
             return Err(format!(
                 "\"state\" at frame {index} has no value for bond {} (the model has {} bonds)",
-                self.layout.bond_tags.get(k),
+                self.layout.bond_tags.at(k),
                 self.layout.bond_tags.len()
             ));
         }
@@ -409,7 +328,7 @@ impl<'a> StateReader<'a> {
             return Err(format!(
                 "\"{}\" at frame {index} has no value for bond {}",
                 b.name,
-                self.layout.bond_tags.get(k)
+                self.layout.bond_tags.at(k)
             ));
         }
         Ok(out)
@@ -479,34 +398,5 @@ mod tests {
             // A frame without the field (a dynamic frame) gives the states with value 0.
             assert_eq!(round_trip(false, format).history[0].value, 0.0, "{format:?}");
         }
-    }
-
-    /// A consecutive run is kept as its ends and reads back as the list; a list that breaks
-    /// the run anywhere is kept as it is, with the same reads; membership agrees with the list.
-    #[test]
-    fn tags_read_back_as_their_list() {
-        let lists: [Vec<usize>; 5] = [vec![], vec![7], (1..=1000).collect(), vec![5, 6, 7, 9, 10], vec![3, 2, 1]];
-        for list in lists {
-            let tags: Tags = list.iter().copied().collect();
-            assert_eq!(tags.len(), list.len());
-            assert_eq!(tags.is_empty(), list.is_empty());
-            assert_eq!(tags.iter().collect::<Vec<_>>(), list);
-            for (i, &t) in list.iter().enumerate() {
-                assert_eq!(tags.get(i), t);
-            }
-            let member = tags.membership();
-            for t in 0..1010 {
-                assert_eq!(member(t), list.contains(&t), "{t} in {list:?}");
-            }
-            let run = list.windows(2).all(|w| w[1] == w[0] + 1);
-            assert_eq!(matches!(tags.0, super::TagList::Run { .. }), run, "{list:?}");
-        }
-    }
-
-    #[test]
-    #[should_panic(expected = "tag 3 of 3")]
-    fn a_tag_past_the_end_is_refused() {
-        let tags: Tags = [4, 5, 6].into_iter().collect();
-        tags.get(3);
     }
 }

@@ -1,10 +1,12 @@
-//! The tags of a data block's entries.
+//! Lists of MSH tags.
 
-/// The tags of a data block's entries, in entry order. A run `first, first + 1, ...` (every
-/// block the stages write, on all nodes or all elements of a file) is kept as its first tag
-/// and length, so that a field costs its values alone: on a model file of 1.66e6 elements
-/// its five element fields held 66 MB of tags as vectors. Any other sequence is a vector.
-/// Equality compares the sequences, whatever their form.
+use std::collections::HashSet;
+
+/// A list of MSH tags in order: a data block's entries, or a state file's nodes and elements.
+/// The stages number nodes and elements consecutively, so a run `first, first + 1, ...` is
+/// kept as its first tag and length (16 bytes in all, not 8 per entry: on a model file of
+/// 1.66e6 elements its five element fields held 66 MB of tags as vectors). Any other
+/// sequence is a vector. Equality compares the sequences, whatever their form.
 #[derive(Debug, Clone)]
 pub struct DataTags {
     repr: Repr,
@@ -77,6 +79,11 @@ impl DataTags {
         }
     }
 
+    /// The tag of entry `i`; panics past the end, as indexing a vector does.
+    pub fn at(&self, i: usize) -> usize {
+        self.get(i).unwrap_or_else(|| panic!("tag {i} of {}", self.len()))
+    }
+
     /// The tags in entry order.
     pub fn iter(&self) -> impl Iterator<Item = usize> + Clone + '_ {
         let (run, list) = match &self.repr {
@@ -91,6 +98,19 @@ impl DataTags {
         match &self.repr {
             Repr::Run { first, len } => tag.checked_sub(*first).is_some_and(|i| i < *len),
             Repr::List(list) => list.contains(&tag),
+        }
+    }
+
+    /// A membership test for many lookups: a range check for a run, a hash set otherwise.
+    pub fn membership(&self) -> impl Fn(usize) -> bool + '_ {
+        let set: Option<HashSet<usize>> = match &self.repr {
+            Repr::Run { .. } => None,
+            Repr::List(list) => Some(list.iter().copied().collect()),
+        };
+        move |t| match (&self.repr, &set) {
+            (Repr::Run { .. }, _) => self.contains(t),
+            (_, Some(set)) => set.contains(&t),
+            _ => false,
         }
     }
 
@@ -177,5 +197,34 @@ mod tests {
         cleared.clear();
         cleared.push(7);
         assert_eq!(cleared, vec![7]);
+    }
+
+    /// A consecutive run is kept as its ends and reads back as the list; a list that breaks
+    /// the run anywhere is kept as it is, with the same reads; membership agrees with the list.
+    #[test]
+    fn tags_read_back_as_their_list() {
+        let lists: [Vec<usize>; 5] = [vec![], vec![7], (1..=1000).collect(), vec![5, 6, 7, 9, 10], vec![3, 2, 1]];
+        for list in lists {
+            let tags: DataTags = list.iter().copied().collect();
+            assert_eq!(tags.len(), list.len());
+            assert_eq!(tags.is_empty(), list.is_empty());
+            assert_eq!(tags.iter().collect::<Vec<_>>(), list);
+            for (i, &t) in list.iter().enumerate() {
+                assert_eq!(tags.at(i), t);
+            }
+            let member = tags.membership();
+            for t in 0..1010 {
+                assert_eq!(member(t), list.contains(&t), "{t} in {list:?}");
+            }
+            let run = list.windows(2).all(|w| w[1] == w[0] + 1);
+            assert_eq!(matches!(tags.repr, Repr::Run { .. }), run, "{list:?}");
+        }
+    }
+
+    #[test]
+    #[should_panic(expected = "tag 3 of 3")]
+    fn a_tag_past_the_end_is_refused() {
+        let tags: DataTags = [4, 5, 6].into_iter().collect();
+        tags.at(3);
     }
 }

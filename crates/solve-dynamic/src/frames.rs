@@ -22,7 +22,7 @@ impl StressOfFrames {
         StressOfFrames { stress: CellStress::new(model) }
     }
 
-    /// The virial cell stress (Pa) at the solver's positions with bond forces `force` (N).
+    /// The virial cell stress (Pa) at the solver's positions and bond forces.
     /// The bond vectors come from the solver, end to end in its own direction: the stress
     /// has `d d^T`, the same bits for either sign.
     fn compute(&self, s: &ExplicitSolver) -> Vec<Matrix> {
