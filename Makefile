@@ -5,6 +5,9 @@ CARGO   ?= cargo
 BIN     := target/release
 BUILD   := build
 QUIET   ?=
+# The MSH format the pipelines' stages write (ascii or binary; docs/stages.md). Switching it
+# remakes a scene's MSH files.
+FORMAT  ?= ascii
 STAGES  := voronoi-gen dvib-mesh classify-bonds plot-model solve-static solve-dynamic fragment-report
 
 .PHONY: all deps test goldens bench bench-stage bench-static bench-peer study clean FORCE

@@ -7,8 +7,13 @@ $(BUILD)/$(1)/blocks.json: $(2) $(BIN)/voronoi-gen
 $(BUILD)/$(1)/mesh.msh: $(2) $(BIN)/dvib-mesh
 	@mkdir -p $$(@D)
 	$(BIN)/dvib-mesh $(2) -o $$@ $(QUIET)
-$(BUILD)/$(1)/model.msh: $(2) $(BUILD)/$(1)/mesh.msh $(BUILD)/$(1)/blocks.json $(BIN)/classify-bonds
-	$(BIN)/classify-bonds $(2) $(BUILD)/$(1)/mesh.msh $(BUILD)/$(1)/blocks.json -o $$@ $(QUIET)
+$(BUILD)/$(1)/model.msh: $(2) $(BUILD)/$(1)/mesh.msh $(BUILD)/$(1)/blocks.json $(BUILD)/$(1)/format $(BIN)/classify-bonds
+	$(BIN)/classify-bonds $(2) $(BUILD)/$(1)/mesh.msh $(BUILD)/$(1)/blocks.json --format $(FORMAT) -o $$@ $(QUIET)
+# The scene's FORMAT, rewritten only when it changes, so that a new one remakes model.msh and
+# everything after it.
+$(BUILD)/$(1)/format: FORCE
+	@mkdir -p $$(@D)
+	@echo $(FORMAT) | cmp -s - $$@ || echo $(FORMAT) > $$@
 $(BUILD)/$(1)/model.png: $(2) $(BUILD)/$(1)/model.msh $(BUILD)/$(1)/blocks.json $(BIN)/plot-model
 	$(BIN)/plot-model $(2) $(BUILD)/$(1)/model.msh $(BUILD)/$(1)/blocks.json -o $$@ $(QUIET)
 $(1): deps $(BUILD)/$(1)/model.msh $(BUILD)/$(1)/model.png
@@ -18,7 +23,7 @@ endef
 # The explicit stage of a scene without a static stage: $(1) scene name, $(2) scenario file.
 define dynamic
 $(BUILD)/$(1)/dynamic.msh: $(2) $(BUILD)/$(1)/model.msh $(BIN)/solve-dynamic
-	$(BIN)/solve-dynamic $(2) $(BUILD)/$(1)/model.msh -o $$@ $(QUIET)
+	$(BIN)/solve-dynamic $(2) $(BUILD)/$(1)/model.msh --format $(FORMAT) -o $$@ $(QUIET)
 $(1): $(BUILD)/$(1)/dynamic.msh
 endef
 
@@ -40,13 +45,13 @@ endef
 # The implicit static stage (in-situ stress and gravity): $(1) scene name, $(2) scenario file.
 define static
 $(BUILD)/$(1)/static.msh: $(2) $(BUILD)/$(1)/model.msh $(BIN)/solve-static
-	$(BIN)/solve-static $(2) $(BUILD)/$(1)/model.msh -o $$@ $(QUIET)
+	$(BIN)/solve-static $(2) $(BUILD)/$(1)/model.msh --format $(FORMAT) -o $$@ $(QUIET)
 $(1): $(BUILD)/$(1)/static.msh
 endef
 
 # The explicit stage started from the static state, after the excavation: $(1) scene, $(2) scenario.
 define dynamic_after_static
 $(BUILD)/$(1)/dynamic.msh: $(2) $(BUILD)/$(1)/model.msh $(BUILD)/$(1)/static.msh $(BIN)/solve-dynamic
-	$(BIN)/solve-dynamic $(2) $(BUILD)/$(1)/model.msh --initial $(BUILD)/$(1)/static.msh -o $$@ $(QUIET)
+	$(BIN)/solve-dynamic $(2) $(BUILD)/$(1)/model.msh --initial $(BUILD)/$(1)/static.msh --format $(FORMAT) -o $$@ $(QUIET)
 $(1): $(BUILD)/$(1)/dynamic.msh
 endef

@@ -4,12 +4,12 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-/// The workspace root.
 /// The keys of dynamic.json that are timings, not results: a comparison of two runs leaves
 /// them out.
 pub const DYNAMIC_TIMINGS: &[&str] =
     &["wall_seconds", "bond_updates_per_second", "threads", "seconds_outside_loop", "frame_seconds", "step_times"];
 
+/// The workspace root.
 pub fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("tests/ has a parent").to_path_buf()
 }

@@ -2,8 +2,9 @@
 //! solve-static and solve-dynamic write the same numbers in either format, bit for bit, and
 //! every stage that reads a model or a state file reads both, so that plot-model and
 //! fragment-report write the same bytes from either. A truncated binary file is refused with
-//! exit status 2 and one line naming it. Restarts from binary files: restart.rs; meshio, gmsh
-//! and the VTU converter on binary files: files.rs.
+//! exit status 2 and one line naming it, and make's `FORMAT` passes the choice to a pipeline's
+//! stages. Restarts from binary files: restart.rs; meshio, gmsh and the VTU converter on binary
+//! files: files.rs.
 
 use chain_tests::*;
 use msh::DataSection;
@@ -102,6 +103,35 @@ fn the_small_impact_in_binary_gives_the_ascii_frames_and_report() {
             same_bytes(&reports[0].with_file_name(name), &report.with_file_name(name));
         }
     }
+}
+
+/// make's `FORMAT` through a real pipeline: the paper's impact in a scratch build directory,
+/// with the binaries `make test` built (`CARGO=true`: the pipeline's rule for a binary would
+/// run cargo, whose lock the running tests hold).
+#[test]
+fn make_s_format_writes_the_pipeline_s_msh_files_and_switching_it_remakes_the_scene() {
+    let build = scratch("make-format");
+    let make = |format: &str| {
+        let out = std::process::Command::new("make")
+            .args(["-s", "-C"])
+            .arg(root())
+            .args(["CARGO=true", "QUIET=--quiet", &format!("FORMAT={format}"), &format!("BUILD={}", build.display())])
+            .arg("impact")
+            .output()
+            .expect("run make");
+        assert!(out.status.success(), "make impact FORMAT={format}: {}", String::from_utf8_lossy(&out.stderr));
+    };
+    let scene = build.join("impact");
+    let (model, dynamic, report) = (scene.join("model.msh"), scene.join("dynamic.msh"), scene.join("report.json"));
+    make("binary");
+    assert!(is_binary(&model) && is_binary(&dynamic), "FORMAT=binary wrote ASCII");
+    let binary_report = std::fs::read(&report).unwrap();
+    make("ascii");
+    assert!(!is_binary(&model) && !is_binary(&dynamic), "switching to FORMAT=ascii did not remake the scene");
+    assert!(std::fs::read(&report).unwrap() == binary_report, "the report differs between the two formats");
+    let made = std::fs::metadata(&dynamic).unwrap().modified().unwrap();
+    make("ascii");
+    assert_eq!(std::fs::metadata(&dynamic).unwrap().modified().unwrap(), made, "the same FORMAT remade dynamic.msh");
 }
 
 #[test]
