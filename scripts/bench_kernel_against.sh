@@ -3,8 +3,10 @@
 # same plate (same size, threads, steps), so that a speed-up is a ratio measured on one machine
 # under the same load, not two absolute rates from two machines or two days. REF's binary is
 # built in a worktree of its own under build/bench-against/ (its own target directory, so this
-# tree's build is untouched). Prints each pair's rates and ratio, then the median and range of
-# the ratios and the ratio of the best runs.
+# tree's build is untouched); cargo reads this tree's .cargo/config.toml from there too (it looks
+# in every parent directory), so both binaries are built for this processor and the ratio is
+# the code's alone. Prints each pair's rates and ratio, then the median and range of the
+# ratios and the ratio of the best runs.
 #
 #     scripts/bench_kernel_against.sh REF [SIZE=1e6] [THREADS=2] [STEPS=500] [PAIRS=6]
 set -euo pipefail
