@@ -10,6 +10,10 @@ fn main() {
         .include("include")
         .std("c++17")
         .flag("-frounding-math")
+        // No fused multiply-adds: with the workspace's target-cpu=native, cc stops passing
+        // -march=x86-64 and GCC compiles for its configured default, which on some
+        // distributions has FMA; fused or not, the bridge's arithmetic stays the same bits.
+        .flag("-ffp-contract=off")
         .flag("-O2")
         // No debug info for the bridge in any profile (cc's default follows cargo's): with -g,
         // CGAL's template names were 27 MB of debug strings in every binary that links it.
