@@ -90,7 +90,7 @@ pub(crate) struct ForceData<'a, L> {
     /// Per law slot: below `line.below` an intact bond with no history gets `line.g(D)`
     /// (`BondPotential::intact_line_below`; `IntactLine::NONE` where none).
     pub line: &'a [IntactLine],
-    /// Per law slot: [`BondPotential::free_apart`].
+    /// Per law slot: [`BondPotential::free_apart`] and no bond friction (`ExplicitSolver`'s).
     pub free_apart: &'a [bool],
     pub x: &'a [Point],
     /// `v_{n+1/2}` when `previous`: the positions of the step before are `x - dt v`.
@@ -289,11 +289,11 @@ fn other_incidence<L: BondPotential>(
     } else if code == 0 && d <= data.steady_limit[lw as usize] {
         let g = data.laws[lw as usize].force_factor(d, 1.0 / li, decode(0, || 0));
         ((kl * g / l) * dx, 0.0, 0.0)
-    } else if code != 0 && code & VALUE_BIT == 0 && d >= 0.0 && data.friction == 0.0 && data.free_apart[lw as usize] {
+    } else if code != 0 && code & VALUE_BIT == 0 && d >= 0.0 && data.free_apart[lw as usize] {
         // Broken or failed and apart, without friction: the law's force is +0 and nothing
         // changes (`BondPotential::free_apart`), so this is `slow_incidence`'s result, bit for
-        // bit, without its call and its dispatch to the law. (With friction the slow path
-        // keeps the tangential account's bits.)
+        // bit, without its call and its dispatch to the law. (With friction the slot's flag is
+        // off: the slow path keeps the tangential account's bits.)
         ((kl * 0.0 / l) * dx, 0.0, 0.0)
     } else {
         slow_incidence(data, i, o, p, code, (li, kl, lw), (dx.x, dx.y, l, d), st)

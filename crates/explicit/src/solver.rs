@@ -109,7 +109,9 @@ pub struct ExplicitSolver<L = BondLaw> {
     pub(crate) steady_limit: Vec<f64>,
     /// Per law slot, [`BondPotential::intact_line_below`] or `IntactLine::NONE`.
     pub(crate) intact_line: Vec<dvib::IntactLine>,
-    /// Per law slot, [`BondPotential::free_apart`].
+    /// Per law slot, whether a broken or failed bond apart gets the law's `+0` without the
+    /// law: [`BondPotential::free_apart`], and no bond friction (whose tangential account the
+    /// slow path keeps).
     pub(crate) free_apart: Vec<bool>,
     /// Per internal node, its bonds' largest tangents summed (see `bound`).
     pub(crate) bond_stiffness: Vec<f64>,
@@ -252,7 +254,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         let pair_table = straight::PairTable::new(&fast_line);
         let steady_limit = laws.iter().map(|l| l.steady_intact_limit().unwrap_or(f64::NEG_INFINITY)).collect();
         let intact_line = laws.iter().map(|l| l.intact_line_below().unwrap_or(dvib::IntactLine::NONE)).collect();
-        let free_apart = laws.iter().map(|l| l.free_apart()).collect();
+        let free_apart = laws.iter().map(|l| l.free_apart() && options.bond_friction == 0.0).collect();
         let bond_stiffness = Self::bond_stiffness(&laws, &inc);
         let mut solver = Self {
             linear_limit,
