@@ -18,6 +18,8 @@ use math::{Point, Vector};
 use wide::f64x2;
 
 use crate::kicks::{Damping, damping_of, damping_work, half_kick};
+pub(crate) use crate::stats::NodeStats;
+use crate::stats::{PartStats, widen};
 use crate::straight::{FastLine, PairTable, pair_at};
 
 /// The bit of an incidence's state byte that says its history value is not zero (the value
@@ -43,30 +45,6 @@ pub(crate) fn decode(code: u8, value_bits: impl FnOnce() -> u64) -> History {
 #[inline]
 pub(crate) fn history_at(code: u8, value: &[AtomicU64], p: usize) -> History {
     decode(code, || value[p].load(Relaxed))
-}
-
-/// What one node chunk reports.
-#[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct NodeStats {
-    /// Energy released by bonds that broke or failed (J; each end adds half).
-    pub released: f64,
-    /// Work dissipated by slip of broken and failed bonds (J; each end adds half).
-    pub slip: f64,
-    /// Energy removed by damping (J): in the second half kick of a step (`FINAL`, `FUSED`) or
-    /// by `kick_drift_chunk`.
-    pub damping: f64,
-    /// Energy removed by damping in the first half kick of the next step (`FUSED`), kept
-    /// apart so that the accounts add up in the same order as with single steps.
-    pub damping_next: f64,
-    /// Intra-block bonds that left the intact state (counted at the lower end).
-    pub broken_intra: u32,
-    /// Inter-block bonds that left the intact state (counted at the lower end).
-    pub failed_inter: u32,
-    /// In `FUSED_WALLS` mode, the smallest and largest coordinates of the chunk's nodes after
-    /// the drift (a NaN never enters; `+inf` and `-inf` where every one is NaN); the walls'
-    /// scan skips a chunk whose box does not reach a wall.
-    pub low: Point,
-    pub high: Point,
 }
 
 /// Shared read-only data of the force pass.
@@ -200,7 +178,7 @@ fn slow_incidence<L: BondPotential>(
     code: u8,
     (li, kl, lw): (f64, f64, u16),
     (dx, dy, l, d): (f64, f64, f64, f64),
-    st: &mut NodeStats,
+    st: &mut PartStats,
 ) -> (Vector, f64, f64) {
     let stored = history_at(code, data.value, p);
     let old = law_history(stored);
@@ -220,7 +198,7 @@ fn slow_incidence<L: BondPotential>(
         } else {
             kl / li * (law.energy_factor(d, l0, old) - law.energy_factor(d, l0, new))
         };
-        st.released += 0.5 * released;
+        st.released.add(0.5 * released);
         if old.state == BondState::Intact && new.state != BondState::Intact && (i as u32) < o {
             if lw & 1 == 0 {
                 st.broken_intra += 1;
@@ -245,7 +223,7 @@ fn slow_incidence<L: BondPotential>(
         let delta = if data.previous { data.dt * rate } else { 0.0 };
         let ft_old = if old.state.is_intact() { 0.0 } else { stored.value };
         let (ft, slip) = tangential(ft_old, delta, kl * g, kl * li, data.friction);
-        st.slip += slip;
+        st.slip.add(slip);
         next.value = ft;
         f += Vector::new(ft * tx, ft * ty);
         // The force f_t t at the midpoint, lever l / 2: the same torque on both ends.
@@ -280,7 +258,7 @@ fn other_incidence<L: BondPotential>(
     (li, kl, lw): (f64, f64, u16),
     dx: Vector,
     (l, d): (f64, f64),
-    st: &mut NodeStats,
+    st: &mut PartStats,
 ) -> (Vector, f64, f64) {
     let code = data.state[p].load(Relaxed);
     let line = &data.line[lw as usize];
@@ -359,7 +337,7 @@ fn both_at_most(d: f64x2, limit: f64x2) -> bool {
 fn node_force<L: BondPotential, const LINES: bool>(
     data: &ForceData<'_, L>,
     i: usize,
-    st: &mut NodeStats,
+    st: &mut PartStats,
 ) -> (Vector, f64, f64) {
     let x = data.x;
     let xi = x[i];
@@ -448,8 +426,9 @@ pub(crate) fn force_chunk<L: BondPotential, const MODE: u8>(
     h: f64,
     dt: f64,
     damp: Damping,
-) -> NodeStats {
-    let mut st = NodeStats::default();
+    st: &mut PartStats,
+) {
+    st.start(base.is_multiple_of(crate::solver::NODE_CHUNK));
     let (mut low, mut high) =
         (Point::new(f64::INFINITY, f64::INFINITY), Point::new(f64::NEG_INFINITY, f64::NEG_INFINITY));
     let len = f.len();
@@ -460,14 +439,12 @@ pub(crate) fn force_chunk<L: BondPotential, const MODE: u8>(
     let (vs, xs, minvs, masses) = (&data.v[r.clone()], &data.x[r.clone()], &data.minv[r.clone()], &data.mass[r]);
     for k in 0..len {
         let i = base + k;
-        let (fi, ti, ri) = if data.lines {
-            node_force::<L, true>(&data, i, &mut st)
-        } else {
-            node_force::<L, false>(&data, i, &mut st)
-        };
+        let (fi, ti, ri) =
+            if data.lines { node_force::<L, true>(&data, i, st) } else { node_force::<L, false>(&data, i, st) };
         if data.rotation {
             if data.previous {
-                st.slip -= 0.5 * (roll_last[k] + ri) * data.w[i] * data.dt;
+                // `slip - x` is `slip + -x`, bit for bit.
+                st.slip.add(-(0.5 * (roll_last[k] + ri) * data.w[i] * data.dt));
             }
             roll_last[k] = ri;
             tq[k] = ti;
@@ -487,7 +464,7 @@ pub(crate) fn force_chunk<L: BondPotential, const MODE: u8>(
                 let (damp, q) = damping_of(damp, data.quiet.get(i).copied());
                 let removed = half_kick(&mut v, fi, minvs[k], h, damp, q);
                 if damp.active {
-                    st.damping += damping_work(removed, w, masses[k]);
+                    st.damping.add(damping_work(removed, w, masses[k]));
                 }
                 v_next[k] = v;
             }
@@ -502,24 +479,18 @@ pub(crate) fn force_chunk<L: BondPotential, const MODE: u8>(
                 let removed = half_kick(&mut v, fi, mi, h, damp, q);
                 let removed_next = half_kick(&mut v, fi, mi, h, damp, q);
                 if damp.active {
-                    st.damping += damping_work(removed, w, m);
-                    st.damping_next += damping_work(removed_next, v, m);
+                    st.damping.add(damping_work(removed, w, m));
+                    st.damping_next.add(damping_work(removed_next, v, m));
                 }
                 v_next[k] = v;
                 x_next[k] = xs[k] + dt * v;
                 if MODE == FUSED_WALLS {
-                    // A NaN coordinate leaves the box as it is (the scan pushes no NaN node).
-                    let p = x_next[k];
-                    low.x = if p.x < low.x { p.x } else { low.x };
-                    low.y = if p.y < low.y { p.y } else { low.y };
-                    high.x = if p.x > high.x { p.x } else { high.x };
-                    high.y = if p.y > high.y { p.y } else { high.y };
+                    widen(&mut low, &mut high, x_next[k]);
                 }
             }
         }
     }
     (st.low, st.high) = (low, high);
-    st
 }
 
 /// Strain energy of the bonds owned (lower end) by the node chunk at `base` (J).

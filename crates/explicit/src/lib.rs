@@ -39,7 +39,10 @@
 //! # Determinism
 //! Every pass works on fixed chunks of [`NODE_CHUNK`] nodes; each chunk is processed
 //! sequentially and per-chunk sums are added in chunk order, so any thread count gives
-//! bit-identical results.
+//! bit-identical results. The force pass of a small model on several threads gives the parts
+//! of a chunk to separate tasks, so that the threads share its few chunks evenly; a part
+//! keeps the terms of its sums, and the chunk's sums add them in node order (`stats`), so the
+//! bits are still those of the whole chunk.
 //!
 //! # Energy accounting (see `accounts`)
 //! Kinetic and strain energy are evaluated at output; the work of the constant loads
@@ -80,6 +83,7 @@ mod restart;
 mod rotation;
 mod solver;
 mod split;
+mod stats;
 mod step;
 mod straight;
 

@@ -14,6 +14,7 @@ use crate::kernel::{self, NodeStats};
 use crate::kicks::Damping;
 use crate::layout::{self, BondIndex, Incidences, Layout};
 use crate::options::{self, ExplicitOptions, StableDt, TimeStep, opt_err};
+use crate::stats::PartStats;
 use crate::straight;
 
 /// Nodes per chunk of the node passes (fixed: it sets the summation order).
@@ -133,6 +134,8 @@ pub struct ExplicitSolver<L = BondLaw> {
     pub(crate) moving: Vec<Moving>,
     /// Work array for per-chunk sums.
     pub(crate) stats: Vec<NodeStats>,
+    /// Per task of the last force pass, its report (see `stats`).
+    pub(crate) parts: Vec<PartStats>,
     /// Per node chunk: a bond with its lower end there left the intact state since the pieces
     /// were last computed (`contact_stage`; set by the force passes).
     pub(crate) torn_chunks: Vec<bool>,
@@ -280,6 +283,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
                 TimeStep::Fixed(_) => None,
             },
             stats: vec![NodeStats::default(); n.div_ceil(NODE_CHUNK)],
+            parts: Vec::new(),
             torn_chunks: vec![false; n.div_ceil(NODE_CHUNK)],
             moving,
             accounts,

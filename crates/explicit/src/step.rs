@@ -6,9 +6,10 @@ use rayon::prelude::*;
 use std::time::Instant;
 
 use crate::error::SolveError;
-use crate::kernel::{self, ForceData};
+use crate::kernel::{self, ForceData, NodeStats};
 use crate::kicks;
 use crate::solver::{ExplicitSolver, NODE_CHUNK};
+use crate::stats::PartStats;
 
 impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
     /// Where the stepping's time went so far (see [`crate::StepTimes`]).
@@ -103,7 +104,7 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             .zip(n.f.par_chunks(NODE_CHUNK))
             .zip(n.minv.par_chunks(NODE_CHUNK))
             .zip(n.mass.par_chunks(NODE_CHUNK))
-            .zip(chunks_or_empty(&mut n.w, chunks))
+            .zip(chunks_or_empty(&mut n.w, chunks, NODE_CHUNK))
             .zip(self.stats.par_iter_mut())
             .enumerate()
             .for_each(|(c, ((((((x, v), f), minv), mass), w), st))| {
@@ -165,22 +166,24 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         let mut tq = std::mem::take(&mut self.nodes.tq);
         let mut w_next = std::mem::take(&mut self.nodes.w_next);
         let mut roll = std::mem::take(&mut self.nodes.roll);
-        let mut stats = std::mem::take(&mut self.stats);
-        let chunks = f.len().div_ceil(NODE_CHUNK);
+        let mut parts = std::mem::take(&mut self.parts);
+        let part = part_len(f.len(), rayon::current_num_threads());
+        let tasks = f.len().div_ceil(part);
+        parts.resize_with(tasks, PartStats::default);
         let data = self.force_data(previous);
-        f.par_chunks_mut(NODE_CHUNK)
-            .zip(v_next.par_chunks_mut(NODE_CHUNK))
-            .zip(x_next.par_chunks_mut(NODE_CHUNK))
-            .zip(chunks_or_empty(&mut tq, chunks))
-            .zip(chunks_or_empty(&mut w_next, chunks))
-            .zip(chunks_or_empty(&mut roll, chunks))
-            .zip(stats.par_iter_mut())
+        f.par_chunks_mut(part)
+            .zip(v_next.par_chunks_mut(part))
+            .zip(x_next.par_chunks_mut(part))
+            .zip(chunks_or_empty(&mut tq, tasks, part))
+            .zip(chunks_or_empty(&mut w_next, tasks, part))
+            .zip(chunks_or_empty(&mut roll, tasks, part))
+            .zip(parts.par_iter_mut())
             .enumerate()
-            // A task per chunk, so that the threads share uneven chunks evenly (the tunnel's
+            // A task per part, so that the threads share uneven parts evenly (the tunnel's
             // chunks at its opening cost up to 1.6 times those of its far field).
             .with_max_len(1)
             .for_each(|(c, ((((((f, vn), xn), tq), wn), rl), st))| {
-                *st = kernel::force_chunk::<L, MODE>(data, c * NODE_CHUNK, f, vn, xn, (tq, wn, rl), h, dt, damp);
+                kernel::force_chunk::<L, MODE>(data, c * part, f, vn, xn, (tq, wn, rl), h, dt, damp, st);
             });
         self.nodes.f = f;
         self.nodes.v_next = v_next;
@@ -188,7 +191,10 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
         self.nodes.tq = tq;
         self.nodes.w_next = w_next;
         self.nodes.roll = roll;
-        self.stats = stats;
+        for (st, parts) in self.stats.iter_mut().zip(parts.chunks(NODE_CHUNK / part)) {
+            *st = NodeStats::of_parts(parts);
+        }
+        self.parts = parts;
         // In chunk order, and the next step's first half kick after this step's second, as
         // single steps would add them: the accounts are bit-identical either way.
         for (st, torn) in self.stats.iter().zip(&mut self.torn_chunks) {
@@ -219,12 +225,24 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
     }
 }
 
-/// The node chunks of `v`, or `chunks` empty slices where `v` is empty (an array a model
-/// without that feature does not allocate), so that it zips with the other chunk iterators.
-fn chunks_or_empty(v: &mut [f64], chunks: usize) -> impl IndexedParallelIterator<Item = &mut [f64]> {
+/// The parts of `len` nodes of `v`, or `parts` empty slices where `v` is empty (an array a
+/// model without that feature does not allocate), so that it zips with the other part iterators.
+fn chunks_or_empty(v: &mut [f64], parts: usize, len: usize) -> impl IndexedParallelIterator<Item = &mut [f64]> {
     if v.is_empty() {
-        Either::Left((0..chunks).into_par_iter().map(|_| -> &mut [f64] { &mut [] }))
+        Either::Left((0..parts).into_par_iter().map(|_| -> &mut [f64] { &mut [] }))
     } else {
-        Either::Right(v.par_chunks_mut(NODE_CHUNK))
+        Either::Right(v.par_chunks_mut(len))
     }
+}
+
+/// Nodes per task of the force pass on `threads` threads: [`NODE_CHUNK`], halved down to a
+/// quarter of it while a model of `nodes` nodes has fewer than 16 tasks a thread, so that two
+/// threads share a small model's uneven chunks evenly; a chunk's report is then made from its
+/// parts with the same bits (`stats`), so the results do not depend on it.
+fn part_len(nodes: usize, threads: usize) -> usize {
+    let mut part = NODE_CHUNK;
+    while threads > 1 && part > NODE_CHUNK / 4 && nodes.div_ceil(part) < 16 * threads {
+        part /= 2;
+    }
+    part
 }
