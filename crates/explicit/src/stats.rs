@@ -121,3 +121,53 @@ pub(crate) fn widen(low: &mut Point, high: &mut Point, p: Point) {
     high.x = if p.x > high.x { p.x } else { high.x };
     high.y = if p.y > high.y { p.y } else { high.y };
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Terms of very different sizes and signs, so that any other order of the additions
+    /// (a sum per part, then the parts' sums) gives other bits.
+    fn terms(n: usize) -> Vec<f64> {
+        (0..n).map(|k| ((k * 7919 % 1000) as f64 - 500.0) * 10f64.powi((k % 13) as i32 - 6) + 0.1).collect()
+    }
+
+    #[test]
+    fn a_chunk_from_its_parts_has_the_bits_of_one_sum_and_one_box() {
+        let t = terms(1000);
+        let points: Vec<Point> = t.iter().map(|&x| Point::new(x, -x)).collect();
+        let (mut whole, mut low, mut high) =
+            (0.0, Point::new(f64::INFINITY, f64::INFINITY), Point::new(f64::NEG_INFINITY, f64::NEG_INFINITY));
+        for (&x, &p) in t.iter().zip(&points) {
+            whole += x;
+            widen(&mut low, &mut high, p);
+        }
+        for parts_of in [1, 2, 3, 4, 7] {
+            let len = t.len().div_ceil(parts_of);
+            let parts: Vec<PartStats> = t
+                .chunks(len)
+                .zip(points.chunks(len))
+                .enumerate()
+                .map(|(k, (t, p))| {
+                    let mut st = PartStats::default();
+                    st.start(k == 0);
+                    let (mut lo, mut hi) =
+                        (Point::new(f64::INFINITY, f64::INFINITY), Point::new(f64::NEG_INFINITY, f64::NEG_INFINITY));
+                    for (&x, &q) in t.iter().zip(p) {
+                        st.damping.add(x);
+                        widen(&mut lo, &mut hi, q);
+                    }
+                    (st.low, st.high, st.broken_intra) = (lo, hi, 1);
+                    st
+                })
+                .collect();
+            let chunk = NodeStats::of_parts(&parts);
+            assert_eq!(chunk.damping.to_bits(), whole.to_bits(), "{parts_of} parts");
+            assert_eq!((chunk.low, chunk.high, chunk.broken_intra), (low, high, parts.len() as u32));
+            assert_eq!(chunk.released.to_bits(), 0f64.to_bits());
+        }
+        // The other order does give other bits here, so the test can fail.
+        let half: f64 = t[..500].iter().sum::<f64>() + t[500..].iter().sum::<f64>();
+        assert_ne!(half.to_bits(), whole.to_bits());
+    }
+}
