@@ -407,8 +407,9 @@ fn node_force<L: BondPotential, const LINES: bool>(
     (f, torque, roll)
 }
 
-/// The force pass over the node chunk starting at internal node `base` (see the modes).
-/// `f` receives the forces (in `FUSED` mode only at nodes with a fixed component, whose
+/// The force pass over the nodes of `f` from internal node `base`, a node chunk or a part of
+/// one (see `stats`; its report goes to `st`, and `base` says whether the part starts its
+/// chunk), in `MODE` (see the modes). `f` receives the forces (in `FUSED` mode only at nodes with a fixed component, whose
 /// reactions are needed); `v_next` and `x_next` as the mode says. With rotating grains,
 /// `spin` receives the torques and the angular velocities after the mode's kicks (as `f`
 /// and `v_next`), and holds each node's rolling resistance torque of the last pass, replaced
