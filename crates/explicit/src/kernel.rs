@@ -19,7 +19,7 @@ use wide::f64x2;
 
 use crate::kicks::{Damping, damping_of, damping_work, half_kick};
 pub(crate) use crate::stats::NodeStats;
-use crate::stats::{PartStats, widen};
+use crate::stats::{PartStats, empty_box, widen};
 use crate::straight::{FastLine, PairTable, pair_at};
 
 /// The bit of an incidence's state byte that says its history value is not zero (the value
@@ -409,8 +409,8 @@ fn node_force<L: BondPotential, const LINES: bool>(
 
 /// The force pass over the nodes of `f` from internal node `base`, a node chunk or a part of
 /// one (see `stats`; its report goes to `st`, and `base` says whether the part starts its
-/// chunk), in `MODE` (see the modes). `f` receives the forces (in `FUSED` mode only at nodes with a fixed component, whose
-/// reactions are needed); `v_next` and `x_next` as the mode says. With rotating grains,
+/// chunk), in `MODE` (see the modes). `f` receives the forces (in `FUSED` mode only at nodes
+/// with a fixed component, whose reactions are needed); `v_next` and `x_next` as the mode says. With rotating grains,
 /// `spin` receives the torques and the angular velocities after the mode's kicks (as `f`
 /// and `v_next`), and holds each node's rolling resistance torque of the last pass, replaced
 /// by this one's (their mean's work over the drift is the dissipation, the trapezoid rule as
@@ -430,8 +430,7 @@ pub(crate) fn force_chunk<L: BondPotential, const MODE: u8>(
     st: &mut PartStats,
 ) {
     st.start(base.is_multiple_of(crate::solver::NODE_CHUNK));
-    let (mut low, mut high) =
-        (Point::new(f64::INFINITY, f64::INFINITY), Point::new(f64::NEG_INFINITY, f64::NEG_INFINITY));
+    let (mut low, mut high) = empty_box();
     let len = f.len();
     let (tq, w_next, roll_last) = spin;
     // The chunk's own nodes as slices of its length, so that reading them needs no bounds checks.

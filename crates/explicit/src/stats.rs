@@ -91,13 +91,10 @@ impl NodeStats {
         let sum = |t: fn(&PartStats) -> &Terms| {
             parts[1..].iter().flat_map(|p| &t(p).later).fold(t(&parts[0]).sum, |s, &x| s + x)
         };
-        let (mut low, mut high) =
-            (Point::new(f64::INFINITY, f64::INFINITY), Point::new(f64::NEG_INFINITY, f64::NEG_INFINITY));
+        let (mut low, mut high) = empty_box();
         for p in parts {
-            low.x = if p.low.x < low.x { p.low.x } else { low.x };
-            low.y = if p.low.y < low.y { p.low.y } else { low.y };
-            high.x = if p.high.x > high.x { p.high.x } else { high.x };
-            high.y = if p.high.y > high.y { p.high.y } else { high.y };
+            lower(&mut low, p.low);
+            raise(&mut high, p.high);
         }
         NodeStats {
             released: sum(|p| &p.released),
@@ -112,12 +109,29 @@ impl NodeStats {
     }
 }
 
+/// The box that holds nothing: `low` at `+inf`, `high` at `-inf`.
+pub(crate) fn empty_box() -> (Point, Point) {
+    (Point::new(f64::INFINITY, f64::INFINITY), Point::new(f64::NEG_INFINITY, f64::NEG_INFINITY))
+}
+
 /// Widens the box `low, high` to hold `p`; a NaN coordinate leaves it as it is (the walls'
 /// scan pushes no NaN node).
 #[inline(always)]
 pub(crate) fn widen(low: &mut Point, high: &mut Point, p: Point) {
+    lower(low, p);
+    raise(high, p);
+}
+
+/// Each coordinate of `low` lowered to `p`'s where `p`'s is below (not where it is NaN).
+#[inline(always)]
+fn lower(low: &mut Point, p: Point) {
     low.x = if p.x < low.x { p.x } else { low.x };
     low.y = if p.y < low.y { p.y } else { low.y };
+}
+
+/// Each coordinate of `high` raised to `p`'s where `p`'s is above (not where it is NaN).
+#[inline(always)]
+fn raise(high: &mut Point, p: Point) {
     high.x = if p.x > high.x { p.x } else { high.x };
     high.y = if p.y > high.y { p.y } else { high.y };
 }
@@ -136,8 +150,7 @@ mod tests {
     fn a_chunk_from_its_parts_has_the_bits_of_one_sum_and_one_box() {
         let t = terms(1000);
         let points: Vec<Point> = t.iter().map(|&x| Point::new(x, -x)).collect();
-        let (mut whole, mut low, mut high) =
-            (0.0, Point::new(f64::INFINITY, f64::INFINITY), Point::new(f64::NEG_INFINITY, f64::NEG_INFINITY));
+        let (mut whole, (mut low, mut high)) = (0.0, empty_box());
         for (&x, &p) in t.iter().zip(&points) {
             whole += x;
             widen(&mut low, &mut high, p);
@@ -151,8 +164,7 @@ mod tests {
                 .map(|(k, (t, p))| {
                     let mut st = PartStats::default();
                     st.start(k == 0);
-                    let (mut lo, mut hi) =
-                        (Point::new(f64::INFINITY, f64::INFINITY), Point::new(f64::NEG_INFINITY, f64::NEG_INFINITY));
+                    let (mut lo, mut hi) = empty_box();
                     for (&x, &q) in t.iter().zip(p) {
                         st.damping.add(x);
                         widen(&mut lo, &mut hi, q);
