@@ -102,10 +102,15 @@ fn median(values: &[f64], what: &'static str) -> Result<f64, ContactError> {
     if let Some(i) = values.iter().position(|v| !(v.is_finite() && *v > 0.0)) {
         return Err(ContactError::Value { what, index: i, value: values[i], expected: "must be finite and > 0" });
     }
+    // The middle one or two of the sorted values, found without sorting them all (a
+    // million bonds' sort was a tenth of a second of the dynamic stage's setup).
     let mut v = values.to_vec();
-    v.sort_unstable_by(f64::total_cmp);
     let n = v.len();
-    Ok(if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) })
+    let (below, &mut middle, _) = v.select_nth_unstable_by(n / 2, f64::total_cmp);
+    Ok(match below.iter().copied().max_by(f64::total_cmp) {
+        Some(before) if n.is_multiple_of(2) => 0.5 * (before + middle),
+        _ => middle,
+    })
 }
 
 /// Default contact distance d_c (m): half the median initial bond length `l0` (m) of the

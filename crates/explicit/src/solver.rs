@@ -462,4 +462,10 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
     pub fn threads(&self) -> usize {
         self.pool.current_num_threads()
     }
+
+    /// `f` run in the solver's pool, so that a caller's parallel work on the solver's state
+    /// (rayon's, such as a frame's cell stress) takes the run's threads, not all the cores.
+    pub fn in_pool<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
+        self.pool.install(f)
+    }
 }

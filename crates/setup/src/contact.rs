@@ -18,7 +18,9 @@ pub fn contact_params(s: &Scenario, model: &Model) -> Result<contact::ContactPar
         let body = model.body.get(b.nodes[0]).copied().unwrap_or(0).min(by_body.len() - 1);
         by_body[body].push(b.l0);
     }
-    let finest = by_body.iter().filter(|l| !l.is_empty()).min_by(|a, b| median(a).total_cmp(&median(b)));
+    // Each body's median once (the first of equal ones wins, as `min_by` picks).
+    let medians: Vec<(f64, &Vec<f64>)> = by_body.iter().filter(|l| !l.is_empty()).map(|l| (median(l), l)).collect();
+    let finest = medians.iter().min_by(|a, b| a.0.total_cmp(&b.0)).map(|m| m.1);
     let all: Vec<f64> = model.bonds.iter().map(|b| b.l0).collect();
     let mut p =
         contact::ContactParams::from_bonds(finest.unwrap_or(&all), &k, s.contact.stiffness_factor, s.contact.friction)?;
@@ -35,10 +37,11 @@ pub fn check_start_gaps(s: &Scenario, distance: f64) -> Result<(), scenario::Sce
     s.check_start_gaps(distance, "half the median bond length of the finest body")
 }
 
+/// The element at the middle of `v` sorted (`total_cmp`), found without sorting it all.
 fn median(v: &[f64]) -> f64 {
     let mut v = v.to_vec();
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
+    let k = v.len() / 2;
+    *v.select_nth_unstable_by(k, f64::total_cmp).1
 }
 
 #[cfg(test)]

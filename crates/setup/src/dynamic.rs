@@ -26,6 +26,9 @@ pub fn wave_speeds(plane: Plane, e: f64, rho: f64) -> (f64, f64) {
 /// of the material of the cell each edge belongs to (a side may cross zones). A corner on two
 /// quiet sides gets both.
 pub fn dashpots(s: &Scenario, model: &Model, after_static: bool) -> Vec<(usize, Vector)> {
+    if !s.boundary.iter().any(|bc| bc.is_quiet(after_static)) {
+        return Vec::new();
+    }
     let materials: Vec<&scenario::Material> = s.materials.values().collect();
     // The cell of each boundary edge (an edge of one cell only).
     let mut owner = std::collections::HashMap::new();

@@ -138,7 +138,9 @@ pub fn loads(s: &Scenario, model: &Model) -> Loads {
             gravity_total[k] += m * gravity[k];
         }
     }
-    let edges = boundary_edges(model);
+    // The model's boundary edges, found only if a pressure acts on them (a sort of every
+    // cell edge: a quarter of a second at 1e6 bonds).
+    let edges = std::cell::OnceCell::new();
     let mut rules = Vec::with_capacity(s.boundary.len());
     let mut fixed = Vec::new();
     for bc in &s.boundary {
@@ -176,7 +178,8 @@ pub fn loads(s: &Scenario, model: &Model) -> Loads {
                     }
                     // Inward normal of the side: a compressive pressure pushes into the body.
                     let normal = inward_normal(side);
-                    for &[i, j] in edges.iter().filter(|[i, j]| on[*i] && on[*j]) {
+                    for &[i, j] in edges.get_or_init(|| boundary_edges(model)).iter().filter(|[i, j]| on[*i] && on[*j])
+                    {
                         let edge = model.nodes[j] - model.nodes[i];
                         let half = 0.5 * p * edge.x.hypot(edge.y) * s.thickness;
                         let f = half * normal;

@@ -22,6 +22,9 @@ pub type Record = BTreeMap<String, ([f64; 2], [f64; 2])>;
 
 /// The named entries of the scenario's `boundary`, on `model` (after an excavation).
 pub fn named(s: &Scenario, model: &dvib::Model) -> Vec<Named> {
+    if s.boundary.iter().all(|bc| bc.name.is_none()) {
+        return Vec::new();
+    }
     let loads = setup::loads(s, model);
     s.boundary
         .iter()

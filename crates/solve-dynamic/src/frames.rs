@@ -10,6 +10,7 @@ use stage::StageError;
 use std::cell::RefCell;
 use std::fs::File;
 use std::io::BufWriter;
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 /// What the frames need to compute the cell stress: the model's shares of each bond in its
@@ -26,18 +27,53 @@ impl StressOfFrames {
     /// The virial cell stress (Pa) of the cells `cells` at the solver's positions and bond
     /// forces. The bond vectors come from the solver, end to end in its own direction: the
     /// stress has `d d^T`, the same bits for either sign.
-    fn compute(&self, s: &ExplicitSolver, cells: std::ops::Range<usize>) -> Vec<Matrix> {
+    fn compute(&self, s: &ExplicitSolver, cells: Range<usize>) -> Vec<Matrix> {
         self.stress.compute_cells(cells, |b| {
             let (d, f) = s.bond_vector_and_force(b);
             (d, d.x.hypot(d.y), f)
         })
     }
+}
 
-    /// Cells per part of a frame's stress: an eighth of them, so that a frame holds an eighth
-    /// of the stress (at 1e6 bonds 21 MB whole, the stage's peak), for eight passes over the
-    /// shares (each bond's force is computed about once either way).
-    fn part(&self) -> usize {
-        self.stress.cells().div_ceil(8).max(1)
+/// A frame's field computed a part at a time as the writer comes to its entries (entry `i`
+/// of `n`), each part in as many pieces as the run has threads, a task each; one part is held
+/// at a time. A part is a sixteenth of the entries per thread, so that a frame holds an eighth
+/// of a field on two threads, as it held with one task per part (the cell stress at 1e6 bonds
+/// is 21 MB whole; the last frame's is part of the stage's peak). Each entry is its own
+/// computation (a cell's stress is its own bonds' sum), so the bits are those of one piece,
+/// whatever the threads.
+struct InParts<'a, T, F> {
+    solver: &'a ExplicitSolver,
+    n: usize,
+    part: usize,
+    compute: F,
+    /// The part held: its index, its pieces' length and the pieces (not joined into one
+    /// vector: that would hold the part twice over for a moment).
+    held: RefCell<(usize, usize, Vec<Vec<T>>)>,
+}
+
+impl<'a, T: Copy + Send, F: Fn(Range<usize>) -> Vec<T> + Sync> InParts<'a, T, F> {
+    fn new(solver: &'a ExplicitSolver, n: usize, compute: F) -> Self {
+        let part = (n.div_ceil(16) * solver.threads()).max(1);
+        InParts { solver, n, part, compute, held: RefCell::new((usize::MAX, 1, Vec::new())) }
+    }
+
+    fn at(&self, i: usize) -> T {
+        use rayon::prelude::*;
+        let mut held = self.held.borrow_mut();
+        let k = i / self.part;
+        if held.0 != k {
+            // The part before is freed first.
+            held.2 = Vec::new();
+            let entries = k * self.part..((k + 1) * self.part).min(self.n);
+            let len = entries.len().div_ceil(self.solver.threads()).max(1);
+            let pieces: Vec<Range<usize>> =
+                entries.clone().step_by(len).map(|a| a..(a + len).min(entries.end)).collect();
+            let compute = &self.compute;
+            *held = (k, len, self.solver.in_pool(|| pieces.into_par_iter().map(compute).collect()));
+        }
+        let at = i % self.part;
+        held.2[at / held.1][at % held.1]
     }
 }
 
@@ -89,21 +125,11 @@ impl FrameWriter {
         let (Some(w), Some(stress)) = (self.w.as_mut(), self.stress.as_ref()) else {
             return Err(StageError::run("frame after the end of the frames"));
         };
-        // Each field is computed entry by entry as it is written; the cell stress, a sum over
-        // each cell's bonds, a part of the cells at a time, as the writer comes to them.
-        let part = stress.part();
-        let computed: RefCell<(usize, Vec<Matrix>)> = RefCell::new((usize::MAX, Vec::new()));
-        let stress_of = |c: usize| {
-            let mut computed = computed.borrow_mut();
-            let k = c / part;
-            if computed.0 != k {
-                // The part before is freed first: one part is held at a time.
-                computed.1 = Vec::new();
-                let cells = k * part..((k + 1) * part).min(stress.stress.cells());
-                *computed = (k, stress.compute(s, cells));
-            }
-            computed.1[c % part]
-        };
+        // The node fields and states are read entry by entry as they are written; the bond
+        // forces and the cell stress (a sum over each cell's bonds), which cost more, a part at
+        // a time on the run's threads.
+        let force = InParts::new(s, s.bond_count(), |bonds| bonds.map(|b| s.bond_force(b)).collect());
+        let stress = InParts::new(s, stress.stress.cells(), |cells| stress.compute(s, cells));
         let fields = FrameFields {
             time: s.time(),
             index,
@@ -111,8 +137,8 @@ impl FrameWriter {
             velocity: &|i| s.node_velocity(i),
             history: &|b| s.bond_history(b),
             with_history_values: false,
-            force: &|b| s.bond_force(b),
-            stress: &stress_of,
+            force: &|b| force.at(b),
+            stress: &|c| stress.at(c),
         };
         chain_files::write_frame(w, &self.layout, &fields, self.format).map_err(io(&self.tmp))
     }

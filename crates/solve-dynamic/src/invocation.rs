@@ -47,13 +47,11 @@ pub fn run(args: Invocation) -> Result<(), StageError> {
         .dynamic
         .clone()
         .ok_or_else(|| StageError::input(&args.scenario, "dynamic: this stage needs a `dynamic` section"))?;
+    let mut model_print = restart::Fingerprint::start(&args.model);
     let mut mesh = stage::read_msh(&args.model)?;
-    let model_print = std::fs::File::open(&args.model)
-        .and_then(restart::fingerprint_of)
-        .map_err(|e| StageError::input(&args.model, format!("cannot read: {e}")))?;
     let restart_file = restart_in.as_deref().map(restart::read).transpose()?;
     if let (Some(file), Some(path)) = (&restart_file, &args.restart) {
-        restart::check_model(file, &model_print, path, &args.model)?;
+        restart::check_model(file, model_print.wait()?, path, &args.model)?;
     }
     // The model's fields move into `model`: only the mesh's nodes and elements are needed on.
     let model = chain_files::from_msh_taking(&mut mesh, s.thickness).map_err(|e| StageError::input(&args.model, e))?;
@@ -173,7 +171,7 @@ pub fn run(args: Invocation) -> Result<(), StageError> {
     let last = frames::frame_times(dynamic.duration, dynamic.output_interval).len() as i64 - 1;
     let file = restart::RestartFile {
         version: restart::VERSION,
-        model: model_print,
+        model: model_print.wait()?.to_string(),
         scenario: scenario_value,
         from_static,
         frame: last,

@@ -65,6 +65,32 @@ pub fn fingerprint_of(mut reader: impl std::io::Read) -> std::io::Result<String>
     }
 }
 
+/// A file's [`fingerprint_of`], computed on a thread of its own from [`Fingerprint::start`]
+/// (beside the reading and setup of a stage, which use one core: at 1e6 bonds the hash of the
+/// model file is a fifth of a second), and waited for when first needed.
+pub struct Fingerprint {
+    path: std::path::PathBuf,
+    thread: Option<std::thread::JoinHandle<std::io::Result<String>>>,
+    value: String,
+}
+
+impl Fingerprint {
+    pub fn start(path: &Path) -> Self {
+        let file = path.to_path_buf();
+        let thread = std::thread::spawn(move || std::fs::File::open(file).and_then(fingerprint_of));
+        Fingerprint { path: path.to_path_buf(), thread: Some(thread), value: String::new() }
+    }
+
+    /// The fingerprint; an error names the file it could not read (exit status 2).
+    pub fn wait(&mut self) -> Result<&str, StageError> {
+        if let Some(thread) = self.thread.take() {
+            let read = thread.join().map_err(|_| StageError::run("the model file's fingerprint panicked"))?;
+            self.value = read.map_err(|e| StageError::input(&self.path, format!("cannot read: {e}")))?;
+        }
+        Ok(&self.value)
+    }
+}
+
 const FNV_START: u64 = 0xcbf2_9ce4_8422_2325;
 
 fn fnv1a(h: u64, bytes: &[u8]) -> u64 {
