@@ -121,26 +121,34 @@ fn pairs_of(n: usize) -> u32 {
 /// model. Any other bond counts in its owning cell (`cell`) with weight 1.
 fn stress_shares(model: &Model, out: &mut CellStress) {
     // Indices as u32 and in-place sorts: this runs beside the whole model at a stage's start.
-    let mut holders: Vec<([u32; 2], u32)> = Vec::with_capacity(3 * model.cells.len());
+    // A node pair is one u64 key, `i << 32 | j`, which sorts as `[i, j]` does and compares in
+    // one instruction.
+    let pair_key = |i: usize, j: usize| (i as u64) << 32 | j as u64;
+    let mut holders: Vec<(u64, u32)> = Vec::with_capacity(3 * model.cells.len());
     for (ci, c) in model.cells.iter().enumerate() {
         let n = c.nodes.len();
         for a in 0..n {
             for b in a + 1..n {
                 let (i, j) = (c.nodes[a].min(c.nodes[b]), c.nodes[a].max(c.nodes[b]));
-                holders.push(([i as u32, j as u32], ci as u32));
+                holders.push((pair_key(i, j), ci as u32));
             }
         }
     }
     holders.sort_unstable();
-    let mut pairs: Vec<[u32; 2]> = model.bonds.iter().map(|b| [b.nodes[0] as u32, b.nodes[1] as u32]).collect();
+    let mut pairs: Vec<u64> = model.bonds.iter().map(|b| pair_key(b.nodes[0], b.nodes[1])).collect();
     pairs.sort_unstable();
     let mut index: Vec<(usize, u32)> = model.cells.iter().enumerate().map(|(i, c)| (c.tag, i as u32)).collect();
     index.sort_unstable();
+    // One search of each sorted list per bond, its equal run read on from there (a pair has a
+    // few holders and one or two bonds): half the searches of a lower and an upper bound each.
+    let run = |from: usize, len: usize, equal: &dyn Fn(usize) -> bool| (from..len).take_while(|&k| equal(k)).count();
     for bond in &model.bonds {
-        let key = [bond.nodes[0] as u32, bond.nodes[1] as u32];
-        let h = &holders[holders.partition_point(|x| x.0 < key)..holders.partition_point(|x| x.0 <= key)];
-        let bonds_of_pair = pairs.partition_point(|p| *p <= key) - pairs.partition_point(|p| *p < key);
-        if bonds_of_pair == 1 && h.len() > 1 {
+        let key = pair_key(bond.nodes[0], bond.nodes[1]);
+        let first = holders.partition_point(|x| x.0 < key);
+        let h = &holders[first..first + run(first, holders.len(), &|k| holders[k].0 == key)];
+        let at = pairs.partition_point(|p| *p < key);
+        let one_bond = run(at, pairs.len().min(at + 2), &|k| pairs[k] == key) == 1;
+        if one_bond && h.len() > 1 {
             out.cell.extend(h.iter().map(|x| x.1));
         } else if let Ok(k) = index.binary_search_by_key(&bond.cell, |e| e.0) {
             out.cell.push(index[k].1);
