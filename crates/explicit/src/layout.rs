@@ -150,6 +150,21 @@ pub(crate) fn build(mut model: Model, n_laws: usize) -> Result<Layout, SolveErro
             what: format!("tag {} is used by cells {} and {}", w[0].0, w[0].1, w[1].1),
         });
     }
+    // Whether a tag is a cell's: a flag per tag where the tags are dense (a model file's run
+    // from 1 to the number of cells), else a search of the sorted tags (a search per bond was
+    // most of this function's time at 1e6 bonds).
+    let top = tags.last().map_or(0, |t| t.0);
+    let flags = (top <= 4 * tags.len() + 1024).then(|| {
+        let mut flags = vec![false; top + 1];
+        for &(t, _) in &tags {
+            flags[t] = true;
+        }
+        flags
+    });
+    let is_cell = |tag: usize| match &flags {
+        Some(flags) => flags.get(tag).copied().unwrap_or(false),
+        None => tags.binary_search_by_key(&tag, |&(t, _)| t).is_ok(),
+    };
 
     // Node order: scanlines. Bands one typical bond length wide across the longer side of
     // the bounding box, nodes sorted along each band: the neighbours of a node then lie in
@@ -235,7 +250,7 @@ pub(crate) fn build(mut model: Model, n_laws: usize) -> Result<Layout, SolveErro
                 });
             }
         }
-        if tags.binary_search_by_key(&bond.cell, |&(t, _)| t).is_err() {
+        if !is_cell(bond.cell) {
             return Err(SolveError::InvalidBond {
                 bond: b,
                 what: format!("cell tag {} is not a cell of the model", bond.cell),
