@@ -141,13 +141,12 @@ fn stress_shares(model: &Model, out: &mut CellStress) {
     index.sort_unstable();
     // One search of each sorted list per bond, its equal run read on from there (a pair has a
     // few holders and one or two bonds): half the searches of a lower and an upper bound each.
-    let run = |from: usize, len: usize, equal: &dyn Fn(usize) -> bool| (from..len).take_while(|&k| equal(k)).count();
     for bond in &model.bonds {
         let key = pair_key(bond.nodes[0], bond.nodes[1]);
         let first = holders.partition_point(|x| x.0 < key);
-        let h = &holders[first..first + run(first, holders.len(), &|k| holders[k].0 == key)];
+        let h = &holders[first..first + holders[first..].iter().take_while(|x| x.0 == key).count()];
         let at = pairs.partition_point(|p| *p < key);
-        let one_bond = run(at, pairs.len().min(at + 2), &|k| pairs[k] == key) == 1;
+        let one_bond = pairs[at..].iter().take(2).take_while(|&&p| p == key).count() == 1;
         if one_bond && h.len() > 1 {
             out.cell.extend(h.iter().map(|x| x.1));
         } else if let Ok(k) = index.binary_search_by_key(&bond.cell, |e| e.0) {
