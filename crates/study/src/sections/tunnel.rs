@@ -156,10 +156,14 @@ pub fn tunnel_mesh(
     let base = tunnel_base(root, plan)?;
     let default_h = scenes::mesh_size(&base);
     let duration = base.dynamic.as_ref().map_or(f64::NAN, |d| d.duration);
+    let step = match base.dynamic.as_ref().map(|d| d.dt) {
+        Some(scenario::TimeStep::Fixed(dt)) => format!("dt = {dt:e} s"),
+        _ => "the automatic dt (0.9 of the stable bound)".to_string(),
+    };
     let seeds = plan.tunnel_seeds.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(", ");
     rep.para(&format!(
         "The roadway scene (pipelines/tunnel/tunnel.json: static stage with in-situ stresses and gravity, excavation, collapse \
-         at the paper's dt = 1e-6 s) at each mesh size, 400 blocks, Voronoi seeds {seeds}, over the first {duration} s of the \
+         at {step}) at each mesh size, 400 blocks, Voronoi seeds {seeds}, over the first {duration} s of the \
          collapse (the whole scene in the full plan). Roof sag: the downward motion during the collapse (last frame minus \
          first) of the nodes above the opening (x < 4 m, 11 m <= y < 13 m); mean ± sample standard deviation over the seeds. \
          'Within 5 %': the means of both the largest and the mean sag within 5 % of the finest size's, among the sizes where \
