@@ -2,9 +2,9 @@
 //! 200 blocks instead of 400, so that it runs in CI), with its own Voronoi seed and two others,
 //! through the whole chain to 1.0 s: the collapse of docs/physics.md section 8 must stay
 //! physics to the end. What must hold (the second version's criteria): energy balance error
-//! at most 1 %, no node faster than 30 m/s,
-//! at most 0.5 % of the cells inside out, the far field (more than two opening heights from
-//! the opening) keeps 99 % of its intra-block bonds, and rock has fallen into the opening.
+//! at most 1 %, no node faster than 30 m/s, at most 0.5 % of the cells inside out (none within
+//! one piece), the far field (more than two opening heights from the opening) keeps 99 % of
+//! its intra-block bonds, and rock has fallen into the opening.
 
 use chain_tests::*;
 use std::collections::HashMap;
@@ -54,6 +54,10 @@ fn coarse_tunnel(seed: u64) {
     let cells = frames.elements.iter().filter(|e| e.element_type == msh::TRI3).count();
     let inverted = summary["inverted_cells"].as_u64().unwrap();
     assert!(inverted as f64 <= 0.005 * cells as f64, "{inverted} of {cells} cells inside out");
+    // Those are cells that came apart (their nodes in two or three pieces); no node may cross
+    // an edge of a cell of its own piece (docs/physics.md, section 8.10).
+    let within = summary["inverted_cells_within_a_piece"].as_u64().unwrap();
+    assert_eq!(within, 0, "{within} cells inside out within one piece");
 
     // The far field: bonds whose midpoint lies more than 6 m (two opening heights) from the
     // opening [0, 4] x [8, 11]. Kinds from model.msh, states from the last frame, by tag.

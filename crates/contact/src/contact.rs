@@ -202,18 +202,35 @@ impl Contact {
     /// The cells turned inside out at `x` (negative signed area, each cell's nodes as they
     /// were given, the same sum as dvib's `CellNodes::inverted`, so the same count).
     pub fn inverted_cells(&self, x: &[Point]) -> usize {
+        self.inverted(x).count()
+    }
+
+    /// The cells turned inside out at `x` whose nodes all lie in one piece of `piece` (one
+    /// label per node): a node that crossed an edge of a cell of its own piece, what the
+    /// torn-cell guard and contact are there to prevent. The other inverted cells join nodes of
+    /// different pieces: cells of crushed rock that have come apart, whose nodes moved past
+    /// each other's lines.
+    pub fn inverted_cells_within_a_piece(&self, x: &[Point], piece: &[u32]) -> usize {
+        let one_piece = |c: usize| {
+            let cell = self.topo.cell(c);
+            cell.iter().all(|&i| piece[i as usize] == piece[cell[0] as usize])
+        };
+        self.inverted(x).filter(|&c| one_piece(c)).count()
+    }
+
+    /// The indices of the cells with a negative signed area at `x`, each cell's nodes as
+    /// they were given.
+    fn inverted<'a>(&'a self, x: &'a [Point]) -> impl Iterator<Item = usize> + 'a {
         let t = &self.topo;
         let mut given: Vec<u32> = Vec::new();
-        (0..t.cell_ok.len())
-            .filter(|&c| {
-                given.clear();
-                given.extend_from_slice(t.cell(c));
-                if t.reversed[c] {
-                    given.reverse();
-                }
-                math::twice_signed_area(x, &given) < 0.0
-            })
-            .count()
+        (0..t.cell_ok.len()).filter(move |&c| {
+            given.clear();
+            given.extend_from_slice(t.cell(c));
+            if t.reversed[c] {
+                given.reverse();
+            }
+            math::twice_signed_area(x, &given) < 0.0
+        })
     }
 
     /// The parameters.

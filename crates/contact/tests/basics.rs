@@ -379,6 +379,27 @@ fn inside_out_cells_are_counted_as_given() {
     assert_eq!(c.inverted_cells(&y), 1, "the second counter-clockwise now");
 }
 
+/// Of the cells turned inside out, those within one piece are counted apart: a cell whose
+/// nodes lie in two pieces has come apart, and its nodes may pass each other's lines.
+#[test]
+fn inside_out_cells_within_a_piece_are_those_whose_nodes_share_one() {
+    let x = vec![Point::new(0.0, 0.0), Point::new(1.0, 0.0), Point::new(0.0, 1.0), Point::new(1.0, 1.0)];
+    // Both counter-clockwise.
+    let cells = vec![vec![0usize, 1, 2], vec![1, 3, 2]];
+    let params = ContactParams::from_bonds(&[1.0], &[1e6], 1.0, 0.0).unwrap();
+    let c = Contact::new(&x, &cells, &[1.0; 4], params).unwrap();
+    // Node 2 pulled through edge 0-1 turns the first cell; node 3 pulled through edge 1-2
+    // turns the second.
+    let mut y = x.clone();
+    y[2] = Point::new(0.5, -1.0);
+    y[3] = Point::new(3.0, -1.0);
+    assert_eq!(c.inverted_cells(&y), 2);
+    assert_eq!(c.inverted_cells_within_a_piece(&y, &[0, 0, 0, 0]), 2, "one piece: both");
+    assert_eq!(c.inverted_cells_within_a_piece(&y, &[0, 0, 0, 1]), 1, "node 3 apart: the first");
+    assert_eq!(c.inverted_cells_within_a_piece(&y, &[0, 1, 0, 1]), 0, "every cell across two pieces");
+    assert_eq!(c.inverted_cells_within_a_piece(&x, &[0, 0, 0, 0]), 0, "none turned");
+}
+
 #[test]
 fn an_evaluation_writes_only_the_nodes_it_lists() {
     // The top block pressed 0.5 d_c into the bottom one and sliding over it (friction on):

@@ -365,6 +365,17 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
     pub fn inverted_cells(&self) -> Option<usize> {
         self.contact.as_ref().map(|c| c.contact.inverted_cells(&self.nodes.x))
     }
+
+    /// Of [`ExplicitSolver::inverted_cells`], those whose nodes all lie in one piece of the
+    /// intact bonds now (not the contact stage's partition, which may lag them by a few
+    /// steps): nodes that crossed an edge of a cell of their own piece.
+    pub fn inverted_cells_within_a_piece(&self) -> Option<usize> {
+        let c = self.contact.as_ref()?;
+        let graph = self.intact_graph();
+        // Cannot fail: the bonds are the model's, their nodes in range.
+        let piece = contact::pieces(self.nodes.x.len(), graph.intact_bonds()).ok()?;
+        Some(c.contact.inverted_cells_within_a_piece(&self.nodes.x, &piece))
+    }
 }
 
 fn kp_of(c: &Contact) -> f64 {

@@ -148,6 +148,7 @@ pub fn run(args: Invocation) -> Result<(), StageError> {
     summary["frame_seconds"] = outcome.frame_seconds.into();
     // From the contact stage's cells (solve-dynamic always has one).
     summary["inverted_cells"] = solver.inverted_cells().into();
+    summary["inverted_cells_within_a_piece"] = solver.inverted_cells_within_a_piece().into();
     frames::add_boundary_records(&mut summary, &outcome.boundary_records);
     if !named.is_empty() {
         summary["boundaries"] = crate::boundaries::describe(&named);
