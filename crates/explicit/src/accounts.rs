@@ -271,7 +271,9 @@ impl<L: BondPotential + Send + Sync> ExplicitSolver<L> {
             loose = true;
             Some(format!(
                 "node {node} moves at {speed:.4e} m/s, faster than the limit {limit:e} m/s that the loads and \
-                 initial velocities explain"
+                 initial velocities explain (rock under a high stress that fails at once, a burst, can pass it: \
+                 its own material moves at up to about 2 sigma / (rho c_p), and dynamic.watchdog.speed sets the \
+                 limit)"
             ))
         } else {
             None
